@@ -1,0 +1,3 @@
+"""topoctl's HTTP service (FastAPI); filled by the HTTP-service issue."""
+
+__all__: list[str] = []

@@ -1,0 +1,31 @@
+"""topoctl's decision core: the paper's model, exact scores, Algorithm 1 and baselines.
+
+The one entry point is :func:`decide`; every method returns a :class:`Decision`.
+"""
+
+from .decide import COMMON_OPTIONS, METHODS, decide, method_options, register_method
+from .decision import Decision, Limit, Status, Timings
+from .errors import InvalidProblemError, TopoctlError, UnknownMethodError, UnknownOptionError
+from .geometry import Region
+from .problem import Link, Node, Parameters, Problem
+
+__all__ = [
+    "COMMON_OPTIONS",
+    "METHODS",
+    "Decision",
+    "InvalidProblemError",
+    "Limit",
+    "Link",
+    "Node",
+    "Parameters",
+    "Problem",
+    "Region",
+    "Status",
+    "Timings",
+    "TopoctlError",
+    "UnknownMethodError",
+    "UnknownOptionError",
+    "decide",
+    "method_options",
+    "register_method",
+]

@@ -1,0 +1,429 @@
+"""Compiled kernels of the graph layer (hop-count BFS, bridges, decremental distances).
+
+The kernels work on a *padded neighbour list*: ``nbr[i, :deg[i]]`` are the neighbours of
+node ``i`` (``int32``, row width = the initial maximum degree). Deleting a link swaps the
+neighbour with the last one of the row and shortens ``deg``, so deletions cost O(degree)
+and no allocation. The decremental kernel relies on ``dist`` being the exact, symmetric
+hop-distance matrix of the graph stored in ``nbr``/``deg``.
+
+When numba is not importable the same functions run as plain Python (correct, slow);
+:data:`NUMBA_AVAILABLE` tells which.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "NUMBA_AVAILABLE",
+    "UNREACHABLE",
+    "all_pairs_hops",
+    "bridge_mask",
+    "delete_link",
+]
+
+UNREACHABLE = int(np.iinfo(np.int32).max // 4)
+"""Hop distance of a disconnected pair; small enough that ``UNREACHABLE + n`` fits int32."""
+
+try:
+    from numba import njit
+
+    NUMBA_AVAILABLE = True
+except ImportError:  # pragma: no cover - numba is a declared dependency
+    NUMBA_AVAILABLE = False
+
+    def njit(*args: Any, **kwargs: Any) -> Any:
+        """Stand-in for ``numba.njit`` that returns the Python function unchanged."""
+        if args and callable(args[0]):
+            return args[0]
+
+        def wrap(func: Callable[..., Any]) -> Callable[..., Any]:
+            return func
+
+        return wrap
+
+
+@njit(cache=True)
+def all_pairs_hops(nbr: Any, deg: Any) -> Any:
+    """BFS from every node; returns the (n, n) int32 hop matrix."""
+    n = deg.shape[0]
+    dist = np.full((n, n), UNREACHABLE, dtype=np.int32)
+    queue = np.empty(n, dtype=np.int32)
+    for s in range(n):
+        row = dist[s]
+        row[s] = 0
+        queue[0] = s
+        head, tail = 0, 1
+        while head < tail:
+            x = queue[head]
+            head += 1
+            nd = row[x] + 1
+            for k in range(deg[x]):
+                y = nbr[x, k]
+                if row[y] == UNREACHABLE:
+                    row[y] = nd
+                    queue[tail] = y
+                    tail += 1
+    return dist
+
+
+@njit(cache=True)
+def bridge_mask(indptr: Any, indices: Any, edge_id: Any, m: int) -> Any:
+    """Tarjan's low-link bridge test with an explicit stack (CSR with per-arc link ids)."""
+    n = indptr.shape[0] - 1
+    tin = np.full(n, -1, dtype=np.int64)
+    low = np.zeros(n, dtype=np.int64)
+    cursor = np.zeros(n, dtype=np.int64)
+    parent_link = np.full(n, -1, dtype=np.int64)
+    stack = np.empty(n, dtype=np.int64)
+    out = np.zeros(m, dtype=np.bool_)
+    timer = 0
+    for root in range(n):
+        if tin[root] != -1:
+            continue
+        tin[root] = timer
+        low[root] = timer
+        timer += 1
+        cursor[root] = indptr[root]
+        stack[0] = root
+        sp = 1
+        while sp > 0:
+            x = stack[sp - 1]
+            if cursor[x] < indptr[x + 1]:
+                k = cursor[x]
+                cursor[x] += 1
+                # skipping by link id (not by parent node) keeps the test right for any input
+                if edge_id[k] == parent_link[x]:
+                    continue
+                y = indices[k]
+                if tin[y] == -1:
+                    tin[y] = timer
+                    low[y] = timer
+                    timer += 1
+                    parent_link[y] = edge_id[k]
+                    cursor[y] = indptr[y]
+                    stack[sp] = y
+                    sp += 1
+                elif tin[y] < low[x]:
+                    low[x] = tin[y]
+            else:
+                sp -= 1
+                if sp > 0:
+                    p = stack[sp - 1]
+                    if low[x] < low[p]:
+                        low[p] = low[x]
+                    if low[x] > tin[p]:
+                        out[parent_link[x]] = True
+    return out
+
+
+@njit(cache=True)
+def _unlink(nbr: Any, deg: Any, a: int, b: int) -> bool:
+    """Remove ``b`` from the neighbour row of ``a``; False when absent."""
+    d = deg[a]
+    for k in range(d):
+        if nbr[a, k] == b:
+            nbr[a, k] = nbr[a, d - 1]
+            nbr[a, d - 1] = b
+            deg[a] = d - 1
+            return True
+    return False
+
+
+@njit(cache=True)
+def _affected_sources(nbr: Any, deg: Any, dist: Any, u: int, v: int) -> Any:
+    """Sources whose distances change when link (u, v) (already unlinked) disappears.
+
+    Returns an int8 vector: 1 when ``v`` is the far endpoint and ``u`` was its only
+    parent for that source, 2 for the mirror case, 0 when no distance from it changes.
+    Reads rows of ``dist`` only (symmetry turns the column scans into row scans).
+    """
+    n = dist.shape[0]
+    du = dist[u]
+    dv = dist[v]
+    cand = np.zeros(n, dtype=np.int8)
+    for s in range(n):
+        if dv[s] == du[s] + 1:
+            cand[s] = 1
+        elif du[s] == dv[s] + 1:
+            cand[s] = 2
+    # any other neighbour one hop nearer to s keeps the far endpoint's distance
+    for k in range(deg[v]):
+        row = dist[nbr[v, k]]
+        for s in range(n):
+            if row[s] == du[s] and cand[s] == 1:
+                cand[s] = 0
+    for k in range(deg[u]):
+        row = dist[nbr[u, k]]
+        for s in range(n):
+            if row[s] == dv[s] and cand[s] == 2:
+                cand[s] = 0
+    return cand
+
+
+@njit(cache=True)
+def _grow(log: Any, need: int) -> Any:
+    """Return ``log`` or a copy with room for at least ``need`` columns."""
+    if need <= log.shape[1]:
+        return log
+    bigger = np.empty((3, max(need, 2 * log.shape[1])), dtype=np.int32)
+    bigger[:, : log.shape[1]] = log
+    return bigger
+
+
+# marks relative to a per-source base: below base+1 unseen, then
+_OUT = 1  # judged: keeps its distance
+_IN = 2  # in A, new distance not yet known (grows by 2 or more)
+_ONE = 3  # in A, new distance = old + 1 (final)
+_DONE = 4  # in A, settled by the BFS
+_STEP = 8
+
+
+@njit(cache=True)
+def _closure(
+    nbr: Any, deg: Any, row: Any, far: int, mark: Any, base: int, members: Any, rest: Any,
+    bound: int, cand: Any, other: int,
+) -> tuple[int, int]:
+    """Find A (nodes whose distance grows) in level order; flag the ones that grow by one.
+
+    FIFO order finishes a level before its children are judged, so "all parents in A" is
+    decided on complete information, and when a node is popped its level is final and its
+    children are judged. A node of A grows by exactly one iff it has a same-level
+    neighbour outside A or a parent that grows by one (both final at pop time); the
+    others go to ``rest`` (level order). Every node of A grows by at least one, so a node
+    at level ``bound`` fails the bound at once: returns (-1, 0). Else (|A|, |rest|).
+    Only nodes of the other side (``cand == other``) can join A, which spares judging
+    the rest: A(s) lies within A(near endpoint), and that set is the other side.
+    """
+    in_a = base + _IN
+    one = base + _ONE
+    members[0] = far
+    mark[far] = in_a
+    size = 1
+    head = 0
+    nrest = 0
+    while head < size:
+        x = members[head]
+        head += 1
+        dx = row[x]
+        if dx >= bound:
+            return -1, 0
+        grows_one = False
+        for k in range(deg[x]):
+            y = nbr[x, k]
+            ry = row[y]
+            if ry == dx + 1:
+                if mark[y] < base and cand[y] == other:
+                    mark[y] = in_a
+                    for q in range(deg[y]):
+                        z = nbr[y, q]
+                        if row[z] == dx and mark[z] < in_a:
+                            mark[y] = base + _OUT
+                            break
+                    if mark[y] == in_a:
+                        members[size] = y
+                        size += 1
+            elif ry == dx:
+                if mark[y] < in_a:
+                    grows_one = True
+            elif ry == dx - 1 and mark[y] == one:
+                grows_one = True
+        if grows_one:
+            mark[x] = one
+        else:
+            rest[nrest] = x
+            nrest += 1
+    return size, nrest
+
+
+@njit(cache=True)
+def _resettle(
+    nbr: Any, deg: Any, row: Any, mark: Any, base: int, rest: Any, nrest: int, newd: Any,
+    lists: Any, bound: int,
+) -> tuple[int, int]:
+    """New distances of the nodes of A that grow by 2 or more; (settled, largest).
+
+    Their entries from the fixed part (outside A, or grown by one) can only be d + 2 or
+    d + 3, so two level-ordered lists replace a sort; they are merged with the BFS queue
+    (``lists[2]``), always settling the smallest tentative distance, and the sweep stops
+    before anything beyond ``bound``. Settled nodes get mark ``base + _DONE``.
+    """
+    in_a = base + _IN
+    one = base + _ONE
+    done = base + _DONE
+    n1 = 0
+    n2 = 0
+    for i in range(nrest):
+        x = rest[i]
+        best = UNREACHABLE
+        for k in range(deg[x]):
+            z = nbr[x, k]
+            mz = mark[z]
+            if mz < in_a:
+                cand = row[z] + 1
+            elif mz == one:
+                cand = row[z] + 2
+            else:
+                continue
+            if cand < best:
+                best = cand
+        newd[x] = best
+        if best == row[x] + 2:
+            lists[0, n1] = x
+            n1 += 1
+        elif best == row[x] + 3:
+            lists[1, n2] = x
+            n2 += 1
+    i1 = 0
+    i2 = 0
+    qh = 0
+    qt = 0
+    settled = 0
+    last = 0
+    while True:
+        while i1 < n1 and mark[lists[0, i1]] == done:
+            i1 += 1
+        while i2 < n2 and mark[lists[1, i2]] == done:
+            i2 += 1
+        while qh < qt and mark[lists[2, qh]] == done:
+            qh += 1
+        x = -1
+        d = UNREACHABLE
+        if i1 < n1:
+            x = lists[0, i1]
+            d = newd[x]
+        if i2 < n2 and newd[lists[1, i2]] < d:
+            x = lists[1, i2]
+            d = newd[x]
+        if qh < qt and newd[lists[2, qh]] < d:
+            x = lists[2, qh]
+            d = newd[x]
+        if d >= UNREACHABLE or d > bound:
+            break
+        mark[x] = done
+        settled += 1
+        last = d
+        for k in range(deg[x]):
+            z = nbr[x, k]
+            if mark[z] == in_a and newd[z] > d + 1:
+                newd[z] = d + 1
+                lists[2, qt] = z
+                qt += 1
+    return settled, last
+
+
+@njit(cache=True)
+def delete_link(
+    nbr: Any,
+    deg: Any,
+    dist: Any,
+    ecc: Any,
+    u: int,
+    v: int,
+    bound: int,
+    strict: bool,
+    commit: bool,
+) -> int:
+    """Delete link (u, v) and repair ``dist``/``ecc`` locally; see ``solvers.decremental``.
+
+    ``strict``: fail (return -1 and leave everything as it was) as soon as a distance
+    would exceed ``bound`` or become unreachable. ``commit=False``: only test, never write.
+    Returns the diameter of the graph without the link, -1 on failure, -2 when (u, v) is
+    not a link.
+    """
+    n = dist.shape[0]
+    diam = 0
+    for s in range(n):
+        if ecc[s] > diam:
+            diam = ecc[s]
+    if strict and diam > bound:
+        return -1
+    if not _unlink(nbr, deg, u, v):
+        return -2
+    _unlink(nbr, deg, v, u)
+
+    cand = _affected_sources(nbr, deg, dist, u, v)
+    # a changed pair (s, x) has s on one side (far endpoint v) and x on the other (far
+    # endpoint u), so sweeping the smaller side finds every change; the other side's
+    # rows are written through symmetry and never read in this call
+    side = 1 if np.sum(cand == 1) <= np.sum(cand == 2) else 2
+    far = v if side == 1 else u
+    limit = bound if strict else UNREACHABLE - 1
+    mark = np.full(n, -1, dtype=np.int32)
+    members = np.empty(n, dtype=np.int32)
+    rest = np.empty(n, dtype=np.int32)
+    newd = np.empty(n, dtype=np.int32)
+    lists = np.empty((3, n), dtype=np.int32)
+    log = np.empty((3, 4 * n + 16), dtype=np.int32)  # (row, column or -1 for ecc, old)
+    nlog = 0
+    ok = True
+    base = 0
+    for s in range(n):
+        if cand[s] != side:
+            continue
+        base += _STEP
+        row = dist[s]
+        size, nrest = _closure(
+            nbr, deg, row, far, mark, base, members, rest, limit, cand, 3 - side
+        )
+        if size < 0:
+            ok = False
+            break
+        last = row[members[size - 1]] + 1 if nrest < size else 0
+        if nrest > 0:
+            settled, far_rest = _resettle(
+                nbr, deg, row, mark, base, rest, nrest, newd, lists, limit
+            )
+            if settled < nrest:
+                if strict:
+                    ok = False
+                    break
+                far_rest = UNREACHABLE
+            last = max(last, far_rest)
+        if last > diam:
+            diam = last
+        if not commit:
+            continue
+        log = _grow(log, nlog + 2 * size + 1)
+        for i in range(size):
+            x = members[i]
+            mx = mark[x] - base
+            nd = row[x] + 1 if mx == _ONE else (newd[x] if mx == _DONE else UNREACHABLE)
+            log[0, nlog] = s
+            log[1, nlog] = x
+            log[2, nlog] = row[x]
+            nlog += 1
+            row[x] = nd
+            dist[x, s] = nd
+            if nd > ecc[x]:
+                log[0, nlog] = x
+                log[1, nlog] = -1
+                log[2, nlog] = ecc[x]
+                nlog += 1
+                ecc[x] = nd
+        if last > ecc[s]:
+            log[0, nlog] = s
+            log[1, nlog] = -1
+            log[2, nlog] = ecc[s]
+            nlog += 1
+            ecc[s] = last
+
+    if ok and commit:
+        return diam
+    # undo, latest first; the link goes back at the end of both rows
+    for i in range(nlog - 1, -1, -1):
+        a = log[0, i]
+        b = log[1, i]
+        if b < 0:
+            ecc[a] = log[2, i]
+        else:
+            dist[a, b] = log[2, i]
+            dist[b, a] = log[2, i]
+    nbr[u, deg[u]] = v
+    deg[u] += 1
+    nbr[v, deg[v]] = u
+    deg[v] += 1
+    return diam if ok else -1

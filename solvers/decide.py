@@ -1,0 +1,234 @@
+"""One entry point, :func:`decide`, over a registry of methods.
+
+``decide`` validates the problem and the options, scores every base and candidate link once,
+hands the scored problem to the method, then builds the :class:`~solvers.decision.Decision`
+the same way for every method: costs and diameters before and after, the re-elected central
+node (Part C of Algorithm 1) and its fallback, and a final check of the claimed status, so
+that no method can return a decision that was not verified.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from .decision import Decision, Status, Timings, relative_gap
+from .errors import UnknownMethodError, UnknownOptionError
+from .graph import UNREACHABLE, central_node, eccentricities, hop_distances
+from .methods.base import DecisionContext, MethodFn, MethodResult, MethodSpec, OptionSpec
+from .methods.greedy import GREEDY_OPTIONS, greedy
+from .methods.mst import MST_DIAMETER_OPTIONS, mst, mst_diameter
+from .problem import Problem
+from .scores import READINGS, SCORE_METHODS, link_scores
+
+__all__ = ["COMMON_OPTIONS", "METHODS", "decide", "method_options", "register_method"]
+
+COMMON_OPTIONS: dict[str, OptionSpec] = {
+    "reading": OptionSpec(
+        "uniform", str, "Reading of the score measure: 'uniform' or 'interval'.", READINGS
+    ),
+    "score_method": OptionSpec(
+        "exact",
+        str,
+        "'exact' closed forms / smoothed QMC, or the paper's 'montecarlo'.",
+        SCORE_METHODS,
+    ),
+    "score_samples": OptionSpec(
+        256,
+        int,
+        "Samples per region (exact, intersections) or per link (montecarlo).",
+        minimum=1,
+    ),
+    "seed": OptionSpec(0, int, "Seed of every random choice; same input and seed, same answer."),
+    "central_node_rule": OptionSpec(
+        "reelect",
+        str,
+        "'reelect' the central node after the decision (Method A) or keep it 'fixed' (Method D).",
+        ("reelect", "fixed"),
+    ),
+    "validate": OptionSpec(True, bool, "Validate the problem before solving."),
+}
+
+#: The registry: method name -> specification. Later methods register beside these.
+METHODS: dict[str, MethodSpec] = {}
+
+
+def register_method(
+    name: str, fn: MethodFn, summary: str, options: Mapping[str, OptionSpec] | None = None
+) -> None:
+    """Add a method to the registry under ``name`` (replacing one of the same name)."""
+    METHODS[name] = MethodSpec(name, fn, summary, dict(options or {}))
+
+
+register_method(
+    "greedy",
+    greedy,
+    "Algorithm 1: greedy deletions under connectivity, diameter and budget "
+    "tests, then confident additions.",
+    GREEDY_OPTIONS,
+)
+register_method("mst", mst, "Method B: minimum spanning tree of the estimated costs.")
+register_method(
+    "mst_diameter",
+    mst_diameter,
+    "Method C: MST repaired to meet the diameter bound.",
+    MST_DIAMETER_OPTIONS,
+)
+
+
+def method_options(method: str) -> dict[str, OptionSpec]:
+    """Every option ``method`` accepts (common ones first) with its specification."""
+    if method not in METHODS:
+        raise UnknownMethodError(method, sorted(METHODS))
+    return {**COMMON_OPTIONS, **METHODS[method].options}
+
+
+def _resolve_options(method: str, given: Mapping[str, Any]) -> dict[str, Any]:
+    specs = method_options(method)
+    options: dict[str, Any] = {}
+    for name, value in given.items():
+        if name not in specs:
+            raise UnknownOptionError(method, name, f"not an option; accepted: {sorted(specs)}")
+        error = specs[name].check(value)
+        if error:
+            raise UnknownOptionError(method, name, error)
+        options[name] = value
+    for name, spec in specs.items():
+        options.setdefault(name, spec.default)
+    return options
+
+
+def decide(problem: Problem, method: str = "greedy", **options: Any) -> Decision:
+    """Decide which links to delete (E_d) and add (E_f), and the next central node.
+
+    Parameters
+    ----------
+    problem : Problem
+        Graph, regions and parameters of this decision period.
+    method : str
+        A registered method: ``"greedy"`` (Algorithm 1), ``"mst"`` (Method B),
+        ``"mst_diameter"`` (Method C), and any added later (see :data:`METHODS`).
+    **options
+        The common options (:data:`COMMON_OPTIONS`) and the method's own
+        (:func:`method_options`). An unknown option raises :class:`UnknownOptionError`.
+
+    Returns
+    -------
+    Decision
+        The same type for every method, with a documented :class:`Status`.
+
+    Examples
+    --------
+    >>> from solvers.examples import example_problem
+    >>> d = decide(example_problem(), "greedy")
+    >>> d.status.value, d.diameter_after_deletion <= 8
+    ('FEASIBLE', True)
+    """
+    if method not in METHODS:
+        raise UnknownMethodError(method, sorted(METHODS))
+    opts = _resolve_options(method, options)
+    t_start = time.perf_counter()
+    if opts["validate"]:
+        problem.validate()
+    idx = problem.indexed(validated=True)
+    par = idx.parameters
+    t_score = time.perf_counter()
+    pairs = np.concatenate([idx.links, idx.candidate_links])
+    scores = link_scores(
+        idx.regions,
+        pairs,
+        par.communication_radius,
+        par.rho_m,
+        par.alpha,
+        par.c_max,
+        reading=opts["reading"],
+        method=opts["score_method"],
+        samples=opts["score_samples"],
+        seed=opts["seed"],
+    )
+    m = len(idx.links)
+    split = [_take(scores, slice(0, m)), _take(scores, slice(m, None))]
+    scoring = time.perf_counter() - t_score
+    ctx = DecisionContext(idx, split[0], split[1], opts)
+    result = METHODS[method].fn(ctx)
+    return _finish(problem, ctx, result, method, opts, scoring, t_start)
+
+
+def _take(scores: Any, part: slice) -> Any:
+    return type(scores)(**{k: v[part] for k, v in vars(scores).items()})
+
+
+def _finish(
+    problem: Problem,
+    ctx: DecisionContext,
+    result: MethodResult,
+    method: str,
+    opts: Mapping[str, Any],
+    scoring: float,
+    t_start: float,
+) -> Decision:
+    """Part C and the common bookkeeping; verifies the method's claimed status."""
+    idx = ctx.problem
+    par = idx.parameters
+    n, links = idx.n, idx.links
+    cost = ctx.link_cost
+    kept = links[~result.deleted]
+    added = ctx.problem.candidate_links[result.added]
+    dist_before = hop_distances(n, links)
+    dist_kept = hop_distances(n, kept)
+    dist_after = hop_distances(n, np.concatenate([kept, added])) if len(added) else dist_kept
+    ecc_kept, ecc_after = eccentricities(dist_kept), eccentricities(dist_after)
+    current = idx.central_node
+    if opts["central_node_rule"] == "fixed":
+        new_central = fallback = current
+    else:
+        fallback = central_node(ecc_kept, current)
+        new_central = central_node(ecc_after, current)
+    cost_kept = float(cost[~result.deleted].sum())
+    cost_added = float(ctx.candidate_scores.estimated_cost[result.added].sum())
+    diameter_kept = int(ecc_kept.max())
+    budget_met = cost_kept <= par.budget - par.budget_margin + 1e-9
+    status, message = result.status, result.message
+    if status in (Status.OPTIMAL, Status.FEASIBLE):
+        problem_found = _violation(diameter_kept, par.diameter_bound, budget_met)
+        if problem_found:
+            status, message = Status.NO_SOLUTION_FOUND, problem_found
+    total = time.perf_counter() - t_start
+    return Decision(
+        deleted_links=tuple(problem.link_labels(links[result.deleted])),
+        added_links=tuple(problem.link_labels(added)),
+        central_node=problem.nodes[new_central],
+        fallback_central_node=problem.nodes[fallback],
+        cost_before=float(cost.sum()),
+        cost_after_deletion=cost_kept,
+        cost_after=cost_kept + cost_added,
+        diameter_before=int(eccentricities(dist_before).max()),
+        diameter_after_deletion=diameter_kept,
+        diameter_after=int(ecc_after.max()),
+        budget_met=budget_met,
+        method=method,
+        status=status,
+        limit=result.limit,
+        message=message,
+        objective=result.objective,
+        bound=result.bound,
+        gap=relative_gap(result.objective, result.bound),
+        timings=Timings(
+            scoring=scoring, build=result.build_seconds, solve=result.solve_seconds, total=total
+        ),
+        options={k: v for k, v in opts.items() if k != "validate"},
+    )
+
+
+def _violation(diameter: int, bound: int, budget_met: bool) -> str:
+    """Why a decision claimed feasible is not, or '' when it is."""
+    if diameter >= UNREACHABLE:
+        return "the graph after deletion is disconnected"
+    if diameter > bound:
+        return f"the graph after deletion has diameter {diameter} > diameter_bound {bound}"
+    if not budget_met:
+        return "the estimated cost after deletion exceeds budget - budget_margin"
+    return ""

@@ -1,0 +1,122 @@
+"""The one result type every method returns.
+
+Modelled on OR-Tools MathOpt: *why* a method stopped (:class:`Status`) is kept apart from
+*which limit* (if any) stopped it (:class:`Limit`); the objective is given with the best
+known lower bound and the relative gap between them.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from .problem import Link, Node
+
+__all__ = ["Decision", "Limit", "Status", "Timings", "relative_gap"]
+
+
+class Status(enum.StrEnum):
+    """How a method ended.
+
+    OPTIMAL
+        The decision is feasible and proven optimal (within the requested gap).
+    FEASIBLE
+        The decision meets every constraint (connectivity, diameter bound, budget) but is
+        not proven optimal; heuristics always end here when they succeed.
+    INFEASIBLE
+        No decision can meet the constraints (e.g. the base graph's diameter already exceeds
+        the bound); ``message`` says which.
+    NO_SOLUTION_FOUND
+        The method found no decision meeting every constraint, without proving that none
+        exists. Heuristics still return their best effort (flagged by ``budget_met``); exact
+        methods return no deletion.
+    NUMERICAL_ERROR
+        A solver failed numerically.
+    """
+
+    OPTIMAL = "OPTIMAL"
+    FEASIBLE = "FEASIBLE"
+    INFEASIBLE = "INFEASIBLE"
+    NO_SOLUTION_FOUND = "NO_SOLUTION_FOUND"
+    NUMERICAL_ERROR = "NUMERICAL_ERROR"
+
+
+class Limit(enum.StrEnum):
+    """Which limit stopped a method early (NONE when it ran to completion)."""
+
+    NONE = "NONE"
+    TIME = "TIME"
+    ITERATION = "ITERATION"
+    OTHER = "OTHER"
+
+
+@dataclass(frozen=True)
+class Timings:
+    """Wall-clock seconds: scoring the links, building a model, solving, and in total."""
+
+    scoring: float = 0.0
+    build: float = 0.0
+    solve: float = 0.0
+    total: float = 0.0
+
+
+@dataclass(frozen=True)
+class Decision:
+    """What the central node broadcasts, with the evidence for it.
+
+    Attributes
+    ----------
+    deleted_links, added_links : tuple of links
+        E_d (a subset of the base links) and E_f (candidate links, disjoint from the base).
+    central_node : node
+        Central node of ``(E - E_d) + E_f``, the graph once every addition confirms.
+    fallback_central_node : node
+        Central node of ``E - E_d``, to use if no addition confirms.
+    cost_before, cost_after_deletion, cost_after : float
+        Estimated total cost of ``E``, ``E - E_d`` and ``(E - E_d) + E_f``.
+    diameter_before, diameter_after_deletion, diameter_after : int
+        Hop diameters of the same three graphs.
+    budget_met : bool
+        Whether ``cost_after_deletion <= budget - budget_margin``.
+    objective, bound, gap : float or None
+        The method's objective value, the best known lower bound on it, and their
+        relative gap (None when unknown).
+    """
+
+    deleted_links: tuple[Link, ...]
+    added_links: tuple[Link, ...]
+    central_node: Node
+    fallback_central_node: Node
+    cost_before: float
+    cost_after_deletion: float
+    cost_after: float
+    diameter_before: int
+    diameter_after_deletion: int
+    diameter_after: int
+    budget_met: bool
+    method: str
+    status: Status
+    limit: Limit = Limit.NONE
+    message: str = ""
+    objective: float | None = None
+    bound: float | None = None
+    gap: float | None = None
+    timings: Timings = field(default_factory=Timings)
+    options: Mapping[str, Any] = field(default_factory=dict)
+
+    @property
+    def feasible(self) -> bool:
+        """Whether the decision meets every constraint."""
+        return self.status in (Status.OPTIMAL, Status.FEASIBLE)
+
+
+def relative_gap(objective: float | None, bound: float | None) -> float | None:
+    """``(objective - bound) / max(|objective|, 1e-9)``, 0 when both are 0, None if unknown."""
+    if objective is None or bound is None or not math.isfinite(objective):
+        return None
+    if abs(objective - bound) <= 1e-12:
+        return 0.0
+    return max(0.0, (objective - bound) / max(abs(objective), 1e-9))

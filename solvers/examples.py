@@ -1,0 +1,147 @@
+"""Built-in and generated problems: random geometric teams with known true positions.
+
+:func:`random_team` draws a team in 2-D or 3-D whose communication graph (all pairs within
+R) has a prescribed average degree, and a connected base graph inside it (a random spanning
+tree plus random further links up to the base degree); the remaining communication pairs
+are the candidate links. :func:`ball_regions` gives every node a ball region that contains
+its true position. The same seed always gives the same team.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.sparse import coo_array
+from scipy.sparse.csgraph import connected_components, minimum_spanning_tree
+from scipy.spatial.distance import pdist, squareform
+
+from .geometry import Region
+from .graph import diameter, hop_distances
+from .problem import Parameters, Problem
+
+__all__ = ["Team", "ball_regions", "example_problem", "random_problem", "random_team"]
+
+
+@dataclass(frozen=True)
+class Team:
+    """A generated team: true positions (R = 1), base links and candidate links."""
+
+    positions: NDArray[np.float64]
+    links: NDArray[np.int64]
+    candidate_links: NDArray[np.int64]
+    central_node: int
+
+    @property
+    def n(self) -> int:
+        return len(self.positions)
+
+
+def random_team(
+    n: int,
+    comm_degree: float = 8.0,
+    base_degree: float = 6.0,
+    dim: int = 3,
+    seed: int = 0,
+    max_tries: int = 200,
+) -> Team:
+    """A team whose communication graph is connected with average degree ``comm_degree``.
+
+    Positions are uniform in a unit cube, then scaled so that the pair at the
+    ``comm_degree * n / 2``-th smallest distance is exactly ``R = 1`` apart.
+
+    Examples
+    --------
+    >>> team = random_team(30, seed=1)
+    >>> team.n, round(2 * (len(team.links) + len(team.candidate_links)) / team.n)
+    (30, 8)
+    """
+    rng = np.random.default_rng(seed)
+    n_comm = round(comm_degree * n / 2)
+    n_base = round(base_degree * n / 2)
+    for _ in range(max_tries):
+        pos = rng.random((n, dim))
+        d = pdist(pos)
+        k = min(n_comm, len(d)) - 1
+        radius = np.partition(d, k)[k]
+        pos /= radius
+        dist = squareform(d / radius)
+        iu, ju = np.triu_indices(n, 1)
+        within = dist[iu, ju] <= 1.0 + 1e-12
+        comm = np.stack([iu[within], ju[within]], axis=1)
+        graph = coo_array((np.ones(len(comm)), (comm[:, 0], comm[:, 1])), shape=(n, n))
+        if connected_components(graph, directed=False)[0] != 1:
+            continue
+        # A random spanning tree: the MST of random weights.
+        w = rng.random(len(comm)) + 1.0
+        tree = minimum_spanning_tree(coo_array((w, (comm[:, 0], comm[:, 1])), shape=(n, n)))
+        t = tree.tocoo()
+        in_tree = set(
+            zip(np.minimum(t.row, t.col).tolist(), np.maximum(t.row, t.col).tolist(), strict=True)
+        )
+        tree_mask = np.array([(int(i), int(j)) in in_tree for i, j in comm])
+        extra = rng.permutation(np.flatnonzero(~tree_mask))[: max(0, n_base - (n - 1))]
+        base_mask = tree_mask.copy()
+        base_mask[extra] = True
+        links, cands = comm[base_mask], comm[~base_mask]
+        ecc = hop_distances(n, links).max(axis=1)
+        return Team(pos, links, cands, int(np.argmin(ecc)))
+    raise RuntimeError(f"no connected team of {n} nodes found in {max_tries} tries")
+
+
+def ball_regions(
+    positions: NDArray[np.float64],
+    min_radius: float = 0.02,
+    max_radius: float = 0.15,
+    seed: int = 0,
+) -> list[Region]:
+    """A ball per node, of random radius, containing the node's true position."""
+    rng = np.random.default_rng(seed)
+    n, dim = positions.shape
+    radii = min_radius + (max_radius - min_radius) * rng.random(n)
+    direction = rng.normal(size=(n, dim))
+    direction /= np.linalg.norm(direction, axis=1, keepdims=True)
+    offset = direction * (radii * rng.random(n) ** (1.0 / dim))[:, None]
+    centres = positions + offset
+    return [Region.ball(centres[i], float(radii[i])) for i in range(n)]
+
+
+def random_problem(
+    n: int,
+    seed: int = 0,
+    dim: int = 3,
+    diameter_slack: int | None = 2,
+    parameters: Parameters | None = None,
+    comm_degree: float = 8.0,
+    base_degree: float = 6.0,
+) -> tuple[Problem, Team]:
+    """A random problem with ball regions, and the team it came from.
+
+    ``diameter_bound`` is the base graph's diameter plus ``diameter_slack`` unless
+    ``diameter_slack`` is None (then ``parameters.diameter_bound`` is kept).
+    """
+    team = random_team(n, comm_degree, base_degree, dim=dim, seed=seed)
+    par = parameters or Parameters(cost_threshold=0.02)
+    if diameter_slack is not None:
+        par = replace(par, diameter_bound=diameter(hop_distances(n, team.links)) + diameter_slack)
+    problem = Problem(
+        nodes=list(range(n)),
+        links=[tuple(e) for e in team.links.tolist()],
+        candidate_links=[tuple(e) for e in team.candidate_links.tolist()],
+        central_node=team.central_node,
+        regions=ball_regions(team.positions, seed=seed + 1),
+        parameters=par,
+    )
+    return problem, team
+
+
+def example_problem() -> Problem:
+    """The built-in example: 20 robots in 3-D, ball regions, diameter bound 8."""
+    problem, _ = random_problem(
+        20,
+        seed=7,
+        diameter_slack=None,
+        parameters=Parameters(diameter_bound=8, cost_threshold=0.02),
+    )
+    return problem

@@ -1,0 +1,246 @@
+"""Hop distances, eccentricities, diameter, central node, connectivity and bridges.
+
+Nodes are the integers ``0 .. n-1``; links are an ``(m, 2)`` integer array of undirected
+links (either orientation, no self-loops, no duplicates). Hop distances are ``int32``, with
+:data:`UNREACHABLE` for pairs in different components, so the eccentricity of a node of a
+disconnected graph, and the diameter of that graph, are :data:`UNREACHABLE` as well.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.sparse import csr_array
+from scipy.sparse.csgraph import connected_components, shortest_path
+
+from . import _kernels
+from ._kernels import UNREACHABLE
+from .errors import InvalidProblemError
+
+__all__ = [
+    "UNREACHABLE",
+    "adjacency",
+    "bridges",
+    "central_node",
+    "diameter",
+    "eccentricities",
+    "hop_distances",
+    "is_connected",
+]
+
+
+def _check_graph(n: int, links: ArrayLike) -> NDArray[np.int64]:
+    """Return ``links`` as an ``(m, 2)`` int64 array after shape and range checks."""
+    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 0:
+        raise InvalidProblemError("n", f"number of nodes must be a non-negative integer, got {n!r}")
+    arr = np.asarray(links)
+    if arr.size == 0:
+        return np.zeros((0, 2), dtype=np.int64)
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise InvalidProblemError("links", f"expected an (m, 2) array, got shape {arr.shape}")
+    if not np.issubdtype(arr.dtype, np.integer):
+        raise InvalidProblemError("links", f"node ids must be integers, got dtype {arr.dtype}")
+    if arr.min() < 0 or arr.max() >= n:
+        raise InvalidProblemError("links", f"node ids must lie in [0, {n - 1}]")
+    return arr.astype(np.int64, copy=False)
+
+
+def _arcs(n: int, links: NDArray[np.int64]) -> tuple[NDArray[np.int64], ...]:
+    """Both orientations of every link, sorted by tail: (indptr, heads, link ids, tails)."""
+    m = links.shape[0]
+    tails = np.concatenate([links[:, 0], links[:, 1]])
+    heads = np.concatenate([links[:, 1], links[:, 0]])
+    ids = np.concatenate([np.arange(m), np.arange(m)])
+    order = np.argsort(tails, kind="stable")
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(tails, minlength=n), out=indptr[1:])
+    return indptr, heads[order], ids[order], tails[order]
+
+
+def adjacency(n: int, links: ArrayLike) -> csr_array:
+    """Symmetric 0/1 adjacency matrix (float64 entries, ready for ``csgraph`` and Laplacians).
+
+    Parameters
+    ----------
+    n : int
+        Number of nodes.
+    links : array_like of int, shape (m, 2)
+        Undirected links.
+
+    Returns
+    -------
+    scipy.sparse.csr_array
+        ``A[i, j] = A[j, i] = 1`` for every link (i, j).
+
+    Examples
+    --------
+    >>> adjacency(3, [[0, 1], [2, 1]]).toarray().astype(int).tolist()
+    [[0, 1, 0], [1, 0, 1], [0, 1, 0]]
+    """
+    arr = _check_graph(n, links)
+    indptr, heads, _, _ = _arcs(n, arr)
+    data = np.ones(heads.shape[0], dtype=np.float64)
+    mat = csr_array((data, heads, indptr), shape=(n, n))
+    mat.sort_indices()
+    return mat
+
+
+def hop_distances(
+    n: int, links: ArrayLike, sources: ArrayLike | None = None
+) -> NDArray[np.int32]:
+    """Breadth-first hop counts (``scipy.sparse.csgraph``), all pairs or rows of ``sources``.
+
+    Parameters
+    ----------
+    n : int
+        Number of nodes.
+    links : array_like of int, shape (m, 2)
+        Undirected links.
+    sources : array_like of int, optional
+        Rows to compute; all nodes when omitted.
+
+    Returns
+    -------
+    ndarray of int32, shape (len(sources), n)
+        ``d[k, j]`` = hops from ``sources[k]`` to ``j``; :data:`UNREACHABLE` when disconnected.
+
+    Examples
+    --------
+    >>> hop_distances(4, [[0, 1], [1, 2]]).tolist()[0] == [0, 1, 2, UNREACHABLE]
+    True
+    """
+    rows = np.arange(n) if sources is None else np.atleast_1d(np.asarray(sources, dtype=np.int64))
+    if rows.size and (rows.min() < 0 or rows.max() >= n):
+        raise InvalidProblemError("sources", f"node ids must lie in [0, {n - 1}]")
+    if rows.size == 0 or n == 0:
+        return np.zeros((rows.size, n), dtype=np.int32)
+    hops = shortest_path(adjacency(n, links), directed=False, unweighted=True, indices=rows)
+    out = np.full(hops.shape, UNREACHABLE, dtype=np.int32)
+    finite = np.isfinite(hops)
+    out[finite] = hops[finite]
+    return out
+
+
+def eccentricities(dist: NDArray[np.integer]) -> NDArray[np.int32]:
+    """Eccentricity of each node: the row maxima of the hop matrix.
+
+    Parameters
+    ----------
+    dist : ndarray of int, shape (n, n)
+        Hop distances, e.g. from :func:`hop_distances`.
+
+    Returns
+    -------
+    ndarray of int32, shape (n,)
+        :data:`UNREACHABLE` for every node when the graph is disconnected.
+
+    Examples
+    --------
+    >>> eccentricities(hop_distances(3, [[0, 1], [1, 2]])).tolist()
+    [2, 1, 2]
+    """
+    dist = np.asarray(dist)
+    if dist.shape[0] == 0:
+        return np.zeros(0, dtype=np.int32)
+    return dist.max(axis=1).astype(np.int32, copy=False)
+
+
+def diameter(dist: NDArray[np.integer]) -> int:
+    """Diameter: the largest hop distance (0 for fewer than two nodes).
+
+    Parameters
+    ----------
+    dist : ndarray of int, shape (n, n)
+        Hop distances.
+
+    Returns
+    -------
+    int
+        :data:`UNREACHABLE` when the graph is disconnected.
+
+    Examples
+    --------
+    >>> diameter(hop_distances(4, [[0, 1], [1, 2], [2, 3]]))
+    3
+    """
+    dist = np.asarray(dist)
+    return int(dist.max()) if dist.size else 0
+
+
+def central_node(ecc: NDArray[np.integer], current: int | None = None) -> int:
+    """Node of least eccentricity, with a deterministic tie rule.
+
+    Parameters
+    ----------
+    ecc : ndarray of int, shape (n,)
+        Eccentricities, n >= 1.
+    current : int, optional
+        The present central node; it is kept when it is among the minimisers, so the
+        role does not move between equally good nodes.
+
+    Returns
+    -------
+    int
+        ``current`` if it minimises the eccentricity, else the lowest minimising index.
+
+    Examples
+    --------
+    >>> ecc = np.array([2, 1, 1, 2])
+    >>> central_node(ecc), central_node(ecc, current=2), central_node(ecc, current=3)
+    (1, 2, 1)
+    """
+    ecc = np.asarray(ecc)
+    if ecc.size == 0:
+        raise InvalidProblemError("ecc", "the central node of an empty graph is undefined")
+    best = int(np.argmin(ecc))
+    if current is not None:
+        if not 0 <= current < ecc.size:
+            raise InvalidProblemError("current", f"node {current} is not in [0, {ecc.size - 1}]")
+        if ecc[current] == ecc[best]:
+            return int(current)
+    return best
+
+
+def is_connected(n: int, links: ArrayLike) -> bool:
+    """Whether every pair of nodes is joined by a path (true for n <= 1).
+
+    Examples
+    --------
+    >>> is_connected(3, [[0, 1]]), is_connected(3, [[0, 1], [1, 2]])
+    (False, True)
+    """
+    if n <= 1:
+        _check_graph(n, links)
+        return True
+    count = connected_components(adjacency(n, links), directed=False, return_labels=False)
+    return int(count) == 1
+
+
+def bridges(n: int, links: ArrayLike) -> NDArray[np.bool_]:
+    """Mask of the links whose removal disconnects their component (iterative, O(n + m)).
+
+    A link keeps the graph connected when deleted exactly when it is not a bridge, which
+    replaces the paper's Laplacian test (lambda_2 > 0) for single deletions.
+
+    Parameters
+    ----------
+    n : int
+        Number of nodes.
+    links : array_like of int, shape (m, 2)
+        Undirected links.
+
+    Returns
+    -------
+    ndarray of bool, shape (m,)
+        True where the link is a bridge.
+
+    Examples
+    --------
+    >>> bridges(4, [[0, 1], [1, 2], [2, 0], [2, 3]]).tolist()
+    [False, False, False, True]
+    """
+    arr = _check_graph(n, links)
+    if arr.shape[0] == 0:
+        return np.zeros(0, dtype=np.bool_)
+    indptr, heads, ids, _ = _arcs(n, arr)
+    return np.asarray(_kernels.bridge_mask(indptr, heads, ids, arr.shape[0]), dtype=np.bool_)

@@ -1,0 +1,187 @@
+"""Interchange formats: plain JSON-ready dicts and networkx graphs.
+
+The dict form is the one the CLI reads and writes, and the shape the HTTP service uses:
+points are objects ``{"x": .., "y": .., "z": ..}`` (``z`` omitted for planar teams) and
+regions a tagged union on ``"kind"`` (``"ball"`` or ``"ball_intersection"``).
+
+In the networkx form, every node carries its region in the ``region`` attribute and every
+edge a ``kind`` attribute, ``"base"`` or ``"candidate"``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import networkx as nx
+import numpy as np
+
+from .decision import Decision
+from .errors import InvalidProblemError
+from .geometry import Region
+from .problem import Node, Parameters, Problem
+
+__all__ = [
+    "decision_to_dict",
+    "from_networkx",
+    "point_from_dict",
+    "point_to_dict",
+    "problem_from_dict",
+    "problem_to_dict",
+    "region_from_dict",
+    "region_to_dict",
+    "to_networkx",
+]
+
+_AXES = ("x", "y", "z")
+
+
+def point_to_dict(point: Sequence[float]) -> dict[str, float]:
+    return {axis: float(v) for axis, v in zip(_AXES, point, strict=False)}
+
+
+def point_from_dict(data: Mapping[str, Any], field: str, dim: int | None = None) -> list[float]:
+    """``{x, y[, z]}`` to a coordinate list; ``z`` defaults to 0 when ``dim`` is 3."""
+    if not isinstance(data, Mapping):
+        raise InvalidProblemError(field, "a point is an object {x, y, z}")
+    unknown = set(data) - set(_AXES)
+    if unknown:
+        raise InvalidProblemError(field, f"unknown coordinate(s) {sorted(unknown)}")
+    for axis in ("x", "y"):
+        if axis not in data:
+            raise InvalidProblemError(f"{field}.{axis}", "missing coordinate")
+    want = dim or (3 if "z" in data else 2)
+    coords = [data.get(axis, 0.0) for axis in _AXES[:want]]
+    for axis, v in zip(_AXES, coords, strict=False):
+        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+            raise InvalidProblemError(f"{field}.{axis}", f"must be a finite number, got {v!r}")
+    return [float(v) for v in coords]
+
+
+def region_to_dict(region: Region) -> dict[str, Any]:
+    if region.n_balls == 1:
+        return {
+            "kind": "ball",
+            "centre": point_to_dict(region.centres[0]),
+            "radius": float(region.radii[0]),
+        }
+    return {
+        "kind": "ball_intersection",
+        "balls": [
+            {"centre": point_to_dict(c), "radius": float(r)}
+            for c, r in zip(region.centres, region.radii, strict=True)
+        ],
+    }
+
+
+def region_from_dict(data: Mapping[str, Any], field: str, dim: int | None = None) -> Region:
+    kind = data.get("kind") if isinstance(data, Mapping) else None
+    if kind == "ball":
+        balls = [data]
+    elif kind == "ball_intersection":
+        balls = data.get("balls") or []
+        if not balls:
+            raise InvalidProblemError(f"{field}.balls", "at least one ball is required")
+    else:
+        raise InvalidProblemError(f"{field}.kind", "must be 'ball' or 'ball_intersection'")
+    centres, radii = [], []
+    for k, ball in enumerate(balls):
+        where = field if kind == "ball" else f"{field}.balls[{k}]"
+        centres.append(point_from_dict(ball.get("centre") or {}, f"{where}.centre", dim))
+        radius = ball.get("radius")
+        if isinstance(radius, bool) or not isinstance(radius, int | float):
+            raise InvalidProblemError(f"{where}.radius", "must be a number")
+        radii.append(float(radius))
+    return Region(np.array(centres), np.array(radii))
+
+
+def problem_to_dict(problem: Problem) -> dict[str, Any]:
+    return {
+        "nodes": list(problem.nodes),
+        "links": [list(e) for e in problem.links],
+        "candidate_links": [list(e) for e in problem.candidate_links],
+        "central_node": problem.central_node,
+        "regions": [region_to_dict(r) for r in problem.regions],
+        "parameters": dataclasses.asdict(problem.parameters),
+    }
+
+
+def problem_from_dict(data: Mapping[str, Any]) -> Problem:
+    """Build (but do not validate) a problem from its dict form."""
+    for key in ("nodes", "links", "central_node", "regions"):
+        if key not in data:
+            raise InvalidProblemError(key, "missing field")
+    known = {"nodes", "links", "candidate_links", "central_node", "regions", "parameters"}
+    extra = set(data) - known
+    if extra:
+        raise InvalidProblemError(sorted(extra)[0], "unknown field")
+    regions_in = data["regions"]
+    first = regions_in[0] if regions_in else {}
+    centre = first.get("centre") or (first.get("balls") or [{}])[0].get("centre") or {}
+    dim = 3 if "z" in centre else 2
+    regions = [region_from_dict(r, f"regions[{k}]", dim) for k, r in enumerate(regions_in)]
+    par_in = dict(data.get("parameters") or {})
+    names = {f.name for f in dataclasses.fields(Parameters)}
+    for key in par_in:
+        if key not in names:
+            raise InvalidProblemError(f"parameters.{key}", "unknown parameter")
+    links = [_link(e, f"links[{k}]") for k, e in enumerate(data["links"])]
+    cands = [
+        _link(e, f"candidate_links[{k}]") for k, e in enumerate(data.get("candidate_links", []))
+    ]
+    return Problem(
+        nodes=list(data["nodes"]),
+        links=links,
+        candidate_links=cands,
+        central_node=data["central_node"],
+        regions=regions,
+        parameters=Parameters(**par_in),
+    )
+
+
+def _link(value: Any, field: str) -> tuple[Node, Node]:
+    if not isinstance(value, list | tuple) or len(value) != 2:
+        raise InvalidProblemError(field, "a link is a pair of nodes [u, v]")
+    return (value[0], value[1])
+
+
+def decision_to_dict(decision: Decision) -> dict[str, Any]:
+    out = dataclasses.asdict(decision)
+    out["deleted_links"] = [list(e) for e in decision.deleted_links]
+    out["added_links"] = [list(e) for e in decision.added_links]
+    out["status"] = decision.status.value
+    out["limit"] = decision.limit.value
+    out["options"] = dict(decision.options)
+    return out
+
+
+def to_networkx(problem: Problem) -> nx.Graph:
+    """The problem as a graph: node attribute ``region``, edge attribute ``kind``."""
+    g = nx.Graph(central_node=problem.central_node, parameters=problem.parameters)
+    for v, region in zip(problem.nodes, problem.regions, strict=True):
+        g.add_node(v, region=region)
+    g.add_edges_from(problem.candidate_links, kind="candidate")
+    g.add_edges_from(problem.links, kind="base")
+    return g
+
+
+def from_networkx(
+    graph: nx.Graph, central_node: Node | None = None, parameters: Parameters | None = None
+) -> Problem:
+    """Inverse of :func:`to_networkx`; graph attributes fill what is not given."""
+    nodes = list(graph.nodes)
+    missing = [v for v in nodes if "region" not in graph.nodes[v]]
+    if missing:
+        raise InvalidProblemError("regions", f"node {missing[0]!r} has no 'region' attribute")
+    base = [(u, v) for u, v, k in graph.edges(data="kind", default="base") if k == "base"]
+    cand = [(u, v) for u, v, k in graph.edges(data="kind", default="base") if k == "candidate"]
+    return Problem(
+        nodes=nodes,
+        links=base,
+        candidate_links=cand,
+        central_node=graph.graph.get("central_node") if central_node is None else central_node,
+        regions=[graph.nodes[v]["region"] for v in nodes],
+        parameters=parameters or graph.graph.get("parameters") or Parameters(),
+    )

@@ -1,0 +1,94 @@
+"""What a method receives and returns, and how its options are declared.
+
+A method is a function ``(DecisionContext) -> MethodResult`` registered with a
+:class:`MethodSpec`. The context carries the indexed problem with every score already
+computed, so methods only decide; :func:`solvers.decide` turns their raw result into the
+common :class:`~solvers.decision.Decision` and checks it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..decision import Limit, Status
+from ..problem import IndexedProblem
+from ..scores import LinkScores
+
+__all__ = ["DecisionContext", "MethodFn", "MethodResult", "MethodSpec", "OptionSpec"]
+
+
+@dataclass(frozen=True)
+class OptionSpec:
+    """One option of a method: its default, accepted type and (optionally) allowed values."""
+
+    default: Any
+    kind: type | tuple[type, ...]
+    doc: str
+    choices: tuple[Any, ...] | None = None
+    minimum: float | None = None
+
+    def check(self, value: Any) -> str | None:
+        """An error message when ``value`` is not acceptable, else None."""
+        kinds = self.kind if isinstance(self.kind, tuple) else (self.kind,)
+        if isinstance(value, bool) and bool not in kinds:
+            return f"expected {self._kind_name()}, got a boolean"
+        if not (isinstance(value, kinds) or (float in kinds and isinstance(value, int))):
+            return f"expected {self._kind_name()}, got {type(value).__name__}"
+        if self.choices is not None and value not in self.choices:
+            return f"must be one of {list(self.choices)}, got {value!r}"
+        if self.minimum is not None and isinstance(value, int | float) and value < self.minimum:
+            return f"must be >= {self.minimum}, got {value!r}"
+        return None
+
+    def _kind_name(self) -> str:
+        kinds = self.kind if isinstance(self.kind, tuple) else (self.kind,)
+        return " or ".join("null" if k is type(None) else k.__name__ for k in kinds)
+
+
+@dataclass(frozen=True)
+class DecisionContext:
+    """The indexed problem with scores of its base links and of its candidate links."""
+
+    problem: IndexedProblem
+    link_scores: LinkScores
+    candidate_scores: LinkScores
+    options: Mapping[str, Any]
+
+    @property
+    def link_cost(self) -> NDArray[np.float64]:
+        """Estimated cost of every base link."""
+        return self.link_scores.estimated_cost
+
+
+@dataclass
+class MethodResult:
+    """A method's raw answer: which base links it deletes and which candidates it adds."""
+
+    deleted: NDArray[np.bool_]
+    added: NDArray[np.int64]
+    status: Status = Status.FEASIBLE
+    limit: Limit = Limit.NONE
+    message: str = ""
+    objective: float | None = None
+    bound: float | None = None
+    build_seconds: float = 0.0
+    solve_seconds: float = 0.0
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+MethodFn = Callable[[DecisionContext], MethodResult]
+
+
+@dataclass(frozen=True)
+class MethodSpec:
+    """A registered method: its function, a one-line summary and its own options."""
+
+    name: str
+    fn: MethodFn
+    summary: str
+    options: Mapping[str, OptionSpec] = field(default_factory=dict)

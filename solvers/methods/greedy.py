@@ -1,0 +1,106 @@
+"""Algorithm 1 of the paper: greedy deletions, confident additions, re-election.
+
+Part A walks the deletion candidates (base links whose estimated cost reaches
+``cost_threshold``) in a fixed order and deletes one when the cumulative graph
+``E - E_d - e`` stays connected with diameter ``<= diameter_bound`` and, under the paper's
+budget rule, its estimated cost stays within ``budget - budget_margin``. Connectivity and
+diameter are tested together by the decremental eccentricity structure: a bridge shows up
+as an unreachable pair, so neither lambda_2 nor a separate bridge search is needed.
+
+Part B adds every candidate link whose confidence score is at least ``1 - p``; candidates
+are never base links, so a link deleted in this decision is never re-added. Part C (the
+re-election of the central node) is common to all methods and done by ``decide``.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..decision import Status
+from ..decremental import DecrementalEccentricity
+from .base import DecisionContext, MethodResult, OptionSpec
+
+__all__ = ["GREEDY_OPTIONS", "confident_additions", "greedy"]
+
+GREEDY_OPTIONS = {
+    "candidate_order": OptionSpec(
+        "cost",
+        str,
+        "Order of Part A's deletion candidates: 'cost' (descending estimated cost, ties by "
+        "link order) or 'paper' (the listing's index order).",
+        choices=("cost", "paper"),
+    ),
+    "budget_rule": OptionSpec(
+        "final",
+        str,
+        "'final': delete while the diameter bound holds and report whether the final graph "
+        "meets the budget; 'paper': accept a deletion only if the remaining estimated cost "
+        "is within budget - budget_margin (the listing's literal test).",
+        choices=("final", "paper"),
+    ),
+}
+
+
+def deletion_order(cost: NDArray[np.float64], threshold: float, order: str) -> NDArray[np.int64]:
+    """Indices of the deletion candidates (cost >= threshold) in the order Part A visits them."""
+    eligible = np.flatnonzero(cost >= threshold)
+    if order == "cost":
+        # Stable sort on the negated cost: descending cost, ties in link order.
+        return eligible[np.argsort(-cost[eligible], kind="stable")]
+    return eligible
+
+
+def confident_additions(ctx: DecisionContext) -> NDArray[np.int64]:
+    """Part B: the candidate links whose confidence score is at least ``1 - p``."""
+    p = ctx.problem.parameters.p
+    return np.flatnonzero(ctx.candidate_scores.confidence_score >= 1.0 - p - 1e-12)
+
+
+def greedy(ctx: DecisionContext) -> MethodResult:
+    """Algorithm 1, Parts A and B, on the scored problem."""
+    pb = ctx.problem
+    par = pb.parameters
+    cost = ctx.link_cost
+    t0 = time.perf_counter()
+    ecc = DecrementalEccentricity(pb.n, pb.links)
+    deleted = np.zeros(len(pb.links), dtype=bool)
+    status, message = Status.FEASIBLE, ""
+    limit = par.budget - par.budget_margin
+    if ecc.diameter() > par.diameter_bound:
+        status = Status.INFEASIBLE
+        message = (
+            f"the base graph's diameter {ecc.diameter()} exceeds diameter_bound "
+            f"{par.diameter_bound}; no deletion can meet the bound"
+        )
+    else:
+        remaining = float(cost.sum())
+        paper_rule = ctx.options["budget_rule"] == "paper"
+        bound = par.diameter_bound
+        links = pb.links
+        for e in deletion_order(cost, par.cost_threshold, ctx.options["candidate_order"]):
+            if paper_rule and remaining - cost[e] > limit:
+                continue
+            if ecc.try_delete(int(links[e, 0]), int(links[e, 1]), bound):
+                deleted[e] = True
+                remaining -= float(cost[e])
+        if remaining > limit + 1e-9:
+            status = Status.NO_SOLUTION_FOUND
+            message = (
+                f"the estimated cost after deletion ({remaining:.6g}) exceeds budget - "
+                f"budget_margin ({limit:.6g}); the deletions keep connectivity and the "
+                "diameter bound"
+            )
+    added = confident_additions(ctx)
+    elapsed = time.perf_counter() - t0
+    objective = float(cost[~deleted].sum())
+    return MethodResult(
+        deleted=deleted,
+        added=added,
+        status=status,
+        message=message,
+        objective=objective,
+        solve_seconds=elapsed,
+    )

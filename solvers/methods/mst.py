@@ -1,0 +1,168 @@
+"""The paper's baselines: Method B (MST) and Method C (MST with the diameter bound).
+
+Method B keeps a minimum spanning tree of the estimated link costs and deletes the rest,
+with no regard to the diameter. Method C starts from the same tree and repairs its
+diameter the way the paper describes: while the tree is too deep, try every swap of a link
+on the current diameter path for a non-tree link reconnecting the two halves, and take the
+swap giving the smallest diameter (ties: the smallest cost increase). When no swap shortens
+the diameter, fall back to the breadth-first-search tree from the graph's central node,
+whose diameter is at most twice the graph's radius.
+"""
+
+from __future__ import annotations
+
+import itertools
+import time
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.sparse import coo_array
+from scipy.sparse.csgraph import breadth_first_order, minimum_spanning_tree
+
+from ..decision import Status
+from ..graph import central_node, eccentricities, hop_distances
+from .base import DecisionContext, MethodResult, OptionSpec
+
+__all__ = ["MST_DIAMETER_OPTIONS", "mst", "mst_diameter", "spanning_tree_mask"]
+
+MST_DIAMETER_OPTIONS = {
+    "max_swaps": OptionSpec(
+        1000, int, "Most diameter-path swaps Method C tries before falling back.", minimum=0
+    ),
+}
+
+
+def spanning_tree_mask(n: int, links: NDArray[np.int64], cost: NDArray[np.float64]) -> NDArray:
+    """Mask over ``links`` of a minimum spanning tree of the estimated costs.
+
+    All spanning trees have ``n - 1`` links, so shifting every weight by 1 leaves the
+    minimiser unchanged while keeping zero-cost links, which a sparse matrix would drop.
+    """
+    if n <= 1 or len(links) == 0:
+        return np.zeros(len(links), dtype=bool)
+    weights = cost - cost.min() + 1.0
+    graph = coo_array((weights, (links[:, 0], links[:, 1])), shape=(n, n)).tocsr()
+    tree = minimum_spanning_tree(graph).tocoo()
+    chosen = {(int(min(i, j)), int(max(i, j))) for i, j in zip(tree.row, tree.col, strict=True)}
+    return np.array([(int(i), int(j)) in chosen for i, j in links], dtype=bool)
+
+
+def _tree_diameter_path(n: int, tree_links: NDArray[np.int64]) -> tuple[int, list[int]]:
+    """Diameter of a tree and the node sequence of one longest path (double sweep)."""
+    graph = coo_array(
+        (np.ones(len(tree_links)), (tree_links[:, 0], tree_links[:, 1])), shape=(n, n)
+    ).tocsr()
+    order, _ = breadth_first_order(graph, 0, directed=False)
+    far = int(order[-1])
+    order, pred = breadth_first_order(graph, far, directed=False)
+    end = int(order[-1])
+    path = [end]
+    while path[-1] != far:
+        path.append(int(pred[path[-1]]))
+    return len(path) - 1, path
+
+
+def _tree_diameter(n: int, tree_links: NDArray[np.int64]) -> int:
+    return _tree_diameter_path(n, tree_links)[0]
+
+
+def mst(ctx: DecisionContext) -> MethodResult:
+    """Method B: keep a minimum spanning tree of the estimated costs, no additions."""
+    pb = ctx.problem
+    t0 = time.perf_counter()
+    keep = spanning_tree_mask(pb.n, pb.links, ctx.link_cost)
+    return MethodResult(
+        deleted=~keep,
+        added=np.zeros(0, dtype=np.int64),
+        objective=float(ctx.link_cost[keep].sum()),
+        solve_seconds=time.perf_counter() - t0,
+        message="minimum spanning tree; the diameter bound is not enforced",
+    )
+
+
+def mst_diameter(ctx: DecisionContext) -> MethodResult:
+    """Method C: the MST repaired by diameter-path swaps, with the BFS-tree fallback."""
+    pb = ctx.problem
+    n, links, cost = pb.n, pb.links, ctx.link_cost
+    bound = pb.parameters.diameter_bound
+    t0 = time.perf_counter()
+    keep = spanning_tree_mask(n, links, cost)
+    message = ""
+    swaps = 0
+    diam, path = _tree_diameter_path(n, links[keep]) if n > 1 else (0, [0])
+    while diam > bound and swaps < int(ctx.options["max_swaps"]):
+        best = _best_swap(n, links, cost, keep, path)
+        if best is None or best[0] >= diam:
+            break
+        _, _, f, g = best
+        keep[f], keep[g] = False, True
+        swaps += 1
+        diam, path = _tree_diameter_path(n, links[keep])
+    status = Status.FEASIBLE
+    if diam > bound:
+        bfs_keep = _bfs_tree_mask(n, links, pb.central_node)
+        bfs_diam = _tree_diameter(n, links[bfs_keep])
+        if bfs_diam <= bound:
+            keep, diam = bfs_keep, bfs_diam
+            message = f"swaps stalled after {swaps}; fell back to the BFS tree"
+        else:
+            keep = np.ones(len(links), dtype=bool)
+            status = Status.NO_SOLUTION_FOUND
+            message = (
+                f"no spanning tree found with diameter <= {bound} (swaps stalled at {diam}, "
+                f"BFS tree {bfs_diam}); nothing deleted"
+            )
+    else:
+        message = f"{swaps} diameter-path swaps"
+    return MethodResult(
+        deleted=~keep,
+        added=np.zeros(0, dtype=np.int64),
+        status=status,
+        message=message,
+        objective=float(cost[keep].sum()),
+        solve_seconds=time.perf_counter() - t0,
+        extra={"swaps": swaps},
+    )
+
+
+def _best_swap(
+    n: int,
+    links: NDArray[np.int64],
+    cost: NDArray[np.float64],
+    keep: NDArray[np.bool_],
+    path: list[int],
+) -> tuple[int, float, int, int] | None:
+    """The best (diameter, cost increase, removed, added) swap on the diameter path."""
+    index = {(int(min(i, j)), int(max(i, j))): k for k, (i, j) in enumerate(links)}
+    outside = np.flatnonzero(~keep)
+    best: tuple[int, float, int, int] | None = None
+    for a, b in itertools.pairwise(path):
+        f = index[(min(a, b), max(a, b))]
+        keep[f] = False
+        side = _component_mask(n, links[keep], a)
+        crossing = outside[side[links[outside, 0]] != side[links[outside, 1]]]
+        for g in crossing:
+            keep[g] = True
+            key = (_tree_diameter(n, links[keep]), float(cost[g] - cost[f]), int(f), int(g))
+            keep[g] = False
+            if best is None or key < best:
+                best = key
+        keep[f] = True
+    return best
+
+
+def _component_mask(n: int, links: NDArray[np.int64], start: int) -> NDArray[np.bool_]:
+    graph = coo_array((np.ones(len(links)), (links[:, 0], links[:, 1])), shape=(n, n)).tocsr()
+    order = breadth_first_order(graph, start, directed=False, return_predecessors=False)
+    mask = np.zeros(n, dtype=bool)
+    mask[order] = True
+    return mask
+
+
+def _bfs_tree_mask(n: int, links: NDArray[np.int64], current: int) -> NDArray[np.bool_]:
+    """The BFS tree from the graph's central node (minimum depth, so diameter <= 2 radius)."""
+    root = central_node(eccentricities(hop_distances(n, links)), current)
+    graph = coo_array((np.ones(len(links)), (links[:, 0], links[:, 1])), shape=(n, n)).tocsr()
+    _, pred = breadth_first_order(graph, root, directed=False)
+    chosen = {(min(int(v), int(p)), max(int(v), int(p))) for v, p in enumerate(pred) if p >= 0}
+    return np.array([(int(i), int(j)) in chosen for i, j in links], dtype=bool)

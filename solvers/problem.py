@@ -1,0 +1,248 @@
+"""The decision problem the central node solves: its graph, regions and thresholds.
+
+A :class:`Problem` holds what Algorithm 1 takes as input: the nodes, the base links E, the
+candidate links (pairs of the communication graph the central node believes to be within
+reach), the current central node, one position region per node, and the
+:class:`Parameters`. Node labels may be any hashable values (robot ids); internally every
+method works on indices ``0..n-1`` through :meth:`Problem.indexed`.
+
+Validation is separate from solving: :meth:`Problem.validate` raises
+:class:`~solvers.errors.InvalidProblemError` naming the offending field.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Hashable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field, fields
+from functools import cached_property
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .errors import InvalidProblemError
+from .geometry import PackedRegions, Region, pack_regions
+from .graph import bridges, is_connected
+
+__all__ = ["IndexedProblem", "Link", "Node", "Parameters", "Problem"]
+
+Node = Hashable
+Link = tuple[Node, Node]
+
+
+@dataclass(frozen=True)
+class Parameters:
+    """Thresholds of the decision (the paper's symbols in brackets).
+
+    Parameters
+    ----------
+    communication_radius : float
+        Communication radius [R], > 0.
+    rho_m : float
+        Fraction of R above which a link costs [rho_m], in (0, 1).
+    c_max : float
+        Cost slope of a stretched link [c_max], > 0.
+    alpha : float
+        Threshold of the reported risk score P>(alpha) [alpha], in (0, 1).
+    p : float
+        A candidate link is added when its confidence score is at least ``1 - p`` [p], in [0, 1].
+    diameter_bound : int
+        Largest admissible hop diameter of the graph after deletion [tau_D], >= 1.
+    cost_threshold : float
+        Only links whose estimated cost is at least this are deletion candidates [c_bar], >= 0.
+    budget_margin : float
+        Safety margin subtracted from the budget [delta], >= 0.
+    budget : float
+        Total cost budget [C], >= 0 (``inf`` for none).
+    """
+
+    communication_radius: float = 1.0
+    rho_m: float = 0.6
+    c_max: float = 1.0
+    alpha: float = 0.8
+    p: float = 0.1
+    diameter_bound: int = 8
+    cost_threshold: float = 0.0
+    budget_margin: float = 0.0
+    budget: float = math.inf
+
+    def validate(self) -> None:
+        """Raise :class:`InvalidProblemError` for a parameter out of its range."""
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise InvalidProblemError(f"parameters.{f.name}", "must be a number")
+            if math.isnan(value) or (math.isinf(value) and f.name != "budget"):
+                raise InvalidProblemError(f"parameters.{f.name}", "must be a finite number")
+        _check_range("communication_radius", self.communication_radius, low=0.0, open_low=True)
+        _check_range("rho_m", self.rho_m, low=0.0, high=1.0, open_low=True, open_high=True)
+        _check_range("c_max", self.c_max, low=0.0, open_low=True)
+        _check_range("alpha", self.alpha, low=0.0, high=1.0, open_low=True, open_high=True)
+        _check_range("p", self.p, low=0.0, high=1.0)
+        if int(self.diameter_bound) != self.diameter_bound or self.diameter_bound < 1:
+            raise InvalidProblemError("parameters.diameter_bound", "must be an integer >= 1")
+        _check_range("cost_threshold", self.cost_threshold, low=0.0)
+        _check_range("budget_margin", self.budget_margin, low=0.0)
+        _check_range("budget", self.budget, low=0.0)
+
+
+def _check_range(
+    name: str,
+    value: float,
+    low: float | None = None,
+    high: float | None = None,
+    open_low: bool = False,
+    open_high: bool = False,
+) -> None:
+    bad_low = low is not None and (value <= low if open_low else value < low)
+    bad_high = high is not None and (value >= high if open_high else value > high)
+    if bad_low or bad_high:
+        lo = "-inf" if low is None else f"{low:g}"
+        hi = "inf" if high is None else f"{high:g}"
+        interval = (
+            f"{'(' if open_low else '['}{lo}, {hi}{')' if open_high or high is None else ']'}"
+        )
+        raise InvalidProblemError(f"parameters.{name}", f"must lie in {interval}, got {value!r}")
+
+
+@dataclass(frozen=True)
+class IndexedProblem:
+    """A :class:`Problem` translated to node indices ``0..n-1`` and dense arrays."""
+
+    n: int
+    links: NDArray[np.int64]  # (m, 2), each row sorted (i < j)
+    candidate_links: NDArray[np.int64]  # (q, 2), sorted rows, disjoint from links
+    central_node: int
+    regions: PackedRegions
+    parameters: Parameters
+
+
+@dataclass(frozen=True, eq=False)
+class Problem:
+    """One decision period's input (see the module docstring).
+
+    Examples
+    --------
+    >>> from solvers.geometry import Region
+    >>> regions = [Region.ball([0.0, 0.0, 0.0], 0.05), Region.ball([0.7, 0.0, 0.0], 0.05),
+    ...            Region.ball([1.4, 0.0, 0.0], 0.05)]
+    >>> pb = Problem(nodes=[0, 1, 2], links=[(0, 1), (1, 2)], candidate_links=[],
+    ...              central_node=1, regions=regions)
+    >>> pb.validate()
+    >>> pb.indexed().links.tolist()
+    [[0, 1], [1, 2]]
+    """
+
+    nodes: Sequence[Node]
+    links: Sequence[Link]
+    candidate_links: Sequence[Link]
+    central_node: Node
+    regions: Sequence[Region]
+    parameters: Parameters = field(default_factory=Parameters)
+
+    def __post_init__(self) -> None:
+        regions: Any = self.regions
+        if isinstance(regions, Mapping):  # also accept {node: region}
+            by_node = regions
+            try:
+                regions = [by_node[v] for v in self.nodes]
+            except KeyError as exc:
+                raise InvalidProblemError("regions", f"no region for node {exc.args[0]!r}") from exc
+        object.__setattr__(self, "nodes", tuple(self.nodes))
+        object.__setattr__(self, "links", tuple(tuple(e) for e in self.links))
+        object.__setattr__(self, "candidate_links", tuple(tuple(e) for e in self.candidate_links))
+        object.__setattr__(self, "regions", tuple(regions))
+
+    @cached_property
+    def index_of(self) -> dict[Node, int]:
+        """Map from node label to index."""
+        return {v: i for i, v in enumerate(self.nodes)}
+
+    def validate(self) -> None:
+        """Check the whole problem; raise :class:`InvalidProblemError` on the first defect.
+
+        Checks: parameters in range, unique nodes, one valid non-empty region per node in a
+        common dimension, links between known distinct nodes without duplicates, candidate
+        links likewise, a known central node, and a connected base graph.
+        """
+        self.parameters.validate()
+        if len(self.nodes) == 0:
+            raise InvalidProblemError("nodes", "at least one node is required")
+        if len(self.index_of) != len(self.nodes):
+            seen: set[Node] = set()
+            for k, v in enumerate(self.nodes):
+                if v in seen:
+                    raise InvalidProblemError(f"nodes[{k}]", f"duplicate node {v!r}")
+                seen.add(v)
+        if len(self.regions) != len(self.nodes):
+            raise InvalidProblemError(
+                "regions",
+                f"expected one region per node ({len(self.nodes)}), got {len(self.regions)}",
+            )
+        dim = self.regions[0].dim if self.regions else 3
+        for k, reg in enumerate(self.regions):
+            reg.validate(f"regions[{k}]")
+            if reg.dim != dim:
+                raise InvalidProblemError(
+                    f"regions[{k}]", f"dimension {reg.dim} differs from regions[0] ({dim})"
+                )
+        if self.central_node not in self.index_of:
+            raise InvalidProblemError("central_node", f"unknown node {self.central_node!r}")
+        self._check_links("links", self.links)
+        # A candidate that is already a base link is not an error: it is simply no candidate.
+        self._check_links("candidate_links", self.candidate_links)
+        idx = self.indexed(validated=True)
+        if not is_connected(idx.n, idx.links):
+            raise InvalidProblemError("links", "the base graph is not connected")
+
+    def _check_links(self, name: str, links: Iterable[Link]) -> None:
+        seen: set[tuple[int, int]] = set()
+        for k, link in enumerate(links):
+            if len(link) != 2:
+                raise InvalidProblemError(f"{name}[{k}]", "a link joins exactly two nodes")
+            u, v = link
+            for end in (u, v):
+                if end not in self.index_of:
+                    raise InvalidProblemError(f"{name}[{k}]", f"unknown node {end!r}")
+            if u == v:
+                raise InvalidProblemError(f"{name}[{k}]", f"self-loop at node {u!r}")
+            i, j = sorted((self.index_of[u], self.index_of[v]))
+            if (i, j) in seen:
+                raise InvalidProblemError(f"{name}[{k}]", f"duplicate link ({u!r}, {v!r})")
+            seen.add((i, j))
+
+    def indexed(self, validated: bool = False) -> IndexedProblem:
+        """The problem on node indices; call :meth:`validate` first unless ``validated``."""
+        index = self.index_of
+        links = _link_array(self.links, index)
+        cands = _link_array(self.candidate_links, index)
+        if len(cands) and len(links):
+            base_keys = links[:, 0] * len(self.nodes) + links[:, 1]
+            cand_keys = cands[:, 0] * len(self.nodes) + cands[:, 1]
+            cands = cands[~np.isin(cand_keys, base_keys)]
+        return IndexedProblem(
+            n=len(self.nodes),
+            links=links,
+            candidate_links=cands,
+            central_node=index[self.central_node],
+            regions=pack_regions(list(self.regions)),
+            parameters=self.parameters,
+        )
+
+    def link_labels(self, rows: NDArray[np.int64]) -> list[Link]:
+        """Translate index links (k, 2) back to label pairs."""
+        nodes = self.nodes
+        return [(nodes[int(i)], nodes[int(j)]) for i, j in rows]
+
+    def bridge_links(self) -> list[Link]:
+        """The base links whose deletion would disconnect the graph."""
+        idx = self.indexed()
+        return self.link_labels(idx.links[bridges(idx.n, idx.links)])
+
+
+def _link_array(links: Sequence[Link], index: Mapping[Node, int]) -> NDArray[np.int64]:
+    if not links:
+        return np.zeros((0, 2), dtype=np.int64)
+    arr = np.array([(index[u], index[v]) for u, v in links], dtype=np.int64)
+    return np.sort(arr, axis=1)

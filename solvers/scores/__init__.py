@@ -1,0 +1,226 @@
+"""Risk and confidence scores of links, and the estimated link cost.
+
+For a pair of regions (P_i, P_j) the distance set is ``D_ij = {|a - b| : a in P_i, b in P_j}``.
+Two readings of the paper's "measure" are offered:
+
+``"uniform"`` (default)
+    a and b uniform and independent in their regions; the measure is probability. This is
+    what the paper's Monte Carlo evaluation computes, so it reproduces the paper. With
+    ``F(r) = P(|a - b| <= r)``: ``P<(rho) = F(rho R)`` and ``P>(x) = 1 - F(x R) / F(R)``.
+``"interval"``
+    the measure is length on ``[d_min, d_max]``.
+
+Conventions for degenerate sets: when no distance ``<= R`` is possible (``F(R) = 0``, or
+``d_min >= R``) the link is certainly stretched beyond range and gets the maximal risk 1;
+a zero-length distance interval (two point regions) uses the indicator of the distance.
+
+Methods: ``"exact"`` uses the closed forms for pairs of balls and, for pairs involving an
+intersection of balls, a line-smoothed quasi-Monte Carlo estimator over exact uniform samples
+(RMSE about 1.6e-3 with 256 samples per region, 5e-4 with 1024). ``"montecarlo"`` is the
+paper's plain Monte Carlo (``samples`` i.i.d. pairs per link), kept as a reference.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..errors import InvalidProblemError
+from ..geometry import PackedRegions
+from .balls import ball_distance_cdf, ball_distance_interval
+from .intersections import distance_bounds, smoothed_distance_cdf
+from .montecarlo import montecarlo_distance_cdf
+from .sampling import sample_regions
+
+__all__ = [
+    "READINGS",
+    "SCORE_METHODS",
+    "LinkScores",
+    "distance_cdf",
+    "distance_interval",
+    "estimated_link_cost",
+    "link_scores",
+]
+
+READINGS = ("uniform", "interval")
+SCORE_METHODS = ("exact", "montecarlo")
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+
+@dataclass(frozen=True)
+class LinkScores:
+    """Scores of a set of pairs, all arrays of shape (m,).
+
+    Attributes
+    ----------
+    risk_score : P>(rho_m), the probability-like share of distances in (rho_m R, R].
+    risk_score_alpha : P>(alpha), the paper's risk score at its own threshold.
+    confidence_score : P<(rho_m), the share of distances below rho_m R.
+    estimated_cost : c_max R (1 - rho_m) P>(rho_m).
+    """
+
+    risk_score: FloatArray
+    risk_score_alpha: FloatArray
+    confidence_score: FloatArray
+    estimated_cost: FloatArray
+
+
+def estimated_link_cost(
+    risk_score: FloatArray, communication_radius: float, rho_m: float, c_max: float
+) -> FloatArray:
+    """Estimated upper bound on a link's cost, ``c_max R (1 - rho_m) P>(rho_m)``."""
+    return c_max * communication_radius * (1.0 - rho_m) * np.asarray(risk_score, dtype=float)
+
+
+def _pair_geometry(regions: PackedRegions, pairs: IntArray) -> tuple[FloatArray, ...]:
+    ci = regions.centres[pairs[:, 0], 0]
+    cj = regions.centres[pairs[:, 1], 0]
+    delta = np.linalg.norm(ci - cj, axis=-1)
+    return delta, regions.radii[pairs[:, 0], 0], regions.radii[pairs[:, 1], 0]
+
+
+def _subset(regions: PackedRegions, nodes: IntArray) -> PackedRegions:
+    k = int(regions.n_balls[nodes].max())
+    return PackedRegions(
+        regions.centres[nodes, :k], regions.radii[nodes, :k], regions.n_balls[nodes]
+    )
+
+
+def distance_cdf(
+    regions: PackedRegions,
+    pairs: IntArray,
+    radii: FloatArray,
+    method: str = "exact",
+    samples: int = 256,
+    seed: int = 0,
+) -> FloatArray:
+    """``F_ij(r) = P(|a - b| <= r)`` for every pair and every radius, shape (m, q).
+
+    Parameters
+    ----------
+    regions : PackedRegions
+    pairs : int array (m, 2)
+        Region indices of each pair.
+    radii : float array (q,)
+    method : {"exact", "montecarlo"}
+    samples : int
+        Samples per region (exact method, intersections only) or per pair (Monte Carlo).
+    seed : int
+        Seed of the (quasi-)random samples; same seed, same answer.
+
+    Examples
+    --------
+    >>> from solvers.geometry import Region, pack_regions
+    >>> regs = pack_regions([Region.ball([0, 0, 0], 0.0), Region.ball([1, 0, 0], 0.0)])
+    >>> distance_cdf(regs, np.array([[0, 1]]), np.array([0.5, 1.5])).tolist()
+    [[0.0, 1.0]]
+    """
+    pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    radii = np.asarray(radii, dtype=np.float64).reshape(-1)
+    out = np.empty((len(pairs), len(radii)))
+    if len(pairs) == 0:
+        return out
+    if method == "montecarlo":
+        return montecarlo_distance_cdf(regions, pairs, radii, n_samples=samples, seed=seed)
+    if method != "exact":
+        raise InvalidProblemError("score_method", f"must be one of {SCORE_METHODS}, got {method!r}")
+    both_balls = (regions.n_balls[pairs[:, 0]] == 1) & (regions.n_balls[pairs[:, 1]] == 1)
+    if both_balls.any():
+        delta, a, b = _pair_geometry(regions, pairs[both_balls])
+        r = np.broadcast_to(radii, (len(delta), len(radii)))
+        out[both_balls] = ball_distance_cdf(delta, a, b, r, dim=regions.dim)
+    rest = ~both_balls
+    if rest.any():
+        # Sample only the regions that take part in a non-ball pair.
+        used, local = np.unique(pairs[rest], return_inverse=True)
+        sub = _subset(regions, used)
+        pts = sample_regions(sub, samples, seed=seed, qmc=True)
+        out[rest] = smoothed_distance_cdf(sub, local.reshape(-1, 2), radii, pts)
+    return out
+
+
+def distance_interval(regions: PackedRegions, pairs: IntArray) -> tuple[FloatArray, FloatArray]:
+    """``(d_min, d_max)`` of the distance set of every pair."""
+    pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    d_min = np.empty(len(pairs))
+    d_max = np.empty(len(pairs))
+    both_balls = (regions.n_balls[pairs[:, 0]] == 1) & (regions.n_balls[pairs[:, 1]] == 1)
+    if both_balls.any():
+        d_min[both_balls], d_max[both_balls] = ball_distance_interval(
+            *_pair_geometry(regions, pairs[both_balls])
+        )
+    rest = ~both_balls
+    if rest.any():
+        lo, hi, _ = distance_bounds(regions, pairs[rest])
+        d_min[rest], d_max[rest] = lo, hi
+    return d_min, d_max
+
+
+def _interval_scores(
+    d_min: FloatArray, d_max: FloatArray, R: float, thresholds: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Interval reading: (P>(x) for each threshold x (m, t), P<(x) (m, t))."""
+    lo, hi = d_min[:, None], d_max[:, None]
+    x = thresholds[None, :] * R
+    top = np.minimum(R, hi)
+    span = top - lo
+    point = hi - lo <= 1e-15
+    with np.errstate(divide="ignore", invalid="ignore"):
+        greater = np.clip(top - np.maximum(x, lo), 0.0, None) / span
+        length = hi - lo
+        less = np.clip(x - lo, 0.0, length) / length
+    greater = np.where(point, (lo > x).astype(float), greater)
+    less = np.where(point, (lo < x).astype(float), less)
+    beyond = lo >= R
+    greater = np.where(beyond, 1.0, greater)
+    return np.clip(greater, 0.0, 1.0), np.clip(less, 0.0, 1.0)
+
+
+def link_scores(
+    regions: PackedRegions,
+    pairs: IntArray,
+    communication_radius: float,
+    rho_m: float,
+    alpha: float,
+    c_max: float,
+    reading: str = "uniform",
+    method: str = "exact",
+    samples: int = 256,
+    seed: int = 0,
+) -> LinkScores:
+    """Risk score, confidence score and estimated cost of every pair, vectorised.
+
+    Examples
+    --------
+    >>> from solvers.geometry import Region, pack_regions
+    >>> regs = pack_regions([Region.ball([0, 0, 0], 0.25), Region.ball([0.8, 0, 0], 0.25)])
+    >>> s = link_scores(regs, np.array([[0, 1]]), 1.0, rho_m=0.5, alpha=0.8, c_max=1.0)
+    >>> round(float(s.risk_score_alpha[0]), 3), round(float(s.confidence_score[0]), 3)
+    (0.508, 0.015)
+    """
+    pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    R = float(communication_radius)
+    if reading == "uniform":
+        F = distance_cdf(regions, pairs, np.array([rho_m * R, alpha * R, R]), method, samples, seed)
+        f_rho, f_alpha, f_R = F[:, 0], F[:, 1], F[:, 2]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            risk = np.where(f_R > 0, 1.0 - f_rho / f_R, 1.0)
+            risk_alpha = np.where(f_R > 0, 1.0 - f_alpha / f_R, 1.0)
+        confidence = f_rho
+    elif reading == "interval":
+        d_min, d_max = distance_interval(regions, pairs)
+        greater, less = _interval_scores(d_min, d_max, R, np.array([rho_m, alpha]))
+        risk, risk_alpha, confidence = greater[:, 0], greater[:, 1], less[:, 0]
+    else:
+        raise InvalidProblemError("reading", f"must be one of {READINGS}, got {reading!r}")
+    risk = np.clip(risk, 0.0, 1.0)
+    return LinkScores(
+        risk_score=risk,
+        risk_score_alpha=np.clip(risk_alpha, 0.0, 1.0),
+        confidence_score=np.clip(confidence, 0.0, 1.0),
+        estimated_cost=estimated_link_cost(risk, R, rho_m, c_max),
+    )

@@ -1,0 +1,101 @@
+"""The topoctl command and the interchange formats (JSON dicts, networkx)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from solvers import InvalidProblemError, decide
+from solvers.examples import example_problem
+from solvers.interchange import (
+    decision_to_dict,
+    from_networkx,
+    problem_from_dict,
+    problem_to_dict,
+    to_networkx,
+)
+
+
+def run_cli(*args: str, stdin: str | None = None) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "topoctl", *args],
+        capture_output=True,
+        text=True,
+        input=stdin,
+        timeout=120,
+        check=False,
+    )
+
+
+def test_dict_round_trip_keeps_the_decision() -> None:
+    problem = example_problem()
+    data = json.loads(json.dumps(problem_to_dict(problem)))
+    again = problem_from_dict(data)
+    assert again.links == problem.links and again.nodes == problem.nodes
+    for a, b in zip(again.regions, problem.regions, strict=True):
+        np.testing.assert_array_equal(a.centres, b.centres)
+        np.testing.assert_array_equal(a.radii, b.radii)
+    assert decide(again).deleted_links == decide(problem).deleted_links
+
+
+def test_networkx_round_trip() -> None:
+    problem = example_problem()
+    g = to_networkx(problem)
+    assert g.number_of_edges() == len(problem.links) + len(problem.candidate_links)
+    again = from_networkx(g)
+    assert {frozenset(e) for e in again.links} == {frozenset(e) for e in problem.links}
+    assert again.central_node == problem.central_node
+    assert decide(again).central_node == decide(problem).central_node
+
+
+def test_planar_points_default_z_and_bad_fields() -> None:
+    data = problem_to_dict(example_problem())
+    data["regions"][0]["centre"] = {"x": 1.0}
+    with pytest.raises(InvalidProblemError) as info:
+        problem_from_dict(data)
+    assert info.value.field == "regions[0].centre.y"
+    data = problem_to_dict(example_problem())
+    data["parameters"]["tau"] = 3
+    with pytest.raises(InvalidProblemError, match="unknown parameter"):
+        problem_from_dict(data)
+
+
+def test_decision_dict_is_json() -> None:
+    out = decision_to_dict(decide(example_problem()))
+    text = json.dumps(out)
+    assert json.loads(text)["status"] == "FEASIBLE"
+
+
+def test_cli_demo_prints_a_decision() -> None:
+    res = run_cli("demo")
+    assert res.returncode == 0, res.stderr
+    assert "deleted E_d" in res.stdout and "central node" in res.stdout
+
+
+def test_cli_example_then_decide(tmp_path: Path) -> None:
+    res = run_cli("example")
+    assert res.returncode == 0
+    path = tmp_path / "problem.json"
+    path.write_text(res.stdout)
+    res = run_cli("decide", str(path), "--method", "mst_diameter", "--json")
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)
+    assert out["method"] == "mst_diameter"
+    assert out["diameter_after_deletion"] <= 8
+    res = run_cli("decide", "-", "--option", "candidate_order=paper", stdin=path.read_text())
+    assert res.returncode == 0 and "FEASIBLE" in res.stdout
+
+
+def test_cli_reports_bad_input_clearly(tmp_path: Path) -> None:
+    data = problem_to_dict(example_problem())
+    data["links"].append([0, 0])
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(data))
+    res = run_cli("decide", str(path))
+    assert res.returncode == 2
+    assert "self-loop" in res.stderr and "links[" in res.stderr

@@ -1,0 +1,212 @@
+"""decide(): invariants of every decision, agreement with a networkx reference, errors."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import networkx as nx
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from benchmarks.reference_greedy import reference_greedy
+from solvers import (
+    METHODS,
+    Decision,
+    Parameters,
+    Problem,
+    Status,
+    UnknownMethodError,
+    UnknownOptionError,
+    decide,
+)
+from solvers.examples import example_problem, random_problem
+
+
+def graph_of(problem: Problem, links: list[tuple[object, object]]) -> nx.Graph:
+    g = nx.Graph()
+    g.add_nodes_from(problem.nodes)
+    g.add_edges_from(links)
+    return g
+
+
+def check_invariants(problem: Problem, d: Decision, enforce_bound: bool = True) -> None:
+    base = {frozenset(e) for e in problem.links}
+    cands = {frozenset(e) for e in problem.candidate_links} - base
+    deleted = {frozenset(e) for e in d.deleted_links}
+    added = {frozenset(e) for e in d.added_links}
+    assert deleted <= base
+    assert added <= cands and not (added & base)
+    kept = [e for e in problem.links if frozenset(e) not in deleted]
+    g_kept = graph_of(problem, kept)
+    g_after = graph_of(problem, kept + list(d.added_links))
+    assert nx.is_connected(g_kept)
+    assert d.diameter_after_deletion == nx.diameter(g_kept)
+    assert d.diameter_after == nx.diameter(g_after)
+    if enforce_bound and d.status is not Status.INFEASIBLE:
+        assert d.diameter_after_deletion <= problem.parameters.diameter_bound
+    for graph, centre in ((g_kept, d.fallback_central_node), (g_after, d.central_node)):
+        ecc = nx.eccentricity(graph)
+        assert ecc[centre] == min(ecc.values())
+    assert d.cost_after_deletion <= d.cost_before + 1e-9
+    assert d.budget_met == (
+        d.cost_after_deletion <= problem.parameters.budget - problem.parameters.budget_margin + 1e-9
+    )
+
+
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    n=st.integers(3, 28),
+    seed=st.integers(0, 10_000),
+    dim=st.sampled_from([2, 3]),
+    slack=st.integers(0, 3),
+    order=st.sampled_from(["cost", "paper"]),
+    rule=st.sampled_from(["final", "paper"]),
+    reading=st.sampled_from(["uniform", "interval"]),
+    budget_share=st.sampled_from([1.0, 0.7, 0.3]),
+)
+def test_greedy_invariants(
+    n: int,
+    seed: int,
+    dim: int,
+    slack: int,
+    order: str,
+    rule: str,
+    reading: str,
+    budget_share: float,
+) -> None:
+    problem, _ = random_problem(n, seed=seed, dim=dim, diameter_slack=slack)
+    first = decide(problem, "greedy", reading=reading)
+    par = replace(problem.parameters, budget=budget_share * first.cost_before)
+    problem = replace(problem, parameters=par)
+    d = decide(problem, "greedy", candidate_order=order, budget_rule=rule, reading=reading)
+    check_invariants(problem, d)
+    if d.status is Status.FEASIBLE:
+        assert d.budget_met
+    again = decide(problem, "greedy", candidate_order=order, budget_rule=rule, reading=reading)
+    assert again.deleted_links == d.deleted_links
+    assert again.added_links == d.added_links
+    assert again.central_node == d.central_node
+
+
+@settings(max_examples=60, deadline=None)
+@given(n=st.integers(3, 24), seed=st.integers(0, 10_000), order=st.sampled_from(["cost", "paper"]))
+def test_greedy_equals_networkx_reference_on_same_scores(n: int, seed: int, order: str) -> None:
+    problem, _ = random_problem(n, seed=seed, diameter_slack=1)
+    d = decide(problem, "greedy", candidate_order=order)
+    from solvers.scores import link_scores
+
+    idx = problem.indexed()
+    par = problem.parameters
+    base = link_scores(idx.regions, idx.links, 1.0, par.rho_m, par.alpha, par.c_max)
+    cand = link_scores(idx.regions, idx.candidate_links, 1.0, par.rho_m, par.alpha, par.c_max)
+    ref = reference_greedy(
+        replace(
+            problem,
+            links=problem.link_labels(idx.links),
+            candidate_links=problem.link_labels(idx.candidate_links),
+        ),
+        candidate_order=order,
+        scores=(base.estimated_cost, cand.confidence_score, cand.estimated_cost),
+    )
+    assert set(d.deleted_links) == set(ref.deleted_links)
+    assert set(d.added_links) == set(ref.added_links)
+    assert d.central_node == ref.central_node
+    assert d.fallback_central_node == ref.fallback_central_node
+
+
+@pytest.mark.parametrize("method", sorted(METHODS))
+def test_every_method_keeps_invariants(method: str) -> None:
+    for seed in range(5):
+        problem, _ = random_problem(24, seed=seed, diameter_slack=2)
+        d = decide(problem, method)
+        check_invariants(problem, d, enforce_bound=method != "mst")
+        assert d.method == method
+
+
+def test_mst_keeps_a_minimum_spanning_tree() -> None:
+    problem, _ = random_problem(30, seed=3)
+    d = decide(problem, "mst")
+    idx = problem.indexed()
+    cost = decide(problem, "greedy").cost_before
+    assert cost >= d.cost_after_deletion
+    assert len(problem.links) - len(d.deleted_links) == len(problem.nodes) - 1
+    from solvers.scores import link_scores
+
+    par = problem.parameters
+    s = link_scores(idx.regions, idx.links, 1.0, par.rho_m, par.alpha, par.c_max)
+    g = nx.Graph()
+    for (u, v), c in zip(problem.link_labels(idx.links), s.estimated_cost, strict=True):
+        g.add_edge(u, v, weight=c)
+    best = nx.minimum_spanning_tree(g).size(weight="weight")
+    assert d.cost_after_deletion == pytest.approx(best, abs=1e-9)
+
+
+def test_mst_diameter_meets_bound_or_says_so() -> None:
+    for seed in range(6):
+        problem, _ = random_problem(30, seed=seed, diameter_slack=0)
+        d = decide(problem, "mst_diameter")
+        if d.status is Status.FEASIBLE:
+            assert d.diameter_after_deletion <= problem.parameters.diameter_bound
+            assert len(problem.links) - len(d.deleted_links) == 29
+        else:
+            assert d.status is Status.NO_SOLUTION_FOUND and d.message
+
+
+def test_fixed_central_node_is_method_d() -> None:
+    problem = example_problem()
+    d = decide(problem, "greedy", central_node_rule="fixed")
+    assert d.central_node == d.fallback_central_node == problem.central_node
+
+
+def test_infeasible_diameter_is_a_status() -> None:
+    problem, _ = random_problem(30, seed=1)
+    tight = replace(problem, parameters=replace(problem.parameters, diameter_bound=1))
+    d = decide(tight, "greedy")
+    assert d.status is Status.INFEASIBLE
+    assert "diameter" in d.message
+    assert d.deleted_links == ()
+
+
+def test_paper_budget_rule_rejects_deletions_far_above_budget() -> None:
+    problem, _ = random_problem(30, seed=2)
+    tiny = replace(problem, parameters=replace(problem.parameters, budget=0.0))
+    d = decide(tiny, "greedy", budget_rule="paper")
+    assert d.deleted_links == ()
+    assert d.status is Status.NO_SOLUTION_FOUND and not d.budget_met
+    d = decide(tiny, "greedy", budget_rule="final")
+    assert d.deleted_links != ()
+
+
+def test_additions_follow_confidence_threshold() -> None:
+    problem, _ = random_problem(30, seed=4)
+    none = decide(problem, "greedy").added_links
+    every = decide(replace(problem, parameters=replace(problem.parameters, p=1.0)), "greedy")
+    assert set(none) <= set(every.added_links)
+    assert len(every.added_links) == len(problem.indexed().candidate_links)
+
+
+def test_unknown_method_and_option() -> None:
+    problem = example_problem()
+    with pytest.raises(UnknownMethodError, match="available"):
+        decide(problem, "simplex")
+    with pytest.raises(UnknownOptionError, match="candidate_order"):
+        decide(problem, "greedy", candidate_order="random")
+    with pytest.raises(UnknownOptionError, match="not an option"):
+        decide(problem, "mst", budget_rule="final")
+
+
+def test_montecarlo_scores_give_a_valid_decision() -> None:
+    problem = example_problem()
+    d = decide(problem, "greedy", score_method="montecarlo", score_samples=500, seed=3)
+    check_invariants(problem, d)
+    assert d.options["score_method"] == "montecarlo"
+
+
+def test_single_node_team() -> None:
+    from solvers import Region
+
+    pb = Problem([0], [], [], 0, [Region.ball(np.zeros(3), 0.1)], Parameters())
+    d = decide(pb, "greedy")
+    assert d.deleted_links == () and d.central_node == 0 and d.diameter_after == 0

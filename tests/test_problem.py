@@ -1,0 +1,114 @@
+"""Validation of problems and parameters: each defect gets an error naming its field."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from solvers import InvalidProblemError, Parameters, Problem, Region
+
+
+def line_problem(**changes: object) -> Problem:
+    regions = [Region.ball([0.7 * k, 0.0, 0.0], 0.05) for k in range(4)]
+    base = {
+        "nodes": [0, 1, 2, 3],
+        "links": [(0, 1), (1, 2), (2, 3)],
+        "candidate_links": [(0, 2)],
+        "central_node": 1,
+        "regions": regions,
+        "parameters": Parameters(),
+    }
+    base.update(changes)
+    return Problem(**base)  # type: ignore[arg-type]
+
+
+def field_of(problem: Problem) -> str:
+    with pytest.raises(InvalidProblemError) as info:
+        problem.validate()
+    return info.value.field
+
+
+def test_valid_problem_passes_and_indexes() -> None:
+    pb = line_problem()
+    pb.validate()
+    idx = pb.indexed()
+    assert idx.n == 4
+    assert idx.links.tolist() == [[0, 1], [1, 2], [2, 3]]
+    assert idx.candidate_links.tolist() == [[0, 2]]
+    assert idx.central_node == 1
+
+
+@pytest.mark.parametrize(
+    ("changes", "field"),
+    [
+        ({"links": [(0, 1), (1, 9), (2, 3)]}, "links[1]"),
+        ({"links": [(0, 1), (1, 1), (2, 3)]}, "links[1]"),
+        ({"links": [(0, 1), (1, 2), (2, 1), (2, 3)]}, "links[2]"),
+        ({"candidate_links": [(0, 7)]}, "candidate_links[0]"),
+        ({"links": [(0, 1), (2, 3)]}, "links"),
+        ({"central_node": 42}, "central_node"),
+        ({"nodes": [0, 1, 1, 3]}, "nodes[2]"),
+    ],
+)
+def test_graph_defects_name_their_field(changes: dict[str, object], field: str) -> None:
+    assert field_of(line_problem(**changes)) == field
+
+
+def test_region_defects_name_their_field() -> None:
+    regions = [Region.ball([0.7 * k, 0.0, 0.0], 0.05) for k in range(4)]
+    bad = [*regions[:2], Region.ball([math.nan, 0.0, 0.0], 0.1), regions[3]]
+    assert field_of(line_problem(regions=bad)) == "regions[2].centres"
+    bad = [*regions[:3], Region.ball([2.1, 0.0, 0.0], -0.1)]
+    assert field_of(line_problem(regions=bad)) == "regions[3].radii"
+    empty = Region(np.array([[0.0, 0, 0], [1.0, 0, 0]]), np.array([0.3, 0.3]))
+    assert field_of(line_problem(regions=[empty, *regions[1:]])) == "regions[0]"
+    flat = Region.ball([0.0, 0.0], 0.1)
+    assert field_of(line_problem(regions=[*regions[:3], flat])) == "regions[3]"
+    assert field_of(line_problem(regions=regions[:3])) == "regions"
+
+
+@pytest.mark.parametrize(
+    ("name", "value"),
+    [
+        ("rho_m", 0.0),
+        ("rho_m", 1.0),
+        ("alpha", 1.5),
+        ("p", -0.1),
+        ("communication_radius", 0.0),
+        ("c_max", -1.0),
+        ("diameter_bound", 0),
+        ("diameter_bound", 2.5),
+        ("budget", -1.0),
+        ("budget_margin", math.nan),
+        ("cost_threshold", math.inf),
+    ],
+)
+def test_parameters_out_of_range(name: str, value: float) -> None:
+    par = replace(Parameters(), **{name: value})  # type: ignore[arg-type]
+    assert field_of(line_problem(parameters=par)) == f"parameters.{name}"
+
+
+def test_error_message_says_what_is_wrong() -> None:
+    with pytest.raises(InvalidProblemError, match=r"parameters.rho_m: must lie in \(0, 1\)"):
+        replace(Parameters(), rho_m=1.2).validate()
+    with pytest.raises(InvalidProblemError, match="unknown node 9"):
+        line_problem(links=[(0, 9)]).validate()
+
+
+def test_candidate_that_is_a_base_link_is_no_candidate() -> None:
+    pb = line_problem(candidate_links=[(1, 0), (0, 3)])
+    pb.validate()
+    assert pb.indexed().candidate_links.tolist() == [[0, 3]]
+
+
+def test_string_labels_round_trip() -> None:
+    regions = {name: Region.ball([0.5 * k, 0.0, 0.0], 0.01) for k, name in enumerate("abc")}
+    pb = Problem(
+        ["a", "b", "c"], [("a", "b"), ("c", "b")], [("a", "c")], "b", list(regions.values())
+    )
+    pb.validate()
+    assert pb.link_labels(pb.indexed().links) == [("a", "b"), ("b", "c")]
+    assert pb.bridge_links() == [("a", "b"), ("b", "c")]

@@ -1,0 +1,558 @@
+"""Tests of the report tables and of the central node's position regions."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from solvers.errors import InvalidProblemError
+from solvers.geometry import Region
+from solvers.regions import (
+    EstimatorParameters,
+    Report,
+    ReportTable,
+    _lens_farthest,
+    _shortest_path_tree,
+    estimate_regions,
+    multi_hop_regions,
+    one_hop_region,
+    prune_redundant_balls,
+    shrink_regions,
+)
+
+PARAMS = EstimatorParameters(
+    gain=1.0, disturbance_bound=0.2, signal_speed=2.0, communication_radius=1.0
+)
+
+
+def sample_around(region: Region, n: int, rng: np.random.Generator) -> np.ndarray:
+    """Uniform points in a box around the region plus points just off every sphere."""
+    k = int(np.argmin(region.radii))
+    c, r = region.centres[k], max(float(region.radii[k]), 1e-3)
+    box = c + rng.uniform(-1.3 * r, 1.3 * r, size=(n, region.dim))
+    u = rng.normal(size=(n, region.dim))
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    ball = rng.integers(region.n_balls, size=n)
+    shell = 1.0 + rng.choice([-1e-7, 1e-7], size=n)
+    near = region.centres[ball] + (region.radii[ball] * shell)[:, None] * u
+    return np.concatenate([box, near])
+
+
+def same_set(a: Region, b: Region, rng: np.random.Generator, n: int = 4000) -> bool:
+    pts = np.concatenate([sample_around(a, n, rng), sample_around(b, n, rng)])
+    return bool(np.array_equal(a.contains(pts, tol=0.0), b.contains(pts, tol=0.0)))
+
+
+def is_subset(inner: Region, outer: Region, rng: np.random.Generator, n: int = 4000) -> bool:
+    pts = np.concatenate([sample_around(inner, n, rng), sample_around(outer, n, rng)])
+    return not np.any(inner.contains(pts, tol=0.0) & ~outer.contains(pts, tol=1e-12))
+
+
+# --- report tables (broadcast protocol) -------------------------------------------------------
+
+
+def test_table_keeps_latest_timestamp_and_own_on_ties() -> None:
+    a, b = ReportTable(0), ReportTable(1)
+    a.record(0, [0.0, 0.0], 5.0)
+    a.record(2, [1.0, 1.0], 3.0)
+    b.record(1, [9.0, 0.0], 5.0)
+    b.record(2, [2.0, 2.0], 4.0)  # newer: replaces
+    b.record(0, [7.0, 7.0], 5.0)  # same time as a's own entry: a keeps its own
+    assert a.receive(b) == 2
+    assert a[2].timestamp == 4.0 and a[2].position.tolist() == [2.0, 2.0]
+    assert a[0].position.tolist() == [0.0, 0.0]
+    assert a[1].position.tolist() == [9.0, 0.0]
+    snap = a.copy()
+    a.record(2, [5.0, 5.0], 6.0)
+    assert snap[2].timestamp == 4.0 and a[2].timestamp == 6.0
+    assert a.receive(snap) == 0  # nothing in the older snapshot is newer
+    a.record(2, [0.0, 0.0], 1.0)  # older observation is ignored
+    assert a[2].timestamp == 6.0
+    assert set(a) == {0, 1, 2} and len(a) == 3 and a.owner == 0
+
+
+@settings(max_examples=60)
+@given(st.lists(st.tuples(st.integers(0, 4), st.integers(0, 5), st.integers(0, 4)), max_size=40))
+def test_table_merge_matches_reference(events: list[tuple[int, int, int]]) -> None:
+    """Any interleaving of receives ends with, per node, the first-seen latest report."""
+    tables = [ReportTable(i) for i in range(3)]
+    offered: list[dict[int, list[tuple[float, int]]]] = [{} for _ in range(3)]
+    for serial, (node, stamp, where) in enumerate(events):
+        src = tables[where % 3]
+        incoming = ReportTable(9, {node: Report([float(serial), 0.0], float(stamp))})
+        dst = (where + 1) % 3
+        tables[dst].receive(incoming)
+        offered[dst].setdefault(node, []).append((float(stamp), serial))
+        tables[dst].receive(src)  # relay: reports src holds are offered to dst as well
+        for nd, rep in src.items():
+            offered[dst].setdefault(nd, []).append((rep.timestamp, int(rep.position[0])))
+    for t, off in zip(tables, offered, strict=True):
+        assert set(t) == set(off)
+        for node, seen in off.items():
+            best = max(s for s, _ in seen)
+            first = next(ser for s, ser in seen if s == best)
+            assert t[node].timestamp == best and int(t[node].position[0]) == first
+
+
+def test_table_and_report_validation() -> None:
+    with pytest.raises(InvalidProblemError, match=r"report\.position"):
+        Report([1.0], 0.0)
+    with pytest.raises(InvalidProblemError, match=r"report\.position"):
+        Report([1.0, math.nan], 0.0)
+    with pytest.raises(InvalidProblemError, match=r"report\.timestamp"):
+        Report([1.0, 0.0], math.inf)
+    with pytest.raises(InvalidProblemError, match="owner"):
+        ReportTable(-1)
+    with pytest.raises(InvalidProblemError, match="table"):
+        ReportTable(0).receive({-2: Report([0.0, 0.0], 0.0)})
+    with pytest.raises(InvalidProblemError, match="table"):
+        ReportTable(0).receive({1: ([0.0, 0.0], 0.0)})  # type: ignore[dict-item]
+
+
+# --- parameters and one-hop regions -----------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("params", "field"),
+    [
+        (EstimatorParameters(0.5, 0.1, 1.0, 1.0), "gain"),
+        (EstimatorParameters(1.0, -0.1, 1.0, 1.0), "disturbance_bound"),
+        (EstimatorParameters(1.0, 0.1, 0.0, 1.0), "signal_speed"),
+        (EstimatorParameters(1.0, 0.1, math.nan, 1.0), "signal_speed"),
+        (EstimatorParameters(1.0, 0.1, 1.0, math.inf), "communication_radius"),
+    ],
+)
+def test_parameter_validation(params: EstimatorParameters, field: str) -> None:
+    with pytest.raises(InvalidProblemError) as info:
+        params.validate()
+    assert info.value.field == field
+    with pytest.raises(InvalidProblemError):
+        one_hop_region([0.0, 0.0], Report([0.1, 0.0], 0.0), 1.0, params)
+
+
+def test_one_hop_region_balls() -> None:
+    rep = Report([0.6, 0.2], 2.0)
+    reg = one_hop_region([0.0, 0.0], rep, 2.5, PARAMS)
+    assert np.allclose(reg.centres, [[0.0, 0.0], [0.6, 0.2]])
+    assert np.allclose(reg.radii, [2.0 * 0.5, float(PARAMS.eps(0.5))])
+    capped = one_hop_region([0.0, 0.0], Report([0.6, 0.2], 1.0), 2.0, PARAMS, kept_link=True)
+    assert capped.radii[0] == 1.0  # v dt = 2 capped at R
+    assert one_hop_region([0.0, 0.0], Report([0.6, 0.2], 1.0), 2.0, PARAMS).radii[0] == 2.0
+
+    def drift(node: int, p: np.ndarray, t0: float, t1: float) -> np.ndarray:
+        return p - np.array([node * (t1 - t0), 0.0])
+
+    moved = one_hop_region([0.0, 0.0], rep, 2.5, PARAMS, drift, node=1)
+    assert np.allclose(moved.centres[1], [0.6 - 0.5, 0.2])
+    with pytest.raises(InvalidProblemError, match="node"):
+        one_hop_region([0.0, 0.0], rep, 2.5, PARAMS, drift)
+    with pytest.raises(InvalidProblemError, match="future"):
+        one_hop_region([0.0, 0.0], rep, 1.0, PARAMS)
+    with pytest.raises(InvalidProblemError, match="dimension"):
+        one_hop_region([0.0, 0.0, 0.0], rep, 3.0, PARAMS)
+
+
+def test_one_hop_inconsistent_report() -> None:
+    far = Report([5.0, 0.0], 1.9)  # 5 away, but the signal covers 0.2 and eps(0.1) is tiny
+    reg = one_hop_region([0.0, 0.0], far, 2.0, PARAMS)
+    assert reg.n_balls == 1 and np.allclose(reg.centres[0], [5.0, 0.0])
+    assert reg.radii[0] == pytest.approx(float(PARAMS.eps(0.1)))
+    with pytest.raises(InvalidProblemError):
+        one_hop_region([0.0, 0.0], far, 2.0, PARAMS, on_inconsistent="raise")
+
+
+# --- pruning ----------------------------------------------------------------------------------
+
+
+def test_prune_drops_ball_containing_a_lens() -> None:
+    reg = Region([[-0.9, 0.0], [0.9, 0.0], [0.0, 0.0]], [1.0, 1.0, 0.5])
+    pruned = prune_redundant_balls(reg)
+    assert pruned.n_balls == 2 and sorted(pruned.radii.tolist()) == [1.0, 1.0]
+    assert same_set(reg, pruned, np.random.default_rng(0))
+    three = Region([[-0.9, 0.0, 0.0], [0.9, 0.0, 0.0], [0.0, 0.0, 0.0]], [1.0, 1.0, 0.43])
+    assert prune_redundant_balls(three).n_balls == 3  # rim radius is 0.436 > 0.43
+    dup = Region([[0.0, 0.0], [0.0, 0.0], [0.2, 0.0]], [1.0, 1.0, 3.0])
+    assert prune_redundant_balls(dup).n_balls == 1
+
+
+@st.composite
+def ball_regions(draw: st.DrawFn) -> Region:
+    dim = draw(st.sampled_from([2, 3]))
+    k = draw(st.integers(1, 7))
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    anchor = rng.normal(size=dim)
+    offsets = rng.normal(size=(k, dim)) * rng.uniform(0.0, 2.0, size=(k, 1))
+    radii = np.linalg.norm(offsets, axis=1) * rng.uniform(1.0, 1.6, size=k)
+    if draw(st.booleans()):  # repeated balls
+        offsets[-1], radii[-1] = offsets[0], radii[0]
+    return Region(anchor + offsets, radii)
+
+
+@settings(max_examples=150)
+@given(ball_regions(), st.integers(0, 2**16))
+def test_prune_keeps_the_same_set(region: Region, seed: int) -> None:
+    pruned = prune_redundant_balls(region)
+    assert 1 <= pruned.n_balls <= region.n_balls
+    assert same_set(region, pruned, np.random.default_rng(seed), n=2000)
+    assert prune_redundant_balls(pruned).n_balls == pruned.n_balls
+    # no kept ball contains another kept ball
+    d = np.linalg.norm(pruned.centres[:, None] - pruned.centres[None], axis=-1)
+    nested = d + pruned.radii[:, None] <= pruned.radii[None, :]
+    assert not np.any(nested & ~np.eye(pruned.n_balls, dtype=bool))
+
+
+@settings(max_examples=100)
+@given(st.integers(0, 2**32 - 1), st.sampled_from([2, 3]))
+def test_lens_farthest_matches_dense_sampling(seed: int, dim: int) -> None:
+    rng = np.random.default_rng(seed)
+    ci, cj = rng.normal(size=dim), rng.normal(size=dim)
+    d = float(np.linalg.norm(cj - ci))
+    ri = float(rng.uniform(d / 2 + 1e-3, 2 * d))
+    rj = float(rng.uniform(max(d - ri, ri - d, 0.0) + 1e-3, ri + d - 1e-3))
+    q = rng.normal(size=dim) * 2
+    got = float(_lens_farthest(ci, np.float64(ri), cj, np.float64(rj), q))
+    # the lens boundary: each sphere's part inside the other ball, plus the rim
+    u = rng.normal(size=(40000, dim))
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    pts = [ci + ri * u, cj + rj * u]
+    for c, r in ((ci, ri), (cj, rj)):
+        g = (c - q) / np.linalg.norm(c - q)
+        pts.append((c + r * g)[None])  # the farthest point of each sphere from q
+    axis = (cj - ci) / d
+    a = (d * d + ri * ri - rj * rj) / (2 * d)
+    basis = np.linalg.svd(axis[None])[2][1:]  # orthonormal complement of the axis
+    ang = np.linspace(0, 2 * np.pi, 20001)
+    circle = np.stack([np.cos(ang), np.sin(ang)], 1)[:, : dim - 1] @ basis
+    pts.append(ci + a * axis + math.sqrt(ri * ri - a * a) * circle)
+    p = np.concatenate(pts)
+    inside = (np.linalg.norm(p - ci, axis=1) <= ri * (1 + 1e-12)) & (
+        np.linalg.norm(p - cj, axis=1) <= rj * (1 + 1e-12)
+    )
+    sampled = float(np.max(np.linalg.norm(p[inside] - q, axis=1)))
+    assert got >= sampled - 1e-9
+    assert got <= sampled + 1e-6 * (1 + ri + rj)
+
+
+# --- multi-hop recursion ----------------------------------------------------------------------
+
+
+def test_multi_hop_balls_unrolled() -> None:
+    """P_3 = B(p_c, r1 + r2) ∩ B(p_2, eps_2 + r2) ∩ B(p_3, eps_3), r1 = v age_2, r2 = v delay."""
+    params = EstimatorParameters(1.0, 0.6, 1.2, 10.0)
+    pos = np.array([[0.0, 0.0], [0.8, 0.1], [1.4, 0.6]])
+    ts = np.array([0.0, 9.0, 8.5])
+    regs = multi_hop_regions(0, pos, ts, [-1, 0, 1], [0.0, 0.0, 0.7], 10.0, params, prune=False)
+    e1, e2 = float(params.eps(1.0)), float(params.eps(1.5))
+    assert np.allclose(regs[0].centres, [pos[0]]) and regs[0].radii.tolist() == [0.0]
+    assert np.allclose(regs[1].radii, [1.2, e1])
+    assert np.allclose(regs[2].centres, pos)
+    assert np.allclose(regs[2].radii, [1.2 + 0.84, e1 + 0.84, e2])
+    capped = multi_hop_regions(0, pos, ts, [-1, 0, 1], [0, 0, 9.0], 10.0, params, prune=False)
+    assert capped[2].radii[0] == pytest.approx(1.2 + 10.0)  # hop capped at R on a kept link
+    free = multi_hop_regions(
+        0, pos, ts, [-1, 0, 1], [0, 0, 9.0], 10.0, params, kept_links=False, prune=False
+    )
+    assert free[2].radii[0] == pytest.approx(1.2 + 1.2 * 9.0)
+
+
+@settings(max_examples=40)
+@given(st.integers(0, 2**32 - 1))
+def test_multi_hop_contains_exact_dilation(seed: int) -> None:
+    """Every point within r_hop of P_{m-1} that is also in B(phat_m, eps_m) lies in P_m."""
+    rng = np.random.default_rng(seed)
+    dim = int(rng.choice([2, 3]))
+    params = EstimatorParameters(float(rng.uniform(0.6, 3)), float(rng.uniform(0.1, 1)), 1.0, 2.0)
+    steps = rng.normal(size=(4, dim)) * 0.4
+    pos = np.cumsum(np.concatenate([np.zeros((1, dim)), steps]), axis=0)
+    ts = 10.0 - rng.uniform(0.5, 2.0, size=5)
+    delays = rng.uniform(0.2, 1.0, size=5)
+    regs = multi_hop_regions(0, pos, ts, [-1, 0, 1, 2, 3], delays, 10.0, params)
+    for m in range(2, 5):
+        prev, cur = regs[m - 1], regs[m]
+        r_hop = min(delays[m], 2.0)
+        y = sample_around(prev, 3000, rng)
+        y = y[prev.contains(y, tol=0.0)]
+        u = rng.normal(size=y.shape)
+        u *= (r_hop * rng.uniform(0, 1, size=(len(y), 1)) ** (1 / dim)) / np.linalg.norm(
+            u, axis=1, keepdims=True
+        )
+        x = y + u
+        eps = float(params.eps(10.0 - ts[m]))
+        x = x[np.linalg.norm(x - pos[m], axis=1) <= eps]
+        assert np.all(cur.contains(x, tol=1e-12))
+
+
+def test_tree_uses_lowest_index_parent() -> None:
+    links = np.array([[0, 2], [0, 1], [2, 3], [1, 3], [3, 4]])
+    parents, depth = _shortest_path_tree(0, links, 6)
+    assert parents.tolist() == [-1, 0, 0, 1, 3, -1]
+    assert depth.tolist() == [0, 1, 1, 2, 3, -1]
+
+
+def test_estimate_regions_matches_multi_hop_and_prunes_nothing_wrong() -> None:
+    rng = np.random.default_rng(3)
+    params = EstimatorParameters(1.2, 0.8, 0.9, 1.0)
+    links = np.array([[0, 1], [1, 2], [2, 3], [1, 4], [4, 3], [0, 5]])
+    pos = np.array([[0, 0], [0.7, 0], [1.3, 0.3], [1.9, 0.0], [1.1, -0.6], [-0.6, 0.5]])
+    ts = np.array([5.0, 4.5, 4.0, 3.5, 4.0, 4.5])
+    tab = ReportTable(0, {i: Report(pos[i], ts[i]) for i in range(1, 6)})
+    got = estimate_regions(0, pos[0], tab, links, 5.0, params, 0.5)
+    want = multi_hop_regions(0, pos, ts, [-1, 0, 1, 2, 1, 0], [0.5] * 6, 5.0, params, prune=False)
+    assert [r.n_balls for r in want] == [1, 2, 3, 4, 3, 2]
+    assert any(g.n_balls < w.n_balls for g, w in zip(got, want, strict=True))
+    for g, w in zip(got, want, strict=True):
+        assert same_set(g, w, rng)
+    per_link = {(int(a), int(b)): 0.5 for a, b in links}
+    as_map = estimate_regions(0, pos[0], tab, links, 5.0, params, per_link)
+    as_array = estimate_regions(0, pos[0], tab, links, 5.0, params, np.full(len(links), 0.5))
+    for g, a, b in zip(got, as_map, as_array, strict=True):
+        assert np.array_equal(g.centres, a.centres) and np.array_equal(g.radii, b.radii)
+
+
+def test_path_constraints_tighten_and_fall_back() -> None:
+    # a straight chain at spacing 0.9 R with a large eps: the hop balls cut the eps balls
+    params = EstimatorParameters(1.0, 2.0, 1.8, 1.0)
+    pos = np.array([[0.9 * i, 0.0] for i in range(4)])
+    tab = ReportTable(0, {i: Report(pos[i], 10.0 - 0.5 * i) for i in range(1, 4)})
+    links = [[0, 1], [1, 2], [2, 3]]
+    regs = estimate_regions(0, pos[0], tab, links, 10.0, params, 0.5)
+    assert all(r.n_balls >= 2 for r in regs[1:])
+    assert not regs[3].contains([0.9 * 3 + 0.9 * float(params.eps(1.5)), 0.0])
+    # a report 6 R away from its parent contradicts the kept link: Theorem 1 ball alone
+    tab.record(3, [8.0, 0.0], 9.0)
+    regs = estimate_regions(0, pos[0], tab, links, 10.0, params, 0.5)
+    assert regs[3].n_balls == 1 and np.allclose(regs[3].centres[0], [8.0, 0.0])
+    with pytest.raises(InvalidProblemError, match=r"table\[3\]"):
+        estimate_regions(0, pos[0], tab, links, 10.0, params, 0.5, on_inconsistent="raise")
+
+
+def test_estimate_regions_validation() -> None:
+    tab = ReportTable(0, {1: Report([1.0, 0.0], 1.0), 2: Report([2.0, 0.0], 0.5)})
+    links = [[0, 1], [1, 2]]
+
+    def call(**kw: object) -> list[Region]:
+        args: dict[str, object] = {
+            "central_node": 0,
+            "central_position": [0.0, 0.0],
+            "table": tab,
+            "links": links,
+            "now": 2.0,
+            "params": PARAMS,
+            "hop_delay": 0.5,
+        }
+        args.update(kw)
+        return estimate_regions(**args)  # type: ignore[arg-type]
+
+    assert len(call()) == 3
+    assert len(call(n_nodes=3)) == 3
+    cases: list[tuple[dict[str, object], str]] = [
+        ({"now": 0.7}, "table[1].timestamp"),
+        ({"now": math.nan}, "now"),
+        ({"n_nodes": 4}, "table[3]"),
+        ({"n_nodes": 2}, "links"),
+        ({"table": {1: tab[1], 2: tab[2], 5: tab[2]}, "n_nodes": 3}, "table[5]"),
+        ({"table": {1: tab[1]}}, "table[2]"),
+        ({"hop_delay": -0.5}, "hop_delay"),
+        ({"hop_delay": math.inf}, "hop_delay"),
+        ({"hop_delay": [0.5, -1.0]}, "hop_delay"),
+        ({"hop_delay": [0.5]}, "hop_delay"),
+        ({"hop_delay": {(0, 1): 0.5}}, "hop_delay[(1, 2)]"),
+        ({"hop_delay": {(0, 1): 0.5, (2, 1): -0.5}}, "hop_delay[(2, 1)]"),
+        ({"hop_delay": {(0, 1): 0.5, (1, 2): 0.5, (0, 2): 0.5}}, "hop_delay[(0, 2)]"),
+        ({"central_position": [0.0, 0.0, 0.0]}, "table[1]"),
+        ({"central_position": [0.0, math.inf]}, "central_position"),
+        ({"links": [[0, 0]]}, "links"),
+        ({"links": [[0, 1.5]]}, "links"),
+        ({"params": EstimatorParameters(0.4, 0.2, 1.0, 1.0)}, "gain"),
+        ({"params": EstimatorParameters(1.0, -0.2, 1.0, 1.0)}, "disturbance_bound"),
+    ]
+    for kw, field in cases:
+        with pytest.raises(InvalidProblemError) as info:
+            call(**kw)
+        assert info.value.field == field, (kw, info.value)
+
+    def bad_predict(i: int, p: np.ndarray, t0: float, t1: float) -> np.ndarray:
+        return np.array([math.nan, 0.0])
+
+    with pytest.raises(InvalidProblemError, match="predict"):
+        call(predict=bad_predict)
+
+
+def test_unreachable_node_gets_theorem1_ball() -> None:
+    tab = ReportTable(0, {1: Report([0.5, 0.0], 1.5), 2: Report([9.0, 9.0], 1.0)})
+    regs = estimate_regions(0, [0.0, 0.0], tab, [[0, 1]], 2.0, PARAMS, 0.5)
+    assert regs[2].n_balls == 1 and regs[2].radii[0] == pytest.approx(float(PARAMS.eps(1.0)))
+    assert regs[0].n_balls == 1 and regs[0].radii[0] == 0.0
+
+
+# --- shrinking --------------------------------------------------------------------------------
+
+
+def test_shrink_tightens_and_never_empties() -> None:
+    regs = [Region.ball([0.0, 0.0], 0.1), Region.ball([1.5, 0.0], 1.0), Region.ball([9, 9], 0.1)]
+    out = shrink_regions(regs, [[0, 1], [1, 2]], R=1.0)
+    rng = np.random.default_rng(1)
+    assert is_subset(out[1], regs[1], rng)
+    assert not same_set(out[1], regs[1], rng)
+    assert out[1].contains([0.9, 0.0]) and not out[1].contains([2.4, 0.0])
+    # node 2 is 11 away from node 1 although they share a link: left unchanged, not emptied,
+    # and node 1 still gets the constraint from node 0
+    assert out[2] is regs[2]
+    assert out[0] is regs[0]  # already implied: its grown neighbour ball adds nothing
+    assert shrink_regions(regs, [[0, 1]], R=1.0, rounds=0) == regs
+    with pytest.raises(InvalidProblemError, match="R"):
+        shrink_regions(regs, [[0, 1]], R=0.0)
+    with pytest.raises(InvalidProblemError, match="rounds"):
+        shrink_regions(regs, [[0, 1]], R=1.0, rounds=-1)
+    with pytest.raises(InvalidProblemError, match="links"):
+        shrink_regions(regs, [[0, 3]], R=1.0)
+
+
+@settings(max_examples=40)
+@given(st.integers(0, 2**32 - 1), st.sampled_from([2, 3]), st.integers(1, 3))
+def test_shrink_is_sound_and_returns_subsets(seed: int, dim: int, rounds: int) -> None:
+    rng = np.random.default_rng(seed)
+    n = 6
+    truth = rng.uniform(0, 1.5, size=(n, dim))
+    d = np.linalg.norm(truth[:, None] - truth[None], axis=-1)
+    links = np.array([(i, j) for i in range(n) for j in range(i + 1, n) if d[i, j] <= 1.0])
+    regions = []
+    for p in truth:
+        k = int(rng.integers(1, 4))
+        off = rng.normal(size=(k, dim)) * rng.uniform(0.05, 0.8, size=(k, 1))
+        regions.append(Region(p + off, np.linalg.norm(off, axis=1) * rng.uniform(1.0, 1.3, k)))
+    out = shrink_regions(regions, links, R=1.0, rounds=rounds)
+    for p, before, after in zip(truth, regions, out, strict=True):
+        assert after.contains(p)
+        assert is_subset(after, before, rng, n=1000)
+        after.validate()  # non-empty
+
+
+# --- soundness on simulated teams -------------------------------------------------------------
+
+
+def grid(dim: int, spacing: float) -> tuple[np.ndarray, np.ndarray]:
+    shape = (3, 4) if dim == 2 else (2, 2, 3)
+    cells = np.stack(np.meshgrid(*[np.arange(s) for s in shape], indexing="ij"), -1)
+    base = cells.reshape(-1, dim) * spacing
+    d = np.linalg.norm(base[:, None] - base[None], axis=-1)
+    i, j = np.nonzero(np.triu(d <= spacing * math.sqrt(2) + 1e-9, 1))
+    return base, np.stack([i, j], 1)
+
+
+Snapshot = tuple[float, np.ndarray, list[ReportTable]]
+RefFn = Callable[[float], tuple[np.ndarray, np.ndarray]]
+
+
+def simulate_team(dim: int, gain: float, d_m: float, seed: int) -> tuple[list[Snapshot], RefFn]:
+    """Robots tracking a moving grid formation under bounded disturbances.
+
+    x' = -gain (x - x_r(t)) + x_r'(t) + d(t, x), |d| <= d_M, which satisfies Assumption 1.
+    Every 0.5 s each robot stores its own state and broadcasts its table to every robot
+    within R, which merges it 0.5 s later. Returns the (time, true positions, tables)
+    snapshots and the reference x_r(t), x_r'(t).
+    """
+    rng = np.random.default_rng(seed)
+    base, _ = grid(dim, 0.3)
+    n = len(base)
+    freq = rng.uniform(0.5, 1.5, size=(n, dim))
+    phase = rng.uniform(0, 2 * np.pi, size=(n, dim))
+    drift = np.array([0.2, -0.1, 0.05])[:dim]
+
+    def ref(t: float) -> tuple[np.ndarray, np.ndarray]:
+        return (
+            base + drift * t + 0.05 * np.sin(freq * t + phase),
+            drift + 0.05 * freq * np.cos(freq * t + phase),
+        )
+
+    kind = np.arange(n) % 4
+    fixed = rng.normal(size=(n, dim))
+    fixed /= np.linalg.norm(fixed, axis=1, keepdims=True)
+    table = rng.normal(size=(200, n, dim))
+    table /= np.linalg.norm(table, axis=-1, keepdims=True)
+
+    def rhs(t: float, x: np.ndarray) -> np.ndarray:
+        xr, vr = ref(t)
+        e = x - xr
+        away = e / np.maximum(np.linalg.norm(e, axis=1, keepdims=True), 1e-12)
+        spin = np.zeros_like(x)
+        spin[:, 0], spin[:, 1] = np.cos(3 * t), np.sin(3 * t)
+        d = np.select(
+            [kind[:, None] == k for k in range(3)], [fixed, away, spin], table[int(t / 0.2)]
+        )
+        return -gain * e + vr + d_m * d
+
+    delta, h = 0.5, 0.01
+    x = ref(0.0)[0] + rng.normal(size=(n, dim)) * 0.02
+    tables = [ReportTable(i) for i in range(n)]
+    inbox: list[list[ReportTable]] = [[] for _ in range(n)]
+    out = []
+    for step in range(28):
+        t = step * delta
+        for i in range(n):
+            for msg in inbox[i]:
+                tables[i].receive(msg)
+            tables[i].record(i, x[i], t)
+        dist = np.linalg.norm(x[:, None] - x[None], axis=-1)
+        snaps = [tab.copy() for tab in tables]
+        inbox = [[snaps[j] for j in range(n) if j != i and dist[i, j] <= 1.0] for i in range(n)]
+        if step >= 8:
+            out.append((t, x.copy(), [tab.copy() for tab in tables]))
+        for k in range(round(delta / h)):
+            s = t + k * h
+            k1 = rhs(s, x)
+            k2 = rhs(s + h / 2, x + h / 2 * k1)
+            k3 = rhs(s + h / 2, x + h / 2 * k2)
+            k4 = rhs(s + h, x + h * k3)
+            x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return out, ref
+
+
+@pytest.mark.parametrize(
+    ("dim", "gain", "d_m", "v_delta"),
+    [(2, 1.5, 0.2, 1.5), (3, 1.5, 0.2, 0.98), (2, 8.0, 1.6, 0.98), (3, 8.0, 1.6, 1.5)],
+)
+def test_regions_contain_true_positions(dim: int, gain: float, d_m: float, v_delta: float) -> None:
+    params = EstimatorParameters(gain, d_m, v_delta / 0.5, 1.0)
+    _, links = grid(dim, 0.3)
+    rng = np.random.default_rng(7)
+    sim, ref = simulate_team(dim, gain, d_m, seed=dim)
+
+    def nominal(node: int, p: np.ndarray, t0: float, t1: float) -> np.ndarray:
+        # the undisturbed closed loop from (t0, p): x_r(t1) + (p - x_r(t0)) e^{-gain (t1 - t0)}
+        return ref(t1)[0][node] + (p - ref(t0)[0][node]) * math.exp(-gain * (t1 - t0))
+
+    multi_ball = 0
+    for now, truth, tables in sim:
+        lengths = np.linalg.norm(truth[links[:, 0]] - truth[links[:, 1]], axis=1)
+        assert lengths.max() <= min(v_delta, 1.0)  # the premises: kept links, v dt bound
+        for central in (0, 5):
+            plain = estimate_regions(
+                central, truth[central], tables[central], links, now, params, 0.5, nominal
+            )
+            shrunk = estimate_regions(
+                central,
+                truth[central],
+                tables[central],
+                links,
+                now,
+                params,
+                0.5,
+                nominal,
+                shrink=True,
+            )
+            assert plain[central].radii.tolist() == [0.0]
+            for i in range(len(truth)):
+                assert plain[i].contains(truth[i], tol=1e-9), (now, central, i)
+                assert shrunk[i].contains(truth[i], tol=1e-9), (now, central, i)
+                multi_ball += plain[i].n_balls > 1
+            for a, b in zip(shrunk[::3], plain[::3], strict=True):
+                assert is_subset(a, b, rng, n=300)
+    if d_m > 1.0:
+        assert multi_ball > 0  # the hop constraints do cut the Theorem 1 balls
