@@ -1,13 +1,16 @@
-"""Compiled kernels of the graph layer (hop-count BFS, bridges, decremental distances).
+"""Compiled kernels of the graph layer: hop matrix, bridges, decremental distances.
 
 The kernels work on a *padded neighbour list*: ``nbr[i, :deg[i]]`` are the neighbours of
 node ``i`` (``int32``, row width = the initial maximum degree). Deleting a link swaps the
 neighbour with the last one of the row and shortens ``deg``, so deletions cost O(degree)
 and no allocation. The decremental kernel relies on ``dist`` being the exact, symmetric
-hop-distance matrix of the graph stored in ``nbr``/``deg``.
+hop-distance matrix of the graph stored in ``nbr``/``deg``, and reuses a scratch
+workspace owned by the caller so that a call allocates (almost) nothing.
 
-When numba is not importable the same functions run as plain Python (correct, slow);
-:data:`NUMBA_AVAILABLE` tells which.
+All kernels use ``cache=True``: the compile cost (about 10-20 s on this machine) is paid
+once per machine, later processes load them in well under a second. When numba is not
+importable the functions run as plain Python (correct, slow); :data:`NUMBA_AVAILABLE`
+tells which, and ``solvers.decremental`` then picks its numpy backend.
 """
 
 from __future__ import annotations
@@ -20,53 +23,92 @@ import numpy as np
 __all__ = [
     "NUMBA_AVAILABLE",
     "UNREACHABLE",
+    "WORK_ROWS",
     "all_pairs_hops",
     "bridge_mask",
     "delete_link",
+    "delete_links",
 ]
 
 UNREACHABLE = int(np.iinfo(np.int32).max // 4)
 """Hop distance of a disconnected pair; small enough that ``UNREACHABLE + n`` fits int32."""
 
+_numba: Any
 try:
-    from numba import njit
-
-    NUMBA_AVAILABLE = True
+    import numba as _numba
 except ImportError:  # pragma: no cover - numba is a declared dependency
-    NUMBA_AVAILABLE = False
+    _numba = None
 
-    def njit(*args: Any, **kwargs: Any) -> Any:
-        """Stand-in for ``numba.njit`` that returns the Python function unchanged."""
-        if args and callable(args[0]):
-            return args[0]
+NUMBA_AVAILABLE = _numba is not None
 
-        def wrap(func: Callable[..., Any]) -> Callable[..., Any]:
-            return func
 
-        return wrap
+def njit(*args: Any, **kwargs: Any) -> Any:
+    """``numba.njit``, or a stand-in returning the Python function when numba is absent."""
+    if _numba is not None:
+        return _numba.njit(*args, **kwargs)
+    if args and callable(args[0]):
+        return args[0]
+
+    def wrap(func: Callable[..., Any]) -> Callable[..., Any]:
+        return func
+
+    return wrap
+
+
+# lowest set bit -> bit index: multiplying an isolated bit by a de Bruijn sequence puts a
+# distinct 6-bit pattern in the top bits; the table inverts that map
+_DEBRUIJN_INT = 0x03F79D71B4CB0A89
+_DEBRUIJN = np.uint64(_DEBRUIJN_INT)
+_DEBRUIJN_INDEX = np.zeros(64, dtype=np.int64)
+for _bit in range(64):
+    _DEBRUIJN_INDEX[((_DEBRUIJN_INT << _bit) & (2**64 - 1)) >> 58] = _bit
 
 
 @njit(cache=True)
 def all_pairs_hops(nbr: Any, deg: Any) -> Any:
-    """BFS from every node; returns the (n, n) int32 hop matrix."""
+    """Hop matrix by bit-parallel BFS: 64 sources advance together, one bit each.
+
+    A level costs one OR over every link per batch of 64 sources, so the whole matrix
+    takes about ``(n / 64) * diameter * 2m`` word operations plus one write per pair.
+    """
     n = deg.shape[0]
     dist = np.full((n, n), UNREACHABLE, dtype=np.int32)
-    queue = np.empty(n, dtype=np.int32)
-    for s in range(n):
-        row = dist[s]
-        row[s] = 0
-        queue[0] = s
-        head, tail = 0, 1
-        while head < tail:
-            x = queue[head]
-            head += 1
-            nd = row[x] + 1
-            for k in range(deg[x]):
-                y = nbr[x, k]
-                if row[y] == UNREACHABLE:
-                    row[y] = nd
-                    queue[tail] = y
-                    tail += 1
+    seen = np.zeros(n, dtype=np.uint64)
+    front = np.zeros(n, dtype=np.uint64)
+    nxt = np.zeros(n, dtype=np.uint64)
+    one = np.uint64(1)
+    for b0 in range(0, n, 64):
+        width = min(64, n - b0)
+        seen[:] = 0
+        front[:] = 0
+        for j in range(width):
+            bit = one << np.uint64(j)
+            seen[b0 + j] = bit
+            front[b0 + j] = bit
+            dist[b0 + j, b0 + j] = 0
+        level = 0
+        while True:
+            level += 1
+            grew = np.uint64(0)
+            for x in range(n):
+                acc = np.uint64(0)
+                for k in range(deg[x]):
+                    acc |= front[nbr[x, k]]
+                acc &= ~seen[x]
+                nxt[x] = acc
+                grew |= acc
+            if grew == 0:
+                break
+            for x in range(n):
+                w = nxt[x]
+                seen[x] |= w
+                row = dist[x]  # symmetric: row x, columns of this batch
+                while w != 0:
+                    low = w & (~w + one)
+                    j = _DEBRUIJN_INDEX[(low * _DEBRUIJN) >> np.uint64(58)]
+                    row[b0 + j] = level
+                    w ^= low
+            front, nxt = nxt, front
     return dist
 
 
@@ -134,34 +176,34 @@ def _unlink(nbr: Any, deg: Any, a: int, b: int) -> bool:
 
 
 @njit(cache=True)
-def _affected_sources(nbr: Any, deg: Any, dist: Any, u: int, v: int) -> Any:
+def _affected_sources(nbr: Any, deg: Any, dist: Any, u: int, v: int, cand: Any) -> tuple[int, int]:
     """Sources whose distances change when link (u, v) (already unlinked) disappears.
 
-    Returns an int8 vector: 1 when ``v`` is the far endpoint and ``u`` was its only
-    parent for that source, 2 for the mirror case, 0 when no distance from it changes.
-    Reads rows of ``dist`` only (symmetry turns the column scans into row scans).
+    Fills ``cand``: 1 when ``v`` is the far endpoint and ``u`` was its only parent for
+    that source, 2 for the mirror case, 0 when no distance from it changes; returns the
+    two counts. Reads rows of ``dist`` only (symmetry turns column scans into row scans).
     """
     n = dist.shape[0]
     du = dist[u]
     dv = dist[v]
-    cand = np.zeros(n, dtype=np.int8)
+    # branch-free loops over rows so that they vectorise
     for s in range(n):
-        if dv[s] == du[s] + 1:
-            cand[s] = 1
-        elif du[s] == dv[s] + 1:
-            cand[s] = 2
+        cand[s] = np.int32(dv[s] == du[s] + 1) + 2 * np.int32(du[s] == dv[s] + 1)
     # any other neighbour one hop nearer to s keeps the far endpoint's distance
     for k in range(deg[v]):
         row = dist[nbr[v, k]]
         for s in range(n):
-            if row[s] == du[s] and cand[s] == 1:
-                cand[s] = 0
+            cand[s] -= np.int32((row[s] == du[s]) & (cand[s] == 1))
     for k in range(deg[u]):
         row = dist[nbr[u, k]]
         for s in range(n):
-            if row[s] == dv[s] and cand[s] == 2:
-                cand[s] = 0
-    return cand
+            cand[s] -= 2 * np.int32((row[s] == dv[s]) & (cand[s] == 2))
+    n1 = 0
+    n2 = 0
+    for s in range(n):
+        n1 += cand[s] == 1
+        n2 += cand[s] == 2
+    return n1, n2
 
 
 @njit(cache=True)
@@ -184,8 +226,17 @@ _STEP = 8
 
 @njit(cache=True)
 def _closure(
-    nbr: Any, deg: Any, row: Any, far: int, mark: Any, base: int, members: Any, rest: Any,
-    bound: int, cand: Any, other: int,
+    nbr: Any,
+    deg: Any,
+    row: Any,
+    far: int,
+    mark: Any,
+    base: int,
+    members: Any,
+    rest: Any,
+    bound: int,
+    cand: Any,
+    other: int,
 ) -> tuple[int, int]:
     """Find A (nodes whose distance grows) in level order; flag the ones that grow by one.
 
@@ -241,8 +292,16 @@ def _closure(
 
 @njit(cache=True)
 def _resettle(
-    nbr: Any, deg: Any, row: Any, mark: Any, base: int, rest: Any, nrest: int, newd: Any,
-    lists: Any, bound: int,
+    nbr: Any,
+    deg: Any,
+    row: Any,
+    mark: Any,
+    base: int,
+    rest: Any,
+    nrest: int,
+    newd: Any,
+    lists: Any,
+    bound: int,
 ) -> tuple[int, int]:
     """New distances of the nodes of A that grow by 2 or more; (settled, largest).
 
@@ -316,11 +375,84 @@ def _resettle(
 
 
 @njit(cache=True)
+def _relink(nbr: Any, deg: Any, u: int, v: int) -> None:
+    """Put link (u, v) back at the end of both neighbour rows."""
+    nbr[u, deg[u]] = v
+    deg[u] += 1
+    nbr[v, deg[v]] = u
+    deg[v] += 1
+
+
+@njit(cache=True)
+def _is_bridge(
+    nbr: Any, deg: Any, du: Any, cand: Any, sources: Any, n_sources: int, n_affected: int
+) -> bool:
+    """Whether the (unlinked) link was a bridge, given the affected sources of both sides.
+
+    A bridge changes the distance of every pair across it, so both sides together fill
+    the component; and then it was a bridge iff no other link joins the two sides.
+    """
+    size = 0
+    for x in range(du.shape[0]):
+        if du[x] < UNREACHABLE:
+            size += 1
+    if n_affected < size:
+        return False
+    side = cand[sources[0]]
+    for i in range(n_sources):
+        s = sources[i]
+        for k in range(deg[s]):
+            c = cand[nbr[s, k]]
+            if c != 0 and c != side:
+                return False
+    return True
+
+
+@njit(cache=True)
+def _cut(dist: Any, ecc: Any, cand: Any) -> None:
+    """Disconnect every pair across a deleted bridge (the two sides marked in ``cand``)."""
+    side_a = np.flatnonzero(cand == 1)
+    side_b = np.flatnonzero(cand == 2)
+    for s in side_a:
+        ecc[s] = UNREACHABLE
+        for x in side_b:
+            dist[s, x] = UNREACHABLE
+            dist[x, s] = UNREACHABLE
+    for x in side_b:
+        ecc[x] = UNREACHABLE
+
+
+# rows of the per-instance workspace passed to delete_link (int32, shape (WORK_ROWS, n))
+_MARK, _MEMBERS, _REST, _NEWD, _LISTS, _SOURCES, _CAND = 0, 1, 2, 3, 4, 7, 8
+WORK_ROWS = 9
+
+
+@njit(cache=True)
+def _order_sources(sources: Any, count: int, ecc: Any, far_row: Any) -> None:
+    """Sort ``sources[:count]`` by decreasing (eccentricity, distance to the far end)."""
+    scale = far_row.shape[0] + 1
+    if count > 32:
+        key = ecc[sources[:count]].astype(np.int64) * scale + far_row[sources[:count]]
+        sources[:count] = sources[:count][np.argsort(-key)]
+        return
+    for i in range(1, count):  # insertion sort: no allocation for the usual few sources
+        s = sources[i]
+        key = ecc[s] * scale + far_row[s]
+        j = i - 1
+        while j >= 0 and ecc[sources[j]] * scale + far_row[sources[j]] < key:
+            sources[j + 1] = sources[j]
+            j -= 1
+        sources[j + 1] = s
+
+
+@njit(cache=True)
 def delete_link(
     nbr: Any,
     deg: Any,
     dist: Any,
     ecc: Any,
+    work: Any,
+    log: Any,
     u: int,
     v: int,
     bound: int,
@@ -331,44 +463,58 @@ def delete_link(
 
     ``strict``: fail (return -1 and leave everything as it was) as soon as a distance
     would exceed ``bound`` or become unreachable. ``commit=False``: only test, never write.
+    ``work`` (``WORK_ROWS`` x n) and ``log`` (3 x k) are scratch space reused across calls.
     Returns the diameter of the graph without the link, -1 on failure, -2 when (u, v) is
     not a link.
     """
     n = dist.shape[0]
     diam = 0
-    for s in range(n):
-        if ecc[s] > diam:
-            diam = ecc[s]
+    for e in ecc:
+        if e > diam:
+            diam = e
     if strict and diam > bound:
         return -1
     if not _unlink(nbr, deg, u, v):
         return -2
     _unlink(nbr, deg, v, u)
 
-    cand = _affected_sources(nbr, deg, dist, u, v)
+    cand = work[_CAND]
+    n1, n2 = _affected_sources(nbr, deg, dist, u, v, cand)
     # a changed pair (s, x) has s on one side (far endpoint v) and x on the other (far
     # endpoint u), so sweeping the smaller side finds every change; the other side's
     # rows are written through symmetry and never read in this call
-    side = 1 if np.sum(cand == 1) <= np.sum(cand == 2) else 2
+    side = 1 if n1 <= n2 else 2
     far = v if side == 1 else u
+    sources = work[_SOURCES]
+    count = 0
+    for s in range(n):
+        if cand[s] == side:
+            sources[count] = s
+            count += 1
+    if _is_bridge(nbr, deg, dist[u], cand, sources, count, n1 + n2):
+        if not strict and commit:
+            _cut(dist, ecc, cand)
+            return UNREACHABLE
+        _relink(nbr, deg, u, v)
+        return -1 if strict else UNREACHABLE
+    if strict and count > 1:
+        # sources of large eccentricity first: they are the ones that break the bound
+        _order_sources(sources, count, ecc, dist[far])
     limit = bound if strict else UNREACHABLE - 1
-    mark = np.full(n, -1, dtype=np.int32)
-    members = np.empty(n, dtype=np.int32)
-    rest = np.empty(n, dtype=np.int32)
-    newd = np.empty(n, dtype=np.int32)
-    lists = np.empty((3, n), dtype=np.int32)
-    log = np.empty((3, 4 * n + 16), dtype=np.int32)  # (row, column or -1 for ecc, old)
+    mark = work[_MARK]
+    mark[:] = -1
+    members = work[_MEMBERS]
+    rest = work[_REST]
+    newd = work[_NEWD]
+    lists = work[_LISTS : _LISTS + 3]
     nlog = 0
     ok = True
     base = 0
-    for s in range(n):
-        if cand[s] != side:
-            continue
+    for i in range(count):
+        s = sources[i]
         base += _STEP
         row = dist[s]
-        size, nrest = _closure(
-            nbr, deg, row, far, mark, base, members, rest, limit, cand, 3 - side
-        )
+        size, nrest = _closure(nbr, deg, row, far, mark, base, members, rest, limit, cand, 3 - side)
         if size < 0:
             ok = False
             break
@@ -422,8 +568,19 @@ def delete_link(
         else:
             dist[a, b] = log[2, i]
             dist[b, a] = log[2, i]
-    nbr[u, deg[u]] = v
-    deg[u] += 1
-    nbr[v, deg[v]] = u
-    deg[v] += 1
+    _relink(nbr, deg, u, v)
     return diam if ok else -1
+
+
+@njit(cache=True)
+def delete_links(
+    nbr: Any, deg: Any, dist: Any, ecc: Any, work: Any, log: Any, pairs: Any, bound: int
+) -> Any:
+    """Strict, committing :func:`delete_link` on each row of ``pairs``; mask of deletions."""
+    out = np.zeros(pairs.shape[0], dtype=np.bool_)
+    for i in range(pairs.shape[0]):
+        out[i] = (
+            delete_link(nbr, deg, dist, ecc, work, log, pairs[i, 0], pairs[i, 1], bound, True, True)
+            >= 0
+        )
+    return out

@@ -133,7 +133,7 @@ def decide(problem: Problem, method: str = "greedy", **options: Any) -> Decision
     t_start = time.perf_counter()
     if opts["validate"]:
         problem.validate()
-    idx = problem.indexed(validated=True)
+    idx = problem.indexed()
     par = idx.parameters
     t_score = time.perf_counter()
     pairs = np.concatenate([idx.links, idx.candidate_links])
@@ -177,10 +177,16 @@ def _finish(
     cost = ctx.link_cost
     kept = links[~result.deleted]
     added = ctx.problem.candidate_links[result.added]
-    dist_before = hop_distances(n, links)
-    dist_kept = hop_distances(n, kept)
-    dist_after = hop_distances(n, np.concatenate([kept, added])) if len(added) else dist_kept
-    ecc_kept, ecc_after = eccentricities(dist_kept), eccentricities(dist_after)
+    ecc_kept = result.kept_eccentricities
+    if ecc_kept is None:
+        ecc_kept = eccentricities(hop_distances(n, kept))
+    if len(added):
+        ecc_after = eccentricities(hop_distances(n, np.concatenate([kept, added])))
+    else:
+        ecc_after = ecc_kept
+    diameter_before = result.diameter_before
+    if diameter_before is None:
+        diameter_before = int(eccentricities(hop_distances(n, links)).max()) if n else 0
     current = idx.central_node
     if opts["central_node_rule"] == "fixed":
         new_central = fallback = current
@@ -205,7 +211,7 @@ def _finish(
         cost_before=float(cost.sum()),
         cost_after_deletion=cost_kept,
         cost_after=cost_kept + cost_added,
-        diameter_before=int(eccentricities(dist_before).max()),
+        diameter_before=diameter_before,
         diameter_after_deletion=diameter_kept,
         diameter_after=int(ecc_after.max()),
         budget_met=budget_met,

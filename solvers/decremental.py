@@ -2,21 +2,31 @@
 
 Deleting link (u, v) can only lengthen shortest paths, and only from a source ``s`` for
 which the far endpoint (say ``v``, with ``d(s, v) = d(s, u) + 1``) has no other neighbour
-one hop nearer to ``s``; every other source keeps all its distances. For an affected
-source the nodes whose distance grows form the set ``A``: the far endpoint, then, level by
-level, every node all of whose parents lie in ``A``. Only ``A`` is re-settled, by a BFS
-whose entry points are the unaffected neighbours of ``A``. The eccentricity becomes
-``max(ecc[s], max new distance over A)``; nodes of ``A`` that cannot be reached again are
-cut off (the link was a bridge) and get :data:`~solvers.graph.UNREACHABLE`.
+one hop nearer to ``s``; every other source keeps all its distances. This is the paper's
+"every shortest path uses the deleted edge" test, decided from parent sets instead of
+shortest-path counts. Call S the affected sources with far endpoint ``v`` and T those with
+far endpoint ``u``: every pair whose distance changes joins S to T (if all shortest
+``s``-``x`` paths cross the link from ``u`` to ``v``, then ``x`` sees ``u`` as the far
+endpoint), so sweeping the smaller side finds every change and the other side's rows are
+filled in by symmetry.
 
-This is the shortest-path-count argument of the paper made local: "every shortest path
-uses the link" is decided from parent sets instead of path counts, and the new single
-source distances are recomputed for ``A`` only rather than for the whole graph. The test
-of a deletion against a diameter bound stops at the first distance above the bound.
+For a source ``s`` of the swept side, the nodes whose distance grows form the set ``A``:
+the far endpoint, then, level by level, every node all of whose parents lie in ``A``. Most
+of them grow by exactly one hop (a same-level neighbour outside ``A``, or a parent that
+grows by one); only the others are re-settled, by a BFS entering ``A`` from its unaffected
+neighbours. ``ecc[s]`` becomes ``max(ecc[s], largest new distance)``. A bridge is
+recognised directly (the two sides then fill the component and no other link joins
+them); deleting it sets every pair across to :data:`~solvers.graph.UNREACHABLE`.
 
-Backends: ``"numba"`` runs compiled kernels on a mutable padded neighbour list;
-``"numpy"`` finds the affected sources with vectorised comparisons and reruns
-``scipy.sparse.csgraph`` BFS from them. Both are exact and give identical results.
+Testing a deletion against a diameter bound stops at the first distance above the bound;
+sources of large eccentricity are tried first because they are the ones that fail. The
+worst case stays quadratic per deletion (all pairs may change), as the paper notes; the
+work is proportional to the number of pairs whose distance changes.
+
+Backends: ``"numba"`` runs the compiled kernels of :mod:`solvers._kernels` on a mutable
+padded neighbour list; ``"numpy"`` finds the affected sources with vectorised
+comparisons and reruns ``scipy.sparse.csgraph`` BFS from them (a slow, independent
+reference). Both are exact and give identical results.
 """
 
 from __future__ import annotations
@@ -26,7 +36,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _kernels
 from .errors import InvalidProblemError
-from .graph import _arcs, _check_graph, central_node, eccentricities, hop_distances
+from .graph import _check_graph, central_node, eccentricities, hop_distances, neighbour_rows
 
 __all__ = ["DecrementalEccentricity"]
 
@@ -47,6 +57,10 @@ class DecrementalEccentricity:
 
     Attributes
     ----------
+    n : int
+        Number of nodes.
+    backend : str
+        The backend in use, ``"numba"`` or ``"numpy"``.
     dist : ndarray of int32, shape (n, n)
         Current hop distances (:data:`~solvers.graph.UNREACHABLE` when disconnected).
     ecc : ndarray of int32, shape (n,)
@@ -75,31 +89,23 @@ class DecrementalEccentricity:
         self.n = int(n)
         self._links = _check_graph(n, links)
         self._alive = np.ones(self._links.shape[0], dtype=np.bool_)
-        self._index = {
-            (min(a, b), max(a, b)): k for k, (a, b) in enumerate(self._links.tolist())
-        }
+        self._index = {(min(a, b), max(a, b)): k for k, (a, b) in enumerate(self._links.tolist())}
         if len(self._index) != self._links.shape[0]:
             raise InvalidProblemError("links", "duplicate links")
         if backend == "numba":
-            self._nbr, self._deg = self._neighbour_rows()
+            self._nbr, self._deg = neighbour_rows(self.n, self._links)
             self.dist = _kernels.all_pairs_hops(self._nbr, self._deg)
+            # scratch space of the kernels, allocated once
+            self._work = np.empty((_kernels.WORK_ROWS, self.n), dtype=np.int32)
+            self._log = np.empty((3, 4 * self.n + 16), dtype=np.int32)
         else:
             self._nbrs = [set[int]() for _ in range(self.n)]
             for a, b in self._links.tolist():
                 self._nbrs[a].add(b)
                 self._nbrs[b].add(a)
-            self.dist = hop_distances(self.n, self._links)
+            self.dist = hop_distances(self.n, self._links, method="csgraph")
         self.ecc = eccentricities(self.dist)
         self._diameter = int(self.ecc.max()) if self.n else 0
-
-    def _neighbour_rows(self) -> tuple[NDArray[np.int32], NDArray[np.int32]]:
-        """Padded neighbour rows ``nbr[i, :deg[i]]`` for the numba kernels."""
-        indptr, heads, _, tails = _arcs(self.n, self._links)
-        deg = np.diff(indptr).astype(np.int32)
-        width = max(int(deg.max()) if self.n else 0, 1)
-        nbr = np.full((self.n, width), -1, dtype=np.int32)
-        nbr[tails, np.arange(tails.shape[0]) - indptr[tails]] = heads
-        return nbr, deg
 
     def diameter(self) -> int:
         """Current diameter (:data:`~solvers.graph.UNREACHABLE` if disconnected)."""
@@ -128,6 +134,45 @@ class DecrementalEccentricity:
         """
         return self._run(u, v, self._bound(diameter_bound), strict=True, commit=True)
 
+    def try_delete_many(self, pairs: ArrayLike, diameter_bound: int) -> NDArray[np.bool_]:
+        """:meth:`try_delete` on each link of ``pairs`` in turn, in one compiled loop.
+
+        Same decisions and final state as the Python loop, without its per-call overhead.
+        The links must be distinct current links. Returns the mask of deleted ones.
+
+        Examples
+        --------
+        >>> de = DecrementalEccentricity(4, [[0, 1], [1, 2], [2, 3], [3, 0], [0, 2]])
+        >>> de.try_delete_many([[0, 2], [0, 1], [2, 3]], diameter_bound=3).tolist()
+        [True, True, False]
+        """
+        arr = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+        keys = np.sort(arr, axis=1)
+        ks = np.array(
+            [self._index.get(key, -1) for key in map(tuple, keys.tolist())], dtype=np.int64
+        )
+        if ks.size and (ks.min() < 0 or not self._alive[ks].all()):
+            bad = arr[(ks < 0) | ~self._alive[np.maximum(ks, 0)]][0].tolist()
+            raise InvalidProblemError("pairs", f"{tuple(bad)} is not a current link")
+        if np.unique(ks).size != ks.size:
+            raise InvalidProblemError("pairs", "a link is listed twice")
+        bound = self._bound(diameter_bound)
+        if self.backend == "numba":
+            deleted = _kernels.delete_links(
+                self._nbr, self._deg, self.dist, self.ecc, self._work, self._log, keys, bound
+            )
+        else:
+            deleted = np.zeros(ks.size, dtype=np.bool_)
+            for i, ((a, b), k) in enumerate(zip(keys.tolist(), ks.tolist(), strict=True)):
+                diam = self._delete_numpy(a, b, k, bound, True, True)
+                if diam >= 0:
+                    deleted[i] = True
+                    self._alive[k] = False
+                    self._diameter = diam
+        self._alive[ks[deleted]] = False
+        self._diameter = int(self.ecc.max()) if self.n else 0
+        return np.asarray(deleted, dtype=np.bool_)
+
     def delete(self, u: int, v: int) -> None:
         """Delete (u, v) unconditionally; disconnected pairs become ``UNREACHABLE``."""
         self._run(u, v, _kernels.UNREACHABLE, strict=False, commit=True)
@@ -138,13 +183,24 @@ class DecrementalEccentricity:
         return min(int(diameter_bound), _kernels.UNREACHABLE - 1)
 
     def _run(self, u: int, v: int, bound: int, *, strict: bool, commit: bool) -> bool:
+        u, v = int(u), int(v)  # one compiled signature whatever integer type comes in
         key = (u, v) if u < v else (v, u)
         k = self._index.get(key, -1)
         if k < 0 or not self._alive[k]:
             raise InvalidProblemError("links", f"({u}, {v}) is not a current link")
         if self.backend == "numba":
             diam = _kernels.delete_link(
-                self._nbr, self._deg, self.dist, self.ecc, key[0], key[1], bound, strict, commit
+                self._nbr,
+                self._deg,
+                self.dist,
+                self.ecc,
+                self._work,
+                self._log,
+                key[0],
+                key[1],
+                bound,
+                strict,
+                commit,
             )
         else:
             diam = self._delete_numpy(key[0], key[1], k, bound, strict, commit)
@@ -155,9 +211,7 @@ class DecrementalEccentricity:
             self._diameter = int(diam)
         return True
 
-    def _delete_numpy(
-        self, u: int, v: int, k: int, bound: int, strict: bool, commit: bool
-    ) -> int:
+    def _delete_numpy(self, u: int, v: int, k: int, bound: int, strict: bool, commit: bool) -> int:
         """Vectorised reference path: same contract as ``_kernels.delete_link``."""
         if strict and self._diameter > bound:
             return -1

@@ -20,8 +20,24 @@ from scipy.spatial.distance import pdist, squareform
 from .geometry import Region
 from .graph import diameter, hop_distances
 from .problem import Parameters, Problem
+from .regions import EstimatorParameters, ReportTable, estimate_regions
 
-__all__ = ["Team", "ball_regions", "example_problem", "random_problem", "random_team"]
+#: Estimator constants of the generated "paper regions" (R = 1): Theorem 1 gain, disturbance
+#: bound and signal speed, with the paper's one-hop delay of 0.5 s.
+PAPER_ESTIMATOR = EstimatorParameters(
+    gain=1.0, disturbance_bound=0.15, signal_speed=2.4, communication_radius=1.0
+)
+PAPER_HOP_DELAY = 0.5
+
+__all__ = [
+    "Team",
+    "ball_regions",
+    "estimator_problem",
+    "estimator_regions",
+    "example_problem",
+    "random_problem",
+    "random_team",
+]
 
 
 @dataclass(frozen=True)
@@ -99,12 +115,67 @@ def ball_regions(
     """A ball per node, of random radius, containing the node's true position."""
     rng = np.random.default_rng(seed)
     n, dim = positions.shape
-    radii = min_radius + (max_radius - min_radius) * rng.random(n)
+    radii = np.asarray(min_radius + (max_radius - min_radius) * rng.random(size=(n,)))
     direction = rng.normal(size=(n, dim))
     direction /= np.linalg.norm(direction, axis=1, keepdims=True)
     offset = direction * (radii * rng.random(n) ** (1.0 / dim))[:, None]
     centres = positions + offset
     return [Region.ball(centres[i], float(radii[i])) for i in range(n)]
+
+
+def estimator_regions(
+    team: Team,
+    estimator: EstimatorParameters = PAPER_ESTIMATOR,
+    hop_delay: float = PAPER_HOP_DELAY,
+    seed: int = 0,
+    shrink: bool = False,
+) -> list[Region]:
+    """The central node's regions for a team, built from simulated delayed reports.
+
+    A report about node i reaches the central node after one hop delay per hop of the
+    shortest path; meanwhile the node drifted from its reported position by at most the
+    Theorem 1 bound for that age, so the report is drawn uniformly in the ball of that
+    radius around the true position. The estimator then builds the one-hop lenses and the
+    multi-hop intersections, which contain every true position.
+    """
+    rng = np.random.default_rng(seed)
+    n, dim = team.positions.shape
+    hops = hop_distances(n, team.links, sources=np.array([team.central_node]))[0]
+    age = hops * hop_delay
+    now = 1000.0
+    drift = estimator.eps(age) * rng.random(n) ** (1.0 / dim)
+    direction = rng.normal(size=(n, dim))
+    direction /= np.linalg.norm(direction, axis=1, keepdims=True)
+    reported = team.positions + direction * drift[:, None]
+    table = ReportTable(team.central_node)
+    for i in range(n):
+        if i != team.central_node:
+            table.record(i, reported[i], now - float(age[i]))
+    return estimate_regions(
+        team.central_node,
+        team.positions[team.central_node],
+        table,
+        team.links,
+        now,
+        estimator,
+        hop_delay,
+        shrink=shrink,
+        n_nodes=n,
+    )
+
+
+def estimator_problem(
+    n: int,
+    seed: int = 0,
+    dim: int = 3,
+    diameter_slack: int | None = 2,
+    parameters: Parameters | None = None,
+    shrink: bool = False,
+) -> tuple[Problem, Team]:
+    """Like :func:`random_problem`, with the paper's regions built by the estimator."""
+    problem, team = random_problem(n, seed, dim, diameter_slack, parameters)
+    regions = estimator_regions(team, seed=seed + 1, shrink=shrink)
+    return replace(problem, regions=regions), team
 
 
 def random_problem(

@@ -13,7 +13,7 @@ Validation is separate from solving: :meth:`Problem.validate` raises
 from __future__ import annotations
 
 import math
-from collections.abc import Hashable, Iterable, Mapping, Sequence
+from collections.abc import Hashable, Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from functools import cached_property
 from typing import Any
@@ -180,43 +180,47 @@ class Problem:
                 "regions",
                 f"expected one region per node ({len(self.nodes)}), got {len(self.regions)}",
             )
-        dim = self.regions[0].dim if self.regions else 3
-        for k, reg in enumerate(self.regions):
-            reg.validate(f"regions[{k}]")
-            if reg.dim != dim:
-                raise InvalidProblemError(
-                    f"regions[{k}]", f"dimension {reg.dim} differs from regions[0] ({dim})"
-                )
+        self._check_region_shapes()
+        idx = self.indexed()  # raises for unknown nodes, self-loops and duplicate links
+        self._check_region_values(idx.regions)
         if self.central_node not in self.index_of:
             raise InvalidProblemError("central_node", f"unknown node {self.central_node!r}")
-        self._check_links("links", self.links)
-        # A candidate that is already a base link is not an error: it is simply no candidate.
-        self._check_links("candidate_links", self.candidate_links)
-        idx = self.indexed(validated=True)
         if not is_connected(idx.n, idx.links):
             raise InvalidProblemError("links", "the base graph is not connected")
 
-    def _check_links(self, name: str, links: Iterable[Link]) -> None:
-        seen: set[tuple[int, int]] = set()
-        for k, link in enumerate(links):
-            if len(link) != 2:
-                raise InvalidProblemError(f"{name}[{k}]", "a link joins exactly two nodes")
-            u, v = link
-            for end in (u, v):
-                if end not in self.index_of:
-                    raise InvalidProblemError(f"{name}[{k}]", f"unknown node {end!r}")
-            if u == v:
-                raise InvalidProblemError(f"{name}[{k}]", f"self-loop at node {u!r}")
-            i, j = sorted((self.index_of[u], self.index_of[v]))
-            if (i, j) in seen:
-                raise InvalidProblemError(f"{name}[{k}]", f"duplicate link ({u!r}, {v!r})")
-            seen.add((i, j))
+    def _check_region_shapes(self) -> None:
+        """Every region well formed, all in one dimension."""
+        regions = self.regions
+        dim = regions[0].dim
+        for k, reg in enumerate(regions):
+            c, r = reg.centres, reg.radii
+            if c.ndim != 2 or r.ndim != 1 or r.shape[0] != c.shape[0] or r.shape[0] == 0:
+                reg.validate(f"regions[{k}]")  # raises, naming the shape defect
+            if reg.dim != dim:
+                reg.validate(f"regions[{k}]")
+                raise InvalidProblemError(
+                    f"regions[{k}]", f"dimension {reg.dim} differs from regions[0] ({dim})"
+                )
 
-    def indexed(self, validated: bool = False) -> IndexedProblem:
-        """The problem on node indices; call :meth:`validate` first unless ``validated``."""
+    def _check_region_values(self, packed: PackedRegions) -> None:
+        """Finite centres and radii >= 0 (vectorised); non-empty multi-ball regions."""
+        regions = self.regions
+        bad = ~np.isfinite(packed.centres).all(axis=(1, 2))
+        bad |= ~np.isfinite(packed.radii).all(axis=1) | (packed.radii < 0).any(axis=1)
+        # The per-region check names the defect; non-emptiness matters for several balls only.
+        for k in np.flatnonzero(bad | (packed.n_balls > 1)):
+            regions[int(k)].validate(f"regions[{int(k)}]")
+
+    def indexed(self) -> IndexedProblem:
+        """The problem on node indices (computed once); call :meth:`validate` first."""
+        return self._indexed
+
+    @cached_property
+    def _indexed(self) -> IndexedProblem:
         index = self.index_of
-        links = _link_array(self.links, index)
-        cands = _link_array(self.candidate_links, index)
+        links = _link_array("links", self.links, index)
+        # A candidate that is already a base link is not an error: it is simply no candidate.
+        cands = _link_array("candidate_links", self.candidate_links, index)
         if len(cands) and len(links):
             base_keys = links[:, 0] * len(self.nodes) + links[:, 1]
             cand_keys = cands[:, 0] * len(self.nodes) + cands[:, 1]
@@ -225,7 +229,7 @@ class Problem:
             n=len(self.nodes),
             links=links,
             candidate_links=cands,
-            central_node=index[self.central_node],
+            central_node=index.get(self.central_node, -1),
             regions=pack_regions(list(self.regions)),
             parameters=self.parameters,
         )
@@ -241,8 +245,31 @@ class Problem:
         return self.link_labels(idx.links[bridges(idx.n, idx.links)])
 
 
-def _link_array(links: Sequence[Link], index: Mapping[Node, int]) -> NDArray[np.int64]:
+def _link_array(name: str, links: Sequence[Link], index: Mapping[Node, int]) -> NDArray[np.int64]:
+    """Links as sorted index rows; unknown nodes, self-loops and duplicates raise."""
     if not links:
         return np.zeros((0, 2), dtype=np.int64)
-    arr = np.array([(index[u], index[v]) for u, v in links], dtype=np.int64)
-    return np.sort(arr, axis=1)
+    try:
+        arr = np.array([(index[u], index[v]) for u, v in links], dtype=np.int64)
+    except (KeyError, TypeError, ValueError):
+        for k, link in enumerate(links):
+            if len(link) != 2:
+                raise InvalidProblemError(
+                    f"{name}[{k}]", "a link joins exactly two nodes"
+                ) from None
+            for end in link:
+                if end not in index:
+                    raise InvalidProblemError(f"{name}[{k}]", f"unknown node {end!r}") from None
+        raise
+    arr.sort(axis=1)
+    loops = np.flatnonzero(arr[:, 0] == arr[:, 1])
+    if loops.size:
+        k = int(loops[0])
+        raise InvalidProblemError(f"{name}[{k}]", f"self-loop at node {links[k][0]!r}")
+    keys = arr[:, 0] * len(index) + arr[:, 1]
+    _, first = np.unique(keys, return_index=True)
+    if first.size != keys.size:
+        k = int(np.setdiff1d(np.arange(keys.size), first)[0])
+        u, v = links[k]
+        raise InvalidProblemError(f"{name}[{k}]", f"duplicate link ({u!r}, {v!r})")
+    return arr

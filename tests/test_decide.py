@@ -210,3 +210,16 @@ def test_single_node_team() -> None:
     pb = Problem([0], [], [], 0, [Region.ball(np.zeros(3), 0.1)], Parameters())
     d = decide(pb, "greedy")
     assert d.deleted_links == () and d.central_node == 0 and d.diameter_after == 0
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_greedy_on_estimator_regions(seed: int) -> None:
+    from solvers.examples import estimator_problem
+
+    problem, team = estimator_problem(30, seed=seed, dim=3 if seed % 2 else 2)
+    assert any(r.n_balls > 1 for r in problem.regions)
+    for k, region in enumerate(problem.regions):
+        assert region.contains(team.positions[k])
+    for reading in ("uniform", "interval"):
+        d = decide(problem, "greedy", reading=reading)
+        check_invariants(problem, d)

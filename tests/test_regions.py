@@ -10,20 +10,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from solvers.ballsets import _lens_farthest, prune_redundant_balls, shrink_regions
 from solvers.errors import InvalidProblemError
 from solvers.geometry import Region
-from solvers.regions import (
-    EstimatorParameters,
-    Report,
-    ReportTable,
-    _lens_farthest,
-    _shortest_path_tree,
-    estimate_regions,
-    multi_hop_regions,
-    one_hop_region,
-    prune_redundant_balls,
-    shrink_regions,
-)
+from solvers.regions import _shortest_path_tree, estimate_regions, multi_hop_regions, one_hop_region
+from solvers.reports import EstimatorParameters, Report, ReportTable
 
 PARAMS = EstimatorParameters(
     gain=1.0, disturbance_bound=0.2, signal_speed=2.0, communication_radius=1.0
@@ -112,6 +103,8 @@ def test_table_and_report_validation() -> None:
         ReportTable(0).receive({-2: Report([0.0, 0.0], 0.0)})
     with pytest.raises(InvalidProblemError, match="table"):
         ReportTable(0).receive({1: ([0.0, 0.0], 0.0)})  # type: ignore[dict-item]
+    with pytest.raises(InvalidProblemError, match="table"):
+        ReportTable(0).receive({"1": Report([0.0, 0.0], 0.0)})  # type: ignore[dict-item]
 
 
 # --- parameters and one-hop regions -----------------------------------------------------------
@@ -170,13 +163,15 @@ def test_one_hop_inconsistent_report() -> None:
 
 
 def test_prune_drops_ball_containing_a_lens() -> None:
-    reg = Region([[-0.9, 0.0], [0.9, 0.0], [0.0, 0.0]], [1.0, 1.0, 0.5])
+    reg = Region(np.array([[-0.9, 0.0], [0.9, 0.0], [0.0, 0.0]]), np.array([1.0, 1.0, 0.5]))
     pruned = prune_redundant_balls(reg)
     assert pruned.n_balls == 2 and sorted(pruned.radii.tolist()) == [1.0, 1.0]
     assert same_set(reg, pruned, np.random.default_rng(0))
-    three = Region([[-0.9, 0.0, 0.0], [0.9, 0.0, 0.0], [0.0, 0.0, 0.0]], [1.0, 1.0, 0.43])
+    three = Region(
+        np.array([[-0.9, 0.0, 0.0], [0.9, 0.0, 0.0], [0.0, 0.0, 0.0]]), np.array([1.0, 1.0, 0.43])
+    )
     assert prune_redundant_balls(three).n_balls == 3  # rim radius is 0.436 > 0.43
-    dup = Region([[0.0, 0.0], [0.0, 0.0], [0.2, 0.0]], [1.0, 1.0, 3.0])
+    dup = Region(np.array([[0.0, 0.0], [0.0, 0.0], [0.2, 0.0]]), np.array([1.0, 1.0, 3.0]))
     assert prune_redundant_balls(dup).n_balls == 1
 
 
@@ -216,7 +211,7 @@ def test_lens_farthest_matches_dense_sampling(seed: int, dim: int) -> None:
     ri = float(rng.uniform(d / 2 + 1e-3, 2 * d))
     rj = float(rng.uniform(max(d - ri, ri - d, 0.0) + 1e-3, ri + d - 1e-3))
     q = rng.normal(size=dim) * 2
-    got = float(_lens_farthest(ci, np.float64(ri), cj, np.float64(rj), q))
+    got = float(_lens_farthest(ci, np.array(ri), cj, np.array(rj), q))
     # the lens boundary: each sphere's part inside the other ball, plus the rim
     u = rng.normal(size=(40000, dim))
     u /= np.linalg.norm(u, axis=1, keepdims=True)
@@ -365,6 +360,9 @@ def test_estimate_regions_validation() -> None:
         ({"hop_delay": {(0, 1): 0.5}}, "hop_delay[(1, 2)]"),
         ({"hop_delay": {(0, 1): 0.5, (2, 1): -0.5}}, "hop_delay[(2, 1)]"),
         ({"hop_delay": {(0, 1): 0.5, (1, 2): 0.5, (0, 2): 0.5}}, "hop_delay[(0, 2)]"),
+        ({"hop_delay": {(0, 1): 0.5, (1,): 0.5}}, "hop_delay[(1,)]"),
+        ({"n_nodes": -1}, "n_nodes"),
+        ({"central_node": 1.0}, "central_node"),
         ({"central_position": [0.0, 0.0, 0.0]}, "table[1]"),
         ({"central_position": [0.0, math.inf]}, "central_position"),
         ({"links": [[0, 0]]}, "links"),
@@ -412,6 +410,10 @@ def test_shrink_tightens_and_never_empties() -> None:
         shrink_regions(regs, [[0, 1]], R=1.0, rounds=-1)
     with pytest.raises(InvalidProblemError, match="links"):
         shrink_regions(regs, [[0, 3]], R=1.0)
+    with pytest.raises(InvalidProblemError, match="rounds"):
+        shrink_regions(regs, [[0, 1]], R=1.0, rounds=1.5)  # type: ignore[arg-type]
+    with pytest.raises(InvalidProblemError, match="regions"):
+        shrink_regions([*regs, Region.ball([0, 0, 0], 1.0)], [[0, 1]], R=1.0)
 
 
 @settings(max_examples=40)
@@ -556,3 +558,33 @@ def test_regions_contain_true_positions(dim: int, gain: float, d_m: float, v_del
                 assert is_subset(a, b, rng, n=300)
     if d_m > 1.0:
         assert multi_ball > 0  # the hop constraints do cut the Theorem 1 balls
+
+
+def test_deep_paths_stay_sound_with_capped_ball_count() -> None:
+    """Beyond 16 hops the loosest path balls are dropped; regions must stay sound."""
+    rng = np.random.default_rng(5)
+    n = 40
+    params = EstimatorParameters(1.0, 1.0, 2.0, 1.0)  # v * delay = R = 1
+    ang = np.cumsum(rng.normal(0, 0.05, n))
+    truth = np.cumsum(0.99 * np.stack([np.cos(ang), np.sin(ang)], 1), axis=0)
+    tab = ReportTable(0)
+    for i in range(1, n):
+        age = 0.5 * i
+        off = rng.normal(size=2)
+        off *= float(params.eps(age)) * rng.uniform() / np.linalg.norm(off)
+        tab.record(i, truth[i] - off, 100.0 - age)
+    links = np.stack([np.arange(n - 1), np.arange(1, n)], 1)
+    regs = estimate_regions(0, truth[0], tab, links, 100.0, params, 0.5)
+    assert all(r.contains(truth[i]) for i, r in enumerate(regs))
+    assert max(r.n_balls for r in regs) <= 16
+    full = multi_hop_regions(
+        0,
+        np.array([truth[0]] + [tab[i].position for i in range(1, n)]),
+        np.array([100.0] + [tab[i].timestamp for i in range(1, n)]),
+        np.arange(-1, n - 1),
+        np.full(n, 0.5),
+        100.0,
+        params,
+    )
+    for a, b in zip(regs, full, strict=True):
+        assert np.array_equal(a.radii, b.radii)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -13,6 +15,9 @@ from solvers.errors import InvalidProblemError
 from solvers.scores.balls import ball_distance_cdf, ball_distance_interval
 
 FloatArray = NDArray[np.float64]
+
+# No floating-point warning may escape, whatever the (valid) input.
+pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")
 
 # (delta, a, b): random balls plus every degenerate case with a defined answer.
 DEGENERATE = [
@@ -31,7 +36,8 @@ DEGENERATE = [
 
 def _random_pairs(seed: int, m: int) -> list[tuple[float, float, float]]:
     rng = np.random.default_rng(seed)
-    return [tuple(x) for x in np.column_stack([rng.uniform(0, 1.5, m), rng.uniform(0, 0.6, (m, 2))])]
+    cols = np.column_stack([rng.uniform(0, 1.5, m), rng.uniform(0, 0.6, (m, 2))])
+    return [(float(x), float(y), float(z)) for x, y, z in cols]
 
 
 def _radii(delta: float, a: float, b: float) -> FloatArray:
@@ -119,9 +125,10 @@ def _lens_area(a: float, b: float, t: float) -> float:
     return float(a * a * np.arccos(c1) + b * b * np.arccos(c2) - 0.5 * np.sqrt(max(k, 0.0)))
 
 
-def _quad(f: object, lo: float, hi: float, points: list[float]) -> float:
+def _quad(f: Callable[[float], float], lo: float, hi: float, points: list[float]) -> float:
+    """Adaptive quadrature on [lo, hi], told about the kinks of f inside it."""
     inner = [p for p in points if lo < p < hi]
-    val, _ = integrate.quad(f, lo, hi, points=inner or None, epsabs=1e-14, epsrel=1e-12, limit=400)  # type: ignore[arg-type]
+    val, _ = integrate.quad(f, lo, hi, points=inner or None, epsabs=1e-14, epsrel=1e-12, limit=400)
     return float(val)
 
 
@@ -161,12 +168,67 @@ def _reference_cdf(delta: float, a: float, b: float, r: float, dim: int) -> floa
     return _quad(ring, 0, r, outer) / norm
 
 
-@pytest.mark.parametrize("dim", [3, 2])
-def test_agrees_with_independent_quadrature(dim: int) -> None:
+def _conditional_reference_cdf(delta: float, a: float, b: float, r: float, dim: int) -> float:
+    """F(r) as the defining integral over t = |X - c2| of P(t in dt) * P(|x - Y| <= r).
+
+    The law of t is the textbook sphere-area (arc-length) share of ball 1, the inner
+    probability the textbook overlap of B(x, r) with ball 2; adaptive quadrature.
+    """
+    if dim == 3:
+        size_a, size_b = 4.0 / 3.0 * np.pi * a**3, 4.0 / 3.0 * np.pi * b**3
+
+        def surface(t: float) -> float:
+            if t <= a - delta:
+                return 4 * np.pi * t * t
+            if abs(a - delta) < t < a + delta:
+                return np.pi * t * (a * a - (t - delta) ** 2) / delta
+            return 0.0
+
+        overlap = _lens_volume
+    else:
+        size_a, size_b = np.pi * a * a, np.pi * b * b
+
+        def surface(t: float) -> float:
+            if t <= a - delta:
+                return 2 * np.pi * t
+            if abs(a - delta) < t < a + delta:
+                c = np.clip((t * t + delta * delta - a * a) / (2 * t * delta), -1, 1)
+                return float(2 * t * np.arccos(c))
+            return 0.0
+
+        overlap = _lens_area
+
+    def integrand(t: float) -> float:
+        return surface(t) * overlap(r, b, t) / (size_a * size_b)
+
+    return _quad(integrand, 0.0, a + delta, [abs(r - b), r + b, abs(a - delta)])
+
+
+def _quadrature_cases(dim: int) -> list[tuple[float, float, float, float]]:
     rng = np.random.default_rng(100 + dim)
     cases = [(*p, float(rng.uniform(0, p[0] + p[1] + p[2]))) for p in _random_pairs(dim, 6)]
     cases += [(0.0, 0.5, 0.3, 0.6), (0.1, 0.6, 0.2, 0.55), (0.2, 0.15, 0.5, 0.4)]
     cases += [(0.8, 0.25, 0.25, 0.5), (0.8, 0.25, 0.25, 1.0), (0.5, 0.4, 0.4, 0.05)]
+    # Hardest case for the 2-D rule: |r - b| just above |a - delta| (a breakpoint of the law
+    # of t just outside a piece).
+    cases += [(0.5, 1.0, 0.4, 0.9 + 2e-4)]
+    return cases
+
+
+@pytest.mark.parametrize("dim", [3, 2])
+def test_agrees_with_conditional_quadrature(dim: int) -> None:
+    cases = _quadrature_cases(dim)
+    delta, a, b, r = (np.array(c) for c in zip(*cases, strict=True))
+    got = ball_distance_cdf(delta, a, b, r, dim=dim)
+    want = np.array([_conditional_reference_cdf(*c, dim=dim) for c in cases])
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-11 if dim == 3 else 2e-8)
+
+
+@pytest.mark.parametrize("dim", [3, 2])
+def test_agrees_with_difference_vector_quadrature(dim: int) -> None:
+    # The 2-D reference is a slow nested quadrature: a few cases only.
+    cases = _quadrature_cases(dim)
+    cases = cases if dim == 3 else [cases[0], cases[7], cases[9], cases[-1]]
     delta, a, b, r = (np.array(c) for c in zip(*cases, strict=True))
     got = ball_distance_cdf(delta, a, b, r, dim=dim)
     want = np.array([_reference_cdf(*c, dim=dim) for c in cases])
@@ -194,7 +256,8 @@ def test_concentric_and_nested(dim: int) -> None:
         ball_distance_cdf([0.0], [1.0], [0.5], r, dim=dim), (r / 1.0) ** dim, atol=1e-14
     )
     np.testing.assert_allclose(
-        ball_distance_cdf([0.2], [0.3], [1.0], r[:, :2], dim=dim), (r[:, :2] / 1.0) ** dim,
+        ball_distance_cdf([0.2], [0.3], [1.0], r[:, :2], dim=dim),
+        (r[:, :2] / 1.0) ** dim,
         atol=1e-14,
     )
     # Continuity in the degenerate limits: delta -> 0 and b -> 0.
@@ -203,6 +266,49 @@ def test_concentric_and_nested(dim: int) -> None:
     np.testing.assert_allclose(ball_distance_cdf([1e-9], [0.6], [0.4], r, dim=dim), f0, atol=1e-7)
     f0 = ball_distance_cdf([0.3], [0.6], [0.0], r, dim=dim)
     np.testing.assert_allclose(ball_distance_cdf([0.3], [0.6], [1e-9], r, dim=dim), f0, atol=1e-7)
+
+
+def _projected_density(u: float, a: float, dim: int) -> float:
+    """Density of the coordinate, on an axis, of a uniform point of a ball of radius a."""
+    x2 = min((u / a) ** 2, 1.0)
+    if dim == 3:
+        return 0.75 / a * (1.0 - x2)
+    return 2.0 / (np.pi * a) * float(np.sqrt(1.0 - x2))  # semicircle law
+
+
+def _projected_tail(v: float, b: float, dim: int) -> float:
+    """P(V >= v) for V the coordinate of a uniform point of a ball of radius b on an axis."""
+    x = float(np.clip(v / b, -1.0, 1.0))
+    if dim == 3:
+        return 0.25 * (2.0 - 3.0 * x + x**3)
+    return float(0.5 - (np.arcsin(x) + x * np.sqrt(1.0 - x * x)) / np.pi)
+
+
+def _projection_cdf(s: float, a: float, b: float, dim: int) -> float:
+    """P(U - V <= s) for independent projections U, V of balls of radii a, b."""
+
+    def integrand(u: float) -> float:
+        return _projected_density(u, a, dim) * _projected_tail(u - s, b, dim)
+
+    return _quad(integrand, -a, a, [s - b, s + b])
+
+
+@pytest.mark.parametrize("dim", [3, 2])
+def test_small_balls_far_apart_match_their_projections(dim: int) -> None:
+    # For radii << delta, |X - Y| = delta + (X - Y).e + O(a^2 / delta): F(delta + s) tends to
+    # P(U - V <= s) for the projections U, V of the two balls on the axis (error ~ a / delta).
+    delta, a, b = 1.0, 1e-9, 4e-10
+    r = delta + a * np.array([-1.2, -0.5, 0.0, 0.3, 0.9])
+    got = ball_distance_cdf(np.full(5, delta), np.full(5, a), np.full(5, b), r, dim=dim)
+    want = [_projection_cdf(s, a, b, dim) for s in r - delta]  # r - delta is exact here
+    np.testing.assert_allclose(got, want, rtol=0, atol=2e-9)
+
+
+def test_zero_radius() -> None:
+    f = ball_distance_cdf(
+        [0.0, 0.0, 0.3, 0.0], [0.5, 0.0, 0.2, 0.0], [0.5, 0.4, 0.0, 0.0], np.zeros(4)
+    )
+    np.testing.assert_array_equal(f, [0.0, 0.0, 0.0, 1.0])  # coincident points: F(0) = 1
 
 
 def test_distance_interval_is_attained_and_bounds_samples() -> None:
@@ -233,8 +339,10 @@ lengths = st.floats(0.0, 2.0, allow_subnormal=False)
 
 @settings(max_examples=150, deadline=None)
 @given(delta=lengths, a=lengths, b=lengths, dim=st.sampled_from([2, 3]), seed=st.integers(0, 99))
-def test_cdf_is_a_distribution_function(delta: float, a: float, b: float, dim: int, seed: int) -> None:
-    lo, hi = delta - a - b, delta + a + b
+def test_cdf_is_a_distribution_function(
+    delta: float, a: float, b: float, dim: int, seed: int
+) -> None:
+    lo, hi = (float(x[0]) for x in ball_distance_interval([delta], [a], [b]))
     rng = np.random.default_rng(seed)
     r = np.sort(np.concatenate([np.linspace(lo - 0.1, hi + 0.1, 60), rng.uniform(lo, hi, 20)]))
     r = np.concatenate([r, [hi, np.inf]])
@@ -243,7 +351,7 @@ def test_cdf_is_a_distribution_function(delta: float, a: float, b: float, dim: i
     # Exact up to rounding in 3-D; the 2-D quadrature carries errors up to ~1e-8.
     assert np.all(np.diff(f[:-2]) >= (-1e-12 if dim == 3 else -2e-8))
     assert f[-1] == 1.0 and f[-2] == 1.0  # F(d_max) = F(inf) = 1
-    assert np.all(f[r < max(lo, 0.0)] == 0.0)
+    assert np.all(f[r < lo] == 0.0) and np.all(f[r < 0.0] == 0.0)
     swapped = ball_distance_cdf([delta], [b], [a], r[None, :], dim=dim)[0]
     np.testing.assert_array_equal(f, swapped)
 
@@ -259,12 +367,16 @@ def test_pairs_are_independent_in_a_batch(seed: int, dim: int) -> None:
     r = rng.uniform(0, 2.5, (m, 3))
     batch = ball_distance_cdf(delta, a, b, r, dim=dim)
     single = np.array(
-        [ball_distance_cdf(delta[k : k + 1], a[k : k + 1], b[k : k + 1], r[k : k + 1], dim)[0]
-         for k in range(m)]
+        [
+            ball_distance_cdf(delta[k : k + 1], a[k : k + 1], b[k : k + 1], r[k : k + 1], dim)[0]
+            for k in range(m)
+        ]
     )
     np.testing.assert_allclose(batch, single, rtol=0, atol=1e-15)
     # r of shape (m,) gives the first column of the (m, q) answer.
-    np.testing.assert_allclose(ball_distance_cdf(delta, a, b, r[:, 0], dim), batch[:, 0], atol=1e-15)
+    np.testing.assert_allclose(
+        ball_distance_cdf(delta, a, b, r[:, 0], dim), batch[:, 0], atol=1e-15
+    )
 
 
 def test_shapes_and_empty_input() -> None:

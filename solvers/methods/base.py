@@ -78,6 +78,9 @@ class MethodResult:
     bound: float | None = None
     build_seconds: float = 0.0
     solve_seconds: float = 0.0
+    # What the method already knows exactly, so that decide() need not recompute it.
+    diameter_before: int | None = None
+    kept_eccentricities: NDArray[np.int32] | None = None
     extra: dict[str, Any] = field(default_factory=dict)
 
 

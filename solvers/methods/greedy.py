@@ -66,26 +66,30 @@ def greedy(ctx: DecisionContext) -> MethodResult:
     cost = ctx.link_cost
     t0 = time.perf_counter()
     ecc = DecrementalEccentricity(pb.n, pb.links)
+    diameter_before = ecc.diameter()
     deleted = np.zeros(len(pb.links), dtype=bool)
     status, message = Status.FEASIBLE, ""
     limit = par.budget - par.budget_margin
-    if ecc.diameter() > par.diameter_bound:
+    if diameter_before > par.diameter_bound:
         status = Status.INFEASIBLE
         message = (
-            f"the base graph's diameter {ecc.diameter()} exceeds diameter_bound "
+            f"the base graph's diameter {diameter_before} exceeds diameter_bound "
             f"{par.diameter_bound}; no deletion can meet the bound"
         )
     else:
-        remaining = float(cost.sum())
-        paper_rule = ctx.options["budget_rule"] == "paper"
-        bound = par.diameter_bound
-        links = pb.links
-        for e in deletion_order(cost, par.cost_threshold, ctx.options["candidate_order"]):
-            if paper_rule and remaining - cost[e] > limit:
-                continue
-            if ecc.try_delete(int(links[e, 0]), int(links[e, 1]), bound):
-                deleted[e] = True
-                remaining -= float(cost[e])
+        order = deletion_order(cost, par.cost_threshold, ctx.options["candidate_order"])
+        if ctx.options["budget_rule"] == "paper":
+            # Each test depends on the running cost, so the candidates go one at a time.
+            remaining = float(cost.sum())
+            for e in order:
+                if remaining - cost[e] > limit:
+                    continue
+                if ecc.try_delete(int(pb.links[e, 0]), int(pb.links[e, 1]), par.diameter_bound):
+                    deleted[e] = True
+                    remaining -= float(cost[e])
+        elif len(order):
+            deleted[order] = ecc.try_delete_many(pb.links[order], par.diameter_bound)
+        remaining = float(cost[~deleted].sum())
         if remaining > limit + 1e-9:
             status = Status.NO_SOLUTION_FOUND
             message = (
@@ -103,4 +107,6 @@ def greedy(ctx: DecisionContext) -> MethodResult:
         message=message,
         objective=objective,
         solve_seconds=elapsed,
+        diameter_before=diameter_before,
+        kept_eccentricities=ecc.ecc,
     )

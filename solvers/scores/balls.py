@@ -23,16 +23,19 @@ The constant part integrates in closed form to ``phi * P(t <= |r - b|)``, itself
 split at ``|a - delta|``, where ``dens`` changes form.
 
 * 3-D: on each piece ``dens * phi`` is a polynomial of degree <= 6, so 4 Gauss-Legendre
-  nodes per piece integrate it exactly; F is exact up to rounding (~1e-15 measured against
-  30-digit quadrature, also in near-degenerate configurations).
+  nodes per piece (8 evaluations per pair and radius) integrate it exactly; F is exact up
+  to rounding (<= 2e-14 against 30-digit quadrature over ~1400 near-degenerate cases).
 * 2-D: the pieces have square-root behaviour at their ends; ``t = m - h cos(theta)``
   removes it and :data:`N_NODES_2D` Gauss-Legendre nodes in ``theta`` are used per piece.
   The error is ~1e-15 in generic configurations; it grows when a breakpoint of ``dens``
   lies just outside a piece (``|r - b|`` within ~1e-3 of ``|a - delta|``, in units of
-  ``a``), reaching 7e-9 in the worst of ~1400 adversarial cases; we state 1e-8.
+  ``a``), reaching 1e-8 in the worst of ~2800 adversarial cases.
 
-Everything is vectorised over pairs and radii; per-pair quantities are computed once and
-broadcast over the ``q`` radii of each pair.
+Lengths along the line of centres are carried as offsets from ``delta`` (``t - delta``,
+``r - delta``), so balls that are tiny against their distance keep full accuracy.
+
+Everything is vectorised over pairs and radii (in cache-sized blocks of pairs); per-pair
+quantities are computed once and broadcast over the ``q`` radii of each pair.
 """
 
 from __future__ import annotations
@@ -57,6 +60,9 @@ _X2, _W2 = np.polynomial.legendre.leggauss(N_NODES_2D)
 _TH2 = 0.5 * np.pi * (_X2 + 1.0)
 _C2 = np.cos(_TH2)
 _WS2 = 0.5 * np.pi * _W2 * np.sin(_TH2)
+
+
+_BLOCK_NODES = 2**15
 
 
 def _as_pairs(
@@ -104,7 +110,10 @@ def ball_distance_interval(
     ([1.5, 0.0], [4.5, 3.0])
     """
     d, ra, rb = _as_pairs(delta, a, b)
-    return np.maximum(0.0, d - ra - rb), d + ra + rb
+    big, small = np.maximum(ra, rb), np.minimum(ra, rb)
+    # Summed in a fixed order, so that the result does not depend on the order of a and b
+    # and matches the interval used by ball_distance_cdf to the last bit.
+    return np.maximum(0.0, d - big - small), d + big + small
 
 
 # The lens helpers take the triangle "excesses" of the sides (r1, r2, dist) from the caller,
@@ -113,7 +122,11 @@ def ball_distance_interval(
 
 
 def _lens3(
-    r1: FloatArray, r2: FloatArray, dist: FloatArray, g0: FloatArray, g1: FloatArray,
+    r1: FloatArray,
+    r2: FloatArray,
+    dist: FloatArray,
+    g0: FloatArray,
+    g1: FloatArray,
     g2: FloatArray,
 ) -> FloatArray:
     """Volume of ``B(0, r1) ∩ B(dist e, r2)`` over ``4 pi / 3``, for ``|r1 - r2| < dist < r1 + r2``.
@@ -130,34 +143,46 @@ def _lens3(
 
 
 def _x_minus_sin(x: FloatArray) -> FloatArray:
-    """``x - sin(x)`` for ``x >= 0``, by its Taylor series where the difference cancels."""
+    """``x - sin(x)`` for ``0 <= x <= 0.25`` by its Taylor series (relative error ~3e-16)."""
     x2 = x * x
-    series = (x * x2 / 6.0) * (
-        1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0 * (
-            1.0 - x2 / 110.0 * (1.0 - x2 / 156.0))))
+    inner = 1.0 - x2 / 110.0 * (1.0 - x2 / 156.0)
+    out: FloatArray = (x * x2 / 6.0) * (
+        1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0 * inner))
     )
-    out: FloatArray = np.where(x < 0.25, series, x - np.sin(x))
     return out
 
 
 def _lens2(
-    r1: FloatArray, r2: FloatArray, dist: FloatArray, g0: FloatArray, g1: FloatArray,
-    g2: FloatArray, s: FloatArray,
+    r1: FloatArray,
+    r2: FloatArray,
+    dist: FloatArray,
+    g0: FloatArray,
+    g1: FloatArray,
+    g2: FloatArray,
+    s: FloatArray,
+    thin: tuple[bool, bool],
 ) -> FloatArray:
     """Area of ``B(0, r1) ∩ B(dist e, r2)`` in the plane, for ``|r1 - r2| < dist < r1 + r2``.
 
-    Sum of the two circular segments ``R^2 (2 theta - sin 2 theta) / 2``. The half-angles
+    Sum of the two circular segments ``R^2 (theta - sin theta cos theta)``. The half-angles
     come from ``arctan2`` (well conditioned, unlike ``arccos`` near +-1) with ``q = 2 dist y``
-    (y the half chord) from Heron's formula; ``x - sin x`` is evaluated without cancellation,
-    which matters for the thin segment of a circle much larger than the other.
+    (y the half chord) from Heron's formula. The segment of a circle much larger than the
+    other is thin and cancels in that form; ``thin`` selects the circles whose segment is
+    evaluated by the series of ``x - sin x`` where its angle is small.
     """
     q = np.sqrt(np.maximum(g0 * g1 * g2 * s, 0.0))
-    two_d = 2.0 * dist
-    th1 = np.arctan2(q, two_d * r1 - g0 * g2)
-    th2 = np.arctan2(q, two_d * r2 - g0 * g1)
-    out: FloatArray = 0.5 * (
-        r1 * r1 * _x_minus_sin(2.0 * th1) + r2 * r2 * _x_minus_sin(2.0 * th2)
-    )
+    quarter = 0.25 / (dist * dist)
+    out = np.zeros(np.broadcast_shapes(q.shape, r1.shape, r2.shape))
+    for radius, cos_num, stable in (
+        (r1, 2.0 * dist * r1 - g0 * g2, thin[0]),
+        (r2, 2.0 * dist * r2 - g0 * g1, thin[1]),
+    ):
+        theta = np.arctan2(q, cos_num)
+        # R^2 sin(theta) cos(theta) = q * cos_num / (4 dist^2), from the same triangle.
+        seg = radius * radius * theta - q * cos_num * quarter
+        if stable:
+            seg = np.where(theta < 0.125, 0.5 * radius * radius * _x_minus_sin(2.0 * theta), seg)
+        out += seg
     return out
 
 
@@ -165,15 +190,18 @@ def _near_fraction(e: FloatArray, d: FloatArray, dim: int) -> FloatArray:
     """Share of the unit ball ``B(c1, 1)`` within ``d + e`` of ``c2``, where ``|c1 - c2| = d``."""
     rho = d + e
     g0, g1, g2 = 1.0 + e, 1.0 - e, 2.0 * d + e - 1.0
-    d_safe = np.where(d > 0.0, d, 1.0)
+    # Feed the lens formula harmless values outside its range, where it is not used.
+    lens_case = (g0 > 0.0) & (g1 > 0.0) & (g2 > 0.0)
+    dist = np.where(lens_case, d, 1.0)
+    h0, h1, h2 = (np.where(lens_case, g, 0.0) for g in (g0, g1, g2))
     one = np.ones_like(rho)
     if dim == 3:
-        lens = _lens3(one, rho, d_safe, g0, g1, g2)
+        lens = _lens3(one, rho, dist, h0, h1, h2)
     else:
-        lens = _lens2(one, rho, d_safe, g0, g1, g2, 2.0 * d + e + 1.0) / np.pi
+        lens = _lens2(one, rho, dist, h0, h1, h2, 2.0 * d + e + 1.0, (True, True)) / np.pi
     # Disjoint, ball 1 inside the other, the other inside ball 1, overlapping.
     out: FloatArray = np.where(
-        g0 <= 0.0, 0.0, np.where(g1 <= 0.0, 1.0, np.where(g2 <= 0.0, rho**dim, lens))
+        lens_case, lens, np.where(g0 <= 0.0, 0.0, np.where(g1 <= 0.0, 1.0, rho**dim))
     )
     return out
 
@@ -189,7 +217,7 @@ def _cdf(d: FloatArray, b: FloatArray, rho: FloatArray, dim: int) -> FloatArray:
     b_safe = np.where(b > 0.0, b, 1.0)
     # Constant part of phi: t <= |r - b|, where e = |r - b| - d.
     e = np.where(r >= b, rho - b, b - r - d)
-    inside = np.where(r >= b, 1.0, (r / b_safe) ** dim)
+    inside = np.where(r >= b, 1.0, np.minimum(r / b_safe, 1.0) ** dim)
     f = inside * _near_fraction(e, d, dim)
 
     # Lens part: |r - b| < t < r + b, within the support of t (t >= d - 1, t <= 1 + d), split
@@ -211,21 +239,23 @@ def _cdf(d: FloatArray, b: FloatArray, rho: FloatArray, dim: int) -> FloatArray:
     g0 = (rho4 + b4) - tau
     g1 = (2.0 * d4 + rho4 - b4) + tau
     g2 = (b4 - rho4) + tau
-    in_ball = tau <= 1.0 - 2.0 * d4  # t <= 1 - d: the whole sphere |x - c2| = t is in ball 1
     ends = (1.0 - tau) * (1.0 + tau)
     if dim == 3:
         # Law of t: sphere area inside ball 1 over its volume; times the lens fraction of
         # ball 2 this is a polynomial of degree <= 6 on each piece.
+        in_ball = tau <= 1.0 - 2.0 * d4  # t <= 1 - d: the sphere |x - c2| = t is in ball 1
         dens = np.where(in_ball, 3.0 * t * t, (0.75 / np.where(d4 > 0.0, d4, 1.0)) * t * ends)
         phi = _lens3(r4, b4, t, g0, g1, g2)
         w = half * (1.0 / b_safe**3)[..., None]
         weights = _W3
     else:
-        # Law of t: arc 2 t psi of the circle |x - c2| = t inside disk 1, over pi.
+        # Law of t: arc 2 t psi of the circle |x - c2| = t inside disk 1, over pi. Inside
+        # (t <= 1 - d) the clipped q is +0 and the cosine term negative, so psi = pi.
         q = ends * (2.0 * d4 + tau - 1.0) * (2.0 * d4 + tau + 1.0)
         psi = np.arctan2(np.sqrt(np.maximum(q, 0.0)), 2.0 * d4 * t - ends)
-        dens = np.where(in_ball, 2.0 * t, (2.0 / np.pi) * t * psi)
-        phi = _lens2(r4, b4, t, g0, g1, g2, g1 + 2.0 * b4)
+        dens = (2.0 / np.pi) * t * psi
+        # Only the segment of the r-circle can be thin against disk 2 (r >> b).
+        phi = _lens2(r4, b4, t, g0, g1, g2, g1 + 2.0 * b4, (True, False))
         w = half * (1.0 / (np.pi * b_safe * b_safe))[..., None]
         weights = _WS2
     out: FloatArray = f + np.einsum("...p,k,...pk->...", w, weights, dens * phi)
@@ -288,14 +318,21 @@ def ball_distance_cdf(
     point = big <= 0.0
     # Work in units of the larger radius. F is 0 up to d_min and 1 from d_max on, so radii
     # are clipped to that range (keeping infinities out), and passed as r - delta, which is
-    # exact when r is near delta. Centre distances beyond 1e150 radii change F by a relative
-    # ~1/d only, and are capped to keep squares finite.
+    # exact when r is near delta. Capping the centre distance at 1e100 radii changes F by a
+    # relative ~1e-100 only, and keeps cubes finite.
     inv = 1.0 / np.where(point, 1.0, big)
-    d_n = np.minimum(dc * inv, 1e150)
+    d_n = np.minimum(dc * inv, 1e100)
     b_n = small * inv
     b_n = np.where(b_n > 1e-100, b_n, 0.0)  # keeps b^3 from underflowing to 0
     rho = (np.clip(r2, d_min, d_max) - dc) * inv
-    f = np.clip(_cdf(d_n, b_n, rho, dim), 0.0, 1.0)
+    d_n, rho = np.where(point, 0.0, d_n), np.where(point, 0.0, rho)  # placeholder for points
+    # Blocks of pairs keep the node arrays cache-sized (about 2^15 nodes per block).
+    f = np.empty_like(rho)
+    nodes = 2 * (_X3.size if dim == 3 else _X2.size) * max(rho.shape[1], 1)
+    block = max(1, _BLOCK_NODES // nodes)
+    for s in range(0, m, block):
+        f[s : s + block] = _cdf(d_n[s : s + block], b_n[s : s + block], rho[s : s + block], dim)
+    f = np.clip(f, 0.0, 1.0)
     f = np.where(r2 >= d_max, 1.0, np.where(r2 <= d_min, 0.0, f))
     f = np.where(point, (dc <= r2).astype(np.float64), f)
     result: FloatArray = f.reshape(rr.shape)

@@ -26,7 +26,7 @@ The hot loops are compiled with numba and run over (pair, sample) without Python
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InvalidProblemError
@@ -50,7 +50,9 @@ def _check_pairs(regions: PackedRegions, pairs: ArrayLike) -> IntArray:
     if arr.size == 0:
         return np.zeros((0, 2), dtype=np.int64)
     if arr.ndim != 2 or arr.shape[1] != 2 or not np.issubdtype(arr.dtype, np.integer):
-        raise InvalidProblemError("pairs", f"must be an integer array of shape (m, 2), got {arr}")
+        raise InvalidProblemError(
+            "pairs", f"must be an integer array of shape (m, 2), got {arr.dtype} {arr.shape}"
+        )
     n = regions.centres.shape[0]
     if np.any(arr < 0) or np.any(arr >= n):
         raise InvalidProblemError("pairs", f"region indices must lie in [0, {n})")
@@ -65,27 +67,50 @@ def _check_pairs(regions: PackedRegions, pairs: ArrayLike) -> IntArray:
 
 
 @njit(cache=True)
-def _chord(cen: FloatArray, rad: FloatArray, nb: int, x: FloatArray, u: FloatArray) -> tuple:
-    """Chord ``[lo, hi]`` (parameters along ``x + s u``) of the line with the region."""
-    lo, hi = -np.inf, np.inf
-    for k in range(nb):
-        b = 0.0
-        q = 0.0
-        for t in range(x.shape[0]):
-            w = x[t] - cen[k, t]
-            b += u[t] * w
-            q += w * w
-        disc = max(b * b - (q - rad[k] * rad[k]), 0.0)
-        s = np.sqrt(disc)
-        lo = max(lo, -b - s)
-        hi = min(hi, -b + s)
-    return min(lo, 0.0), max(hi, 0.0)
+def _chords(
+    cen: FloatArray,
+    rad: FloatArray,
+    nb: int,
+    x: FloatArray,
+    u: FloatArray,
+    lo: FloatArray,
+    hi: FloatArray,
+) -> None:
+    """Chords ``[lo, hi]`` of the lines ``x[:, k] + s u[:, k]`` with the region.
+
+    Arrays are (dim, M) so that the loop over samples is contiguous (and vectorisable).
+    """
+    dim, n_s = x.shape
+    for k in range(n_s):
+        lo[k] = -np.inf
+        hi[k] = np.inf
+    for b in range(nb):
+        rr = rad[b] * rad[b]
+        if dim == 3:
+            c0, c1, c2 = cen[b, 0], cen[b, 1], cen[b, 2]
+            for k in range(n_s):
+                w0, w1, w2 = x[0, k] - c0, x[1, k] - c1, x[2, k] - c2
+                bb = u[0, k] * w0 + u[1, k] * w1 + u[2, k] * w2
+                disc = bb * bb - (w0 * w0 + w1 * w1 + w2 * w2 - rr)
+                s = np.sqrt(disc if disc > 0.0 else 0.0)
+                lo[k] = max(lo[k], -bb - s)
+                hi[k] = min(hi[k], s - bb)
+        else:
+            c0, c1 = cen[b, 0], cen[b, 1]
+            for k in range(n_s):
+                w0, w1 = x[0, k] - c0, x[1, k] - c1
+                bb = u[0, k] * w0 + u[1, k] * w1
+                disc = bb * bb - (w0 * w0 + w1 * w1 - rr)
+                s = np.sqrt(disc if disc > 0.0 else 0.0)
+                lo[k] = max(lo[k], -bb - s)
+                hi[k] = min(hi[k], s - bb)
+    for k in range(n_s):  # the line passes through x, which rounding must not exclude
+        lo[k] = min(lo[k], 0.0)
+        hi[k] = max(hi[k], 0.0)
 
 
 @njit(cache=True)
-def _piece(
-    a: float, b: float, lo: float, hi: float, inv_lmin: float, cubic: bool
-) -> float:
+def _piece(a: float, b: float, lo: float, hi: float, inv_lmin: float, cubic: bool) -> float:
     """Exact integral over [a, b] of trapezoid(D) * |D|^(dim-1) (no breakpoint inside)."""
     if b <= a:
         return 0.0
@@ -122,45 +147,47 @@ def _window(
     )
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def _smoothed_kernel(
     centres: FloatArray,
     radii: FloatArray,
     n_balls: IntArray,
     pairs: IntArray,
     rq: FloatArray,
-    samples: FloatArray,
+    st: FloatArray,
 ) -> FloatArray:
+    """Mean over samples of P(|s - t| <= r | line); samples transposed to (n, dim, M)."""
     m, q = rq.shape
-    n_s, dim = samples.shape[1], samples.shape[2]
+    dim, n_s = st.shape[1], st.shape[2]
     cubic = dim == 3
     out = np.zeros((m, q))
-    for p in prange(m):
+    for p in range(m):
         i, j = pairs[p, 0], pairs[p, 1]
-        ci, ri, ki = centres[i], radii[i], n_balls[i]
-        cj, rj, kj = centres[j], radii[j], n_balls[j]
-        u = np.empty(dim)
-        acc = np.zeros(q)
+        x, y = st[i], st[j]
+        u = np.empty((dim, n_s))
+        length = np.zeros(n_s)
+        for t in range(dim):
+            for k in range(n_s):
+                u[t, k] = y[t, k] - x[t, k]
+                length[k] += u[t, k] * u[t, k]
         for k in range(n_s):
-            x = samples[i, k]
-            y = samples[j, k]
-            length = 0.0
-            for t in range(dim):
-                u[t] = y[t] - x[t]
-                length += u[t] * u[t]
-            length = np.sqrt(length)
-            if length > 0.0:
+            length[k] = np.sqrt(length[k])
+            if length[k] > 0.0:
                 for t in range(dim):
-                    u[t] /= length
+                    u[t, k] /= length[k]
             else:  # coincident samples: any line through them (a null event)
                 for t in range(dim):
-                    u[t] = 0.0
-                u[0] = 1.0
-            a1, b1 = _chord(ci, ri, ki, x, u)
-            a2, b2 = _chord(cj, rj, kj, y, u)
-            lo = length + a2 - b1
-            hi = length + b2 - a1
-            l1, l2 = b1 - a1, b2 - a2
+                    u[t, k] = 1.0 if t == 0 else 0.0
+        a1, b1 = np.empty(n_s), np.empty(n_s)
+        a2, b2 = np.empty(n_s), np.empty(n_s)
+        _chords(centres[i], radii[i], n_balls[i], x, u, a1, b1)
+        _chords(centres[j], radii[j], n_balls[j], y, u, a2, b2)
+        acc = np.zeros(q)
+        for k in range(n_s):
+            # D = t - s with s in [a1, b1] (from x) and t in length + [a2, b2] (from y).
+            lo = length[k] + a2[k] - b1[k]
+            hi = length[k] + b2[k] - a1[k]
+            l1, l2 = b1[k] - a1[k], b2[k] - a2[k]
             lmin, lmax = min(l1, l2), max(l1, l2)
             reach = max(-lo, hi)
             near = 0.0 if lo <= 0.0 <= hi else min(abs(lo), abs(hi))
@@ -234,7 +261,7 @@ def smoothed_distance_cdf(
         np.ascontiguousarray(regions.n_balls, dtype=np.int64),
         pairs_arr,
         np.ascontiguousarray(r),
-        pts,
+        np.ascontiguousarray(pts.transpose(0, 2, 1)),
     )
     # Each radius is integrated separately; enforce the monotonicity rounding could break.
     order = np.argsort(r, axis=1, kind="stable")
@@ -338,21 +365,21 @@ def _faces(centres: FloatArray, radii: FloatArray, n_balls: IntArray) -> tuple:
         scale = _scale(c, r, nb)
         tol = FEAS_TOL * scale
         for k in range(nb):
-            for l in range(k + 1, nb):
-                d = _dist(c[l], c[k])
-                if d <= abs(r[k] - r[l]) + tol:
+            for kk in range(k + 1, nb):
+                d = _dist(c[kk], c[k])
+                if d <= abs(r[k] - r[kk]) + tol:
                     continue  # nested or identical spheres: no circle on the boundary
-                if d >= r[k] + r[l]:
+                if d >= r[k] + r[kk]:
                     x1, rho = r[k], 0.0  # touching spheres: a single point
                 else:
-                    x1 = (d * d + r[k] * r[k] - r[l] * r[l]) / (2.0 * d)
+                    x1 = (d * d + r[k] * r[k] - r[kk] * r[kk]) / (2.0 * d)
                     rho = np.sqrt(max(r[k] * r[k] - x1 * x1, 0.0))
                 q = nc[i]
                 for t in range(dim):
-                    cn[i, q, t] = (c[l, t] - c[k, t]) / d
+                    cn[i, q, t] = (c[kk, t] - c[k, t]) / d
                     cm[i, q, t] = c[k, t] + x1 * cn[i, q, t]
                 cr[i, q] = rho
-                c_last[i, q] = l
+                c_last[i, q] = kk
                 nc[i] += 1
         if dim != 3:
             continue
@@ -563,7 +590,7 @@ def _starts(i: int, j: int, geo: tuple, grid: FloatArray) -> FloatArray:
 def _d_max(i: int, j: int, geo: tuple, grid: FloatArray, tol: float, eps: float) -> float:
     starts = _starts(i, j, geo, grid)
     dim = starts.shape[1]
-    n_top = 6
+    n_top = 8
     top_val = np.full(n_top, -np.inf)
     top_u = np.zeros((n_top, dim))
     buf = np.empty((5, dim))
@@ -575,7 +602,7 @@ def _d_max(i: int, j: int, geo: tuple, grid: FloatArray, tol: float, eps: float)
             continue
         for t in range(dim):
             u[t] = starts[s, t] / norm
-        psi, dist = _ascend(i, j, geo, u, 3, tol, eps, buf)
+        psi, dist = _ascend(i, j, geo, u, 0, tol, eps, buf)
         best = max(best, dist)
         worst = np.argmin(top_val)
         if psi > top_val[worst]:
@@ -590,7 +617,7 @@ def _d_max(i: int, j: int, geo: tuple, grid: FloatArray, tol: float, eps: float)
     return best
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def _bounds_kernel(geo: tuple, pairs: IntArray, grid: FloatArray) -> tuple:
     centres, radii, n_balls = geo[0], geo[1], geo[2]
     m = pairs.shape[0]
@@ -598,7 +625,7 @@ def _bounds_kernel(geo: tuple, pairs: IntArray, grid: FloatArray) -> tuple:
     d_min = np.empty(m)
     d_max = np.empty(m)
     gap = np.empty(m)
-    for p in prange(m):
+    for p in range(m):
         i, j = pairs[p, 0], pairs[p, 1]
         scale = max(
             _scale(centres[i], radii[i], n_balls[i]), _scale(centres[j], radii[j], n_balls[j])

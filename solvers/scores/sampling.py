@@ -23,6 +23,7 @@ from functools import lru_cache
 from typing import NamedTuple
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 from scipy.stats import qmc as _qmc
 
@@ -87,7 +88,7 @@ def _lens_far_distance(
     ca: FloatArray, ra: FloatArray, cb: FloatArray, rb: FloatArray, p: FloatArray
 ) -> FloatArray:
     """Largest distance from ``p`` to a point of the proper lens ``B(ca, ra) ∩ B(cb, rb)``."""
-    d, axis, x1 = _lens_axis(ca, ra, cb, rb)
+    _, axis, x1 = _lens_axis(ca, ra, cb, rb)
     best = np.zeros(p.shape[:-1])
     for c, r, c_other, r_other in ((ca, ra, cb, rb), (cb, rb, ca, ra)):
         off = c - p
@@ -150,7 +151,9 @@ def plan_regions(regions: PackedRegions) -> RegionPlan:
     point = cta + (ctb - cta) * (rta / np.where(dt > 0, dt, 1.0))[:, None]
     point = np.where(is_point[:, None], point, c[rows, first])
     kind = np.where(is_point, KIND_POINT, kind)
-    return RegionPlan(kind.astype(np.int64), ball_a.astype(np.int64), ball_b.astype(np.int64), point)
+    return RegionPlan(
+        kind.astype(np.int64), ball_a.astype(np.int64), ball_b.astype(np.int64), point
+    )
 
 
 def _pair_lens_size(c: FloatArray, r: FloatArray, d: FloatArray, dim: int) -> FloatArray:
@@ -163,36 +166,37 @@ def _pair_lens_size(c: FloatArray, r: FloatArray, d: FloatArray, dim: int) -> Fl
 
 @lru_cache(maxsize=32)
 def _sobol_columns(n_dims: int, m: int) -> NDArray[np.uint64]:
-    """Generator columns (m, n_dims) of the unscrambled Sobol net with 2^m points."""
+    """Generator columns (m, n_dims) of the unscrambled Sobol net with 2^m points.
+
+    scipy enumerates the net in Gray-code order, so its point 2^(c+1) - 1 is column c.
+    """
     pts = _qmc.Sobol(n_dims, scramble=False, bits=_BITS).random_base2(m)
     cols = (pts[(1 << np.arange(1, m + 1)) - 1] * (1 << _BITS)).astype(np.uint64)
     cols.flags.writeable = False
     return cols
 
 
+_DIGIT_SHIFT = np.arange(_BITS - 1, -1, -1, dtype=np.uint64)  # digit h sits at bit 29 - h
+
+
 def _scrambled_sobol(n_points: int, n_dims: int, rng: np.random.Generator) -> FloatArray:
     """Sobol points randomised by a linear matrix scramble and a digital shift (n_points, n_dims).
 
-    The scramble is linear, so it is applied to the generator columns; points are then the
-    Gray-code combinations of the scrambled columns.
+    The scramble is linear over GF(2), so it is applied to the generator columns once; the
+    points are then XOR combinations of the scrambled columns (binary order, built by doubling).
     """
     m = max(int(np.ceil(np.log2(max(n_points, 2)))), 1)
     cols = _sobol_columns(n_dims, m)
-    # Column h of each lower-triangular matrix (digits counted from the most significant).
     h = np.arange(_BITS, dtype=np.uint64)
-    low = (np.uint64(1) << (np.uint64(_BITS) - h)) - np.uint64(1)
-    lms = rng.integers(0, 1 << _BITS, size=(n_dims, _BITS), dtype=np.uint64) & low
-    lms |= np.uint64(1) << (np.uint64(_BITS - 1) - h)
-    scrambled = np.zeros_like(cols)
-    for bit in range(_BITS):
-        on = (cols >> np.uint64(_BITS - 1 - bit)) & np.uint64(1)
-        scrambled ^= on * lms[None, :, bit]
-    k = np.arange(n_points, dtype=np.uint64)
-    gray = k ^ (k >> np.uint64(1))
-    ints = np.zeros((n_points, n_dims), dtype=np.uint64)
+    lower = (np.uint64(1) << (np.uint64(_BITS) - h)) - np.uint64(1)
+    lms = rng.integers(0, 1 << _BITS, size=(n_dims, _BITS), dtype=np.uint64) & lower
+    lms |= np.uint64(1) << _DIGIT_SHIFT  # unit diagonal
+    digits = (cols[:, :, None] >> _DIGIT_SHIFT) & np.uint64(1)
+    scrambled = np.bitwise_xor.reduce(digits * lms[None], axis=2)
+    ints = np.zeros((1 << m, n_dims), dtype=np.uint64)
     for c in range(m):
-        ints ^= ((gray >> np.uint64(c)) & np.uint64(1))[:, None] * scrambled[c]
-    ints ^= rng.integers(0, 1 << _BITS, size=n_dims, dtype=np.uint64)
+        ints[1 << c : 2 << c] = ints[: 1 << c] ^ scrambled[c]
+    ints = ints[:n_points] ^ rng.integers(0, 1 << _BITS, size=n_dims, dtype=np.uint64)
     return (ints.astype(np.float64) + 0.5) / float(1 << _BITS)
 
 
@@ -226,78 +230,113 @@ def _ball_points(centre: FloatArray, radius: FloatArray, u: FloatArray) -> Float
     return centre + (radius * rho)[..., None] * e
 
 
-def _invert_cap(r: FloatArray, size: FloatArray, dim: int) -> FloatArray:
-    """Height h of the cap (3-D) or segment (2-D) of a ball of radius r with the given size."""
-    rs = np.where(r > 0, r, 1.0)
+@njit(cache=True)
+def _cap_height(r: float, size: float, dim: int) -> float:
+    """Height of the cap (3-D) or circular segment (2-D) of a ball of radius r with that size."""
+    if r <= 0.0:
+        return 0.0
     if dim == 3:
-        w = np.clip(size / (4.0 * np.pi * rs**3 / 3.0), 0.0, 1.0)
-        # t^2 (3 - t) = 4 w, t = h / r in [0, 2]: the trigonometric root of the cubic.
+        w = min(max(size / (4.0 * np.pi * r**3 / 3.0), 0.0), 1.0)
+        # t^2 (3 - t) = 4 w with t = h / r in [0, 2]: the trigonometric root of the cubic.
         t = 1.0 + 2.0 * np.cos((2.0 * np.pi - np.arccos(1.0 - 2.0 * w)) / 3.0)
-        return r * np.clip(t, 0.0, 2.0)
-    # phi - sin(phi) = M with phi the central angle; solve on [0, pi] using the symmetry.
-    big_m = np.clip(2.0 * size / (rs * rs), 0.0, 2.0 * np.pi)
+        return r * min(max(t, 0.0), 2.0)
+    # phi - sin(phi) = M for the central angle phi; solved on [0, pi] using the symmetry.
+    big_m = min(max(2.0 * size / (r * r), 0.0), 2.0 * np.pi)
     flip = big_m > np.pi
-    m = np.where(flip, 2.0 * np.pi - big_m, big_m)
+    m = 2.0 * np.pi - big_m if flip else big_m
     s = np.cbrt(6.0 * m)
-    phi = np.minimum(s + s**3 / 60.0, np.pi)
-    for _ in range(8):  # Newton on a convex increasing function: converges from above
+    phi = min(s + s**3 / 60.0, np.pi)
+    for _ in range(12):  # Newton on a convex increasing function: converges from above
+        p2 = phi * phi
+        if phi < 0.25:  # phi - sin(phi) without cancellation
+            f = phi * p2 / 6.0 * (1.0 - p2 / 20.0 * (1.0 - p2 / 42.0 * (1.0 - p2 / 72.0)))
+        else:
+            f = phi - np.sin(phi)
         deriv = 2.0 * np.sin(0.5 * phi) ** 2
-        step = np.where(deriv > 1e-300, (_phi_minus_sin(phi) - m) / np.maximum(deriv, 1e-300), 0.0)
-        phi = np.clip(phi - step, 0.0, np.pi)
-    phi = np.where(flip, 2.0 * np.pi - phi, phi)
+        if deriv <= 1e-300:
+            break
+        step = (f - m) / deriv
+        phi = min(max(phi - step, 0.0), np.pi)
+        if abs(step) <= 1e-16 * (1.0 + phi):
+            break
+    if flip:
+        phi = 2.0 * np.pi - phi
     return 2.0 * r * np.sin(0.25 * phi) ** 2
 
 
-def _phi_minus_sin(phi: FloatArray) -> FloatArray:
-    """``phi - sin(phi)`` without cancellation for small ``phi``."""
-    p2 = phi * phi
-    series = phi * p2 / 6.0 * (1.0 - p2 / 20.0 * (1.0 - p2 / 42.0 * (1.0 - p2 / 72.0)))
-    return np.where(phi < 0.25, series, phi - np.sin(phi))
+@njit(cache=True)
+def _map_lenses(frame: FloatArray, prm: FloatArray, owner: IntArray, u: FloatArray) -> FloatArray:
+    """Map uniforms u (N, dim) onto the lenses ``owner`` (frame (L, 4, dim), prm (L, 5)).
+
+    frame rows: centre a, unit axis a -> b, two unit vectors across (only the first in 2-D);
+    prm: radius a, radius b, centre distance, lens size, size of the cap of ball b.
+    """
+    n, dim = u.shape
+    out = np.empty((n, dim))
+    for k in range(n):
+        f, p = frame[owner[k]], prm[owner[k]]
+        ra, rb, d, size, size_b = p[0], p[1], p[2], p[3], p[4]
+        v = u[k, 0] * size
+        if v <= size_b:  # cap of ball b, measured from its far end
+            h = _cap_height(rb, v, dim)
+            x = d - rb + h
+            sec = np.sqrt(max(h * (2.0 * rb - h), 0.0))
+        else:  # cap of ball a, measured from its far end
+            g = _cap_height(ra, size - v, dim)
+            x = ra - g
+            sec = np.sqrt(max(g * (2.0 * ra - g), 0.0))
+        if dim == 3:
+            rad = sec * np.sqrt(u[k, 1])
+            c1 = rad * np.cos(2.0 * np.pi * u[k, 2])
+            c2 = rad * np.sin(2.0 * np.pi * u[k, 2])
+            for t in range(3):
+                out[k, t] = f[0, t] + x * f[1, t] + c1 * f[2, t] + c2 * f[3, t]
+        else:
+            c1 = sec * (2.0 * u[k, 1] - 1.0)
+            for t in range(2):
+                out[k, t] = f[0, t] + x * f[1, t] + c1 * f[2, t]
+    return out
 
 
-def _perp_basis(axis: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Two unit vectors orthogonal to ``axis`` (3-D) and to each other."""
-    helper = np.zeros_like(axis)
-    helper[np.arange(len(axis)), np.argmin(np.abs(axis), axis=1)] = 1.0
-    e1 = np.cross(axis, helper)
-    e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
-    return e1, np.cross(axis, e1)
+@njit(cache=True)
+def _inside_all(
+    centres: FloatArray, radii: FloatArray, n_balls: IntArray, owner: IntArray, pts: FloatArray
+) -> NDArray[np.bool_]:
+    """Whether each point lies in every ball of its region ``owner``."""
+    n, dim = pts.shape
+    ok = np.ones(n, dtype=np.bool_)
+    for k in range(n):
+        i = owner[k]
+        for b in range(n_balls[i]):
+            d2 = 0.0
+            for t in range(dim):
+                e = pts[k, t] - centres[i, b, t]
+                d2 += e * e
+            if d2 > radii[i, b] * radii[i, b]:
+                ok[k] = False
+                break
+    return ok
 
 
-def _lens_points(
-    ca: FloatArray, ra: FloatArray, cb: FloatArray, rb: FloatArray, u: FloatArray
-) -> FloatArray:
-    """Map uniforms (L, S, dim) exactly onto the L lenses B(ca, ra) ∩ B(cb, rb) (shapes (L, .))."""
-    dim = u.shape[-1]
+def _lens_frames(
+    ca: FloatArray, ra: FloatArray, cb: FloatArray, rb: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """Frames (L, 4, dim) and parameters (L, 5) of proper lenses, for :func:`_map_lenses`."""
+    n, dim = ca.shape
     d, axis, x1 = _lens_axis(ca, ra, cb, rb)
-    ha, hb, size = _lens_size(ra, rb, d, x1, dim)
-    size_b = _cap_size(rb, hb, dim)
-    v = u[..., 0] * size[:, None]
-    in_b = v <= size_b[:, None]
-    # Cap of ball b measured from its far end, cap of ball a measured from its far end.
-    hgt_b = _invert_cap(rb[:, None], v, dim)
-    hgt_a = _invert_cap(ra[:, None], size[:, None] - v, dim)
-    x = np.where(in_b, (d - rb)[:, None] + hgt_b, ra[:, None] - hgt_a)
-    sec2 = np.where(in_b, hgt_b * (2.0 * rb[:, None] - hgt_b), hgt_a * (2.0 * ra[:, None] - hgt_a))
-    sec = np.sqrt(np.maximum(sec2, 0.0))
-    base = ca[:, None, :] + x[..., None] * axis[:, None, :]
+    _, hb, size = _lens_size(ra, rb, d, x1, dim)
+    frame = np.zeros((n, 4, dim))
+    frame[:, 0], frame[:, 1] = ca, axis
     if dim == 3:
-        e1, e2 = _perp_basis(axis)
-        rad = sec * np.sqrt(u[..., 1])
-        phi = 2.0 * np.pi * u[..., 2]
-        return (
-            base
-            + (rad * np.cos(phi))[..., None] * e1[:, None, :]
-            + (rad * np.sin(phi))[..., None] * e2[:, None, :]
-        )
-    perp = np.stack([-axis[:, 1], axis[:, 0]], axis=-1)
-    return base + (sec * (2.0 * u[..., 1] - 1.0))[..., None] * perp[:, None, :]
-
-
-def _inside(centres: FloatArray, radii: FloatArray, x: FloatArray) -> NDArray[np.bool_]:
-    """Whether points x (L, S, dim) lie in the regions (centres (L, K, dim), radii (L, K))."""
-    dist2 = np.sum((x[:, :, None, :] - centres[:, None, :, :]) ** 2, axis=-1)
-    return np.all(dist2 <= (radii * radii)[:, None, :], axis=-1)
+        helper = np.zeros_like(axis)
+        helper[np.arange(n), np.argmin(np.abs(axis), axis=1)] = 1.0
+        e1 = np.cross(axis, helper)
+        e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
+        frame[:, 2], frame[:, 3] = e1, np.cross(axis, e1)
+    else:
+        frame[:, 2] = np.stack([-axis[:, 1], axis[:, 0]], axis=-1)
+    prm = np.stack([ra, rb, d, size, _cap_size(rb, hb, dim)], axis=1)
+    return frame, prm
 
 
 def _reject_fill(
@@ -307,42 +346,51 @@ def _reject_fill(
     first: FloatArray,
     rng: np.random.Generator,
 ) -> FloatArray:
-    """Exact-count rejection sampling of regions ``rows`` from their proposal lenses."""
-    cen, rad = regions.centres[rows], regions.radii[rows]
+    """Exact-count rejection sampling of regions ``rows`` from their proposal lenses.
+
+    Slot k first tries ``first[:, k]``; every rejected slot then takes the first accepted of
+    fresh i.i.d. proposals (batches sized by the region's observed acceptance rate).
+    """
+    n_rows, n_samples, dim = first.shape
+    lr = np.arange(n_rows)
+    cen = np.ascontiguousarray(regions.centres[rows])
+    rad = np.ascontiguousarray(regions.radii[rows])
+    nb = np.ascontiguousarray(regions.n_balls[rows], dtype=np.int64)
     ia, ib = plan.ball_a[rows], plan.ball_b[rows]
-    lr = np.arange(len(rows))
-    ca, ra, cb, rb = cen[lr, ia], rad[lr, ia], cen[lr, ib], rad[lr, ib]
-    pts = _lens_points(ca, ra, cb, rb, first)
-    ok = _inside(cen, rad, pts)
-    n_samples = first.shape[1]
-    accepted = ok.sum(axis=1)
-    tries = np.full(len(rows), n_samples, dtype=np.int64)
+    frame, prm = _lens_frames(cen[lr, ia], rad[lr, ia], cen[lr, ib], rad[lr, ib])
+    owner = np.repeat(lr, n_samples)
+    pts = _map_lenses(frame, prm, owner, first.reshape(-1, dim))
+    ok = _inside_all(cen, rad, nb, owner, pts)
+    accepted = np.bincount(owner[ok], minlength=n_rows)
+    tries = np.full(n_rows, n_samples, dtype=np.int64)
     for _ in range(_MAX_ROUNDS):
-        todo_r, todo_s = np.nonzero(~ok)
-        if len(todo_r) == 0:
-            return pts
-        rate = np.maximum(accepted, 0.5) / tries
-        hopeless = rate < MIN_ACCEPTANCE
-        if np.any(hopeless & (tries >= 4 * n_samples)):
-            bad = int(rows[np.argmax(hopeless)])
+        todo = np.flatnonzero(~ok)
+        if len(todo) == 0:
+            return pts.reshape(n_rows, n_samples, dim)
+        rate = (accepted + 0.5) / tries
+        hopeless = (rate < MIN_ACCEPTANCE) & (tries * MIN_ACCEPTANCE >= 30)
+        if hopeless.any():
+            bad = int(np.argmax(hopeless))
             raise InvalidProblemError(
-                f"regions[{bad}]",
-                f"rejection sampling accepts only ~{rate[np.argmax(hopeless)]:.1e} of the "
-                "proposals: the intersection is too thin to sample",
+                f"regions[{int(rows[bad])}]",
+                f"rejection sampling accepts only ~{rate[bad]:.1e} of its proposals: the "
+                "intersection of balls is too thin to sample",
             )
-        batch = int(np.clip(np.ceil(2.0 / rate[todo_r].min()), 1, 4096))
-        batch = min(batch, max(1, 4_000_000 // len(todo_r)))
-        u = rng.random((len(todo_r), batch, regions.dim))
-        sub = _lens_points(ca[todo_r], ra[todo_r], cb[todo_r], rb[todo_r], u)
-        good = _inside(cen[todo_r], rad[todo_r], sub)
-        hit = good.any(axis=1)
-        pick = np.argmax(good, axis=1)
-        pts[todo_r[hit], todo_s[hit]] = sub[hit, pick[hit]]
-        ok[todo_r[hit], todo_s[hit]] = True
-        np.add.at(accepted, todo_r, good.sum(axis=1))
-        np.add.at(tries, todo_r, batch)
-    bad = int(rows[np.argmax(~ok.all(axis=1))])
-    raise InvalidProblemError(f"regions[{bad}]", "rejection sampling did not fill every sample")
+        reg = owner[todo]
+        batch = np.clip(np.ceil(2.0 / rate[reg]), 1, 4096).astype(np.int64)
+        if batch.sum() > 4_000_000:  # bound the memory of one round
+            batch = np.maximum(1, batch * 4_000_000 // batch.sum())
+        slot = np.repeat(todo, batch)
+        cand_reg = owner[slot]
+        cand = _map_lenses(frame, prm, cand_reg, rng.random((len(slot), dim)))
+        good = _inside_all(cen, rad, nb, cand_reg, cand)
+        filled, first_hit = np.unique(slot[good], return_index=True)
+        pts[filled] = cand[good][first_hit]
+        ok[filled] = True
+        accepted += np.bincount(cand_reg[good], minlength=n_rows)
+        tries += np.bincount(cand_reg, minlength=n_rows)
+    bad = int(owner[np.argmax(~ok)])
+    raise InvalidProblemError(f"regions[{int(rows[bad])}]", "rejection sampling did not finish")
 
 
 def sample_regions(
@@ -375,23 +423,26 @@ def sample_regions(
     n_samples = int(n_samples)
     plan = plan_regions(regions)
     n, _, dim = regions.centres.shape
-    seq = np.random.SeedSequence(int(seed))
-    rng_u, rng_rej = (np.random.default_rng(s) for s in seq.spawn(2))
+    rng_u, rng_rej = (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(2))
     u = _uniforms(n, n_samples, dim, rng_u, qmc)
     out = np.empty((n, n_samples, dim))
-    rows_all = np.arange(n)
-    ca = regions.centres[rows_all, plan.ball_a]
-    ra = regions.radii[rows_all, plan.ball_a]
+    rows = np.arange(n)
+    ca = regions.centres[rows, plan.ball_a]
+    ra = regions.radii[rows, plan.ball_a]
     sel = plan.kind == KIND_BALL
     out[sel] = _ball_points(ca[sel, None, :], ra[sel, None], u[sel])
     sel = plan.kind == KIND_POINT
     out[sel] = plan.point[sel, None, :]
     sel = plan.kind == KIND_LENS
     if sel.any():
-        cb = regions.centres[rows_all[sel], plan.ball_b[sel]]
-        rb = regions.radii[rows_all[sel], plan.ball_b[sel]]
-        out[sel] = _lens_points(ca[sel], ra[sel], cb, rb, u[sel])
+        cb = regions.centres[rows[sel], plan.ball_b[sel]]
+        rb = regions.radii[rows[sel], plan.ball_b[sel]]
+        frame, prm = _lens_frames(ca[sel], ra[sel], cb, rb)
+        owner = np.repeat(np.arange(int(sel.sum())), n_samples)
+        out[sel] = _map_lenses(frame, prm, owner, u[sel].reshape(-1, dim)).reshape(
+            -1, n_samples, dim
+        )
     sel = plan.kind == KIND_REJECT
     if sel.any():
-        out[sel] = _reject_fill(regions, rows_all[sel], plan, u[sel], rng_rej)
+        out[sel] = _reject_fill(regions, rows[sel], plan, u[sel], rng_rej)
     return out
