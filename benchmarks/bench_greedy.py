@@ -15,9 +15,11 @@ import json
 import platform
 import resource
 import statistics
+import subprocess
 import sys
 import time
 import tracemalloc
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -40,22 +42,49 @@ def make_problem(n: int, seed: int, regions: str) -> Problem:
 
 
 def time_decisions(problem: Problem, repeats: int) -> list[float]:
-    decide(problem, "greedy")  # warm-up: JIT kernels, caches
+    """Wall time of whole decisions, each on a fresh copy (nothing cached between them)."""
+    decide(replace(problem), "greedy")  # warm-up: load the compiled kernels
     out = []
     for _ in range(repeats):
+        fresh = replace(problem)
         t0 = time.perf_counter()
-        decide(problem, "greedy")
+        decide(fresh, "greedy")
         out.append(time.perf_counter() - t0)
     return out
 
 
 def peak_memory(problem: Problem) -> float:
-    """Peak traced allocation (MB) of one decision."""
+    """Peak allocation (MB) of one decision traced by tracemalloc (numpy-side only)."""
+    fresh = replace(problem)
     tracemalloc.start()
-    decide(problem, "greedy")
+    decide(fresh, "greedy")
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     return peak / 2**20
+
+
+_RSS_PROBE = """
+import resource, sys
+sys.path.insert(0, {root!r})
+from benchmarks.bench_greedy import make_problem
+from solvers import decide
+problem = make_problem({n}, 0, {regions!r})
+decide(problem, "greedy")
+base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+print(base / 1024)
+"""
+
+
+def peak_rss(n: int, regions: str) -> float:
+    """Peak resident memory (MB) of a fresh process that builds and decides one problem.
+
+    This counts everything (interpreter, numpy, scipy, numba, the problem itself), so it
+    bounds the decision's own memory from above; tracemalloc would miss the kernels'
+    allocations.
+    """
+    code = _RSS_PROBE.format(root=str(Path(__file__).resolve().parents[1]), n=n, regions=regions)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    return float(out.stdout.strip().splitlines()[-1])
 
 
 def score_errors(problem: Problem, reference_samples: int) -> dict[str, float]:
@@ -110,7 +139,7 @@ def main() -> int:
     rows: list[dict[str, Any]] = []
     header = (
         f"{'N':>5} {'links':>6} {'cands':>6} {'fast ms':>9} {'score ms':>9} "
-        f"{'ref ms':>10} {'ratio':>7} {'deleted':>8} {'peak MB':>8}"
+        f"{'ref ms':>10} {'ratio':>7} {'deleted':>8} {'RSS MB':>8}"
     )
     print(f"greedy decision time, {args.regions} regions (medians)")
     print(header)
@@ -140,7 +169,8 @@ def main() -> int:
             "samples_reference": len(ref),
         }
         row["ratio"] = row["reference_ms"] / row["fast_ms"] if ref else None
-        row["peak_mb"] = peak_memory(problem) if n >= 500 else None
+        row["peak_traced_mb"] = peak_memory(problem) if n >= 500 else None
+        row["peak_mb"] = peak_rss(n, args.regions) if n >= 500 else None
         rows.append(row)
         ref_txt = f"{row['reference_ms']:10.1f}" if ref else f"{'-':>10}"
         ratio_txt = f"{row['ratio']:7.0f}" if ref else f"{'-':>7}"

@@ -34,6 +34,9 @@ from ..geometry import PackedRegions
 
 __all__ = ["distance_bounds", "smoothed_distance_cdf"]
 
+# Compiled kernels; the numpy error model gives inf/nan instead of raising (and vectorises).
+_jit = njit(cache=True, error_model="numpy")
+
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
@@ -66,7 +69,7 @@ def _check_pairs(regions: PackedRegions, pairs: ArrayLike) -> IntArray:
 # --------------------------------------------------------------------------------------------
 
 
-@njit(cache=True)
+@_jit
 def _chords(
     cen: FloatArray,
     rad: FloatArray,
@@ -109,7 +112,7 @@ def _chords(
         hi[k] = max(hi[k], 0.0)
 
 
-@njit(cache=True)
+@_jit
 def _piece(a: float, b: float, lo: float, hi: float, inv_lmin: float, cubic: bool) -> float:
     """Exact integral over [a, b] of trapezoid(D) * |D|^(dim-1) (no breakpoint inside)."""
     if b <= a:
@@ -127,7 +130,7 @@ def _piece(a: float, b: float, lo: float, hi: float, inv_lmin: float, cubic: boo
     return h * total
 
 
-@njit(cache=True)
+@_jit
 def _window(
     a: float, b: float, lo: float, hi: float, m1: float, m2: float, inv_lmin: float, cubic: bool
 ) -> float:
@@ -147,7 +150,7 @@ def _window(
     )
 
 
-@njit(cache=True)
+@_jit
 def _smoothed_kernel(
     centres: FloatArray,
     radii: FloatArray,
@@ -191,8 +194,6 @@ def _smoothed_kernel(
             lmin, lmax = min(l1, l2), max(l1, l2)
             reach = max(-lo, hi)
             near = 0.0 if lo <= 0.0 <= hi else min(abs(lo), abs(hi))
-            inv_lmin = 1.0 / lmin if lmin > 0.0 else 0.0
-            m1, m2 = lo + lmin, hi - lmin
             den = -1.0
             for c in range(q):
                 r = rq[p, c]
@@ -201,9 +202,17 @@ def _smoothed_kernel(
                 elif r >= reach:
                     acc[c] += 1.0
                 elif r > near:
+                    # The ratio is scale-free: integrate in units of reach (no underflow).
+                    sc = 1.0 / reach
+                    lo_s, hi_s, lmin_s = lo * sc, hi * sc, lmin * sc
+                    inv_lmin = 1.0 / lmin_s if lmin_s > 0.0 else 0.0
+                    m1, m2 = lo_s + lmin_s, hi_s - lmin_s
                     if den < 0.0:
-                        den = _window(lo, hi, lo, hi, m1, m2, inv_lmin, cubic)
-                    num = _window(max(lo, -r), min(hi, r), lo, hi, m1, m2, inv_lmin, cubic)
+                        den = _window(lo_s, hi_s, lo_s, hi_s, m1, m2, inv_lmin, cubic)
+                    r_s = r * sc
+                    num = _window(
+                        max(lo_s, -r_s), min(hi_s, r_s), lo_s, hi_s, m1, m2, inv_lmin, cubic
+                    )
                     acc[c] += min(num / den, 1.0)
         for c in range(q):
             out[p, c] = acc[c] / n_s
@@ -276,7 +285,7 @@ def smoothed_distance_cdf(
 # --------------------------------------------------------------------------------------------
 
 
-@njit(cache=True)
+@_jit
 def _dot(a: FloatArray, b: FloatArray) -> float:
     s = 0.0
     for t in range(a.shape[0]):
@@ -284,7 +293,7 @@ def _dot(a: FloatArray, b: FloatArray) -> float:
     return s
 
 
-@njit(cache=True)
+@_jit
 def _dist(a: FloatArray, b: FloatArray) -> float:
     s = 0.0
     for t in range(a.shape[0]):
@@ -293,7 +302,7 @@ def _dist(a: FloatArray, b: FloatArray) -> float:
     return np.sqrt(s)
 
 
-@njit(cache=True)
+@_jit
 def _scale(c: FloatArray, r: FloatArray, nb: int) -> float:
     s = 0.0
     for k in range(nb):
@@ -303,7 +312,7 @@ def _scale(c: FloatArray, r: FloatArray, nb: int) -> float:
     return 1.0 + s
 
 
-@njit(cache=True)
+@_jit
 def _perp_unit(nvec: FloatArray, w: FloatArray, out: FloatArray) -> None:
     """Unit direction of the part of ``w`` orthogonal to ``nvec`` (any, if that part is 0)."""
     dim = nvec.shape[0]
@@ -336,7 +345,7 @@ def _perp_unit(nvec: FloatArray, w: FloatArray, out: FloatArray) -> None:
         out[t] /= nn
 
 
-@njit(cache=True)
+@_jit
 def _violation(c: FloatArray, r: FloatArray, nb: int, x: FloatArray) -> float:
     v = -np.inf
     for k in range(nb):
@@ -344,7 +353,7 @@ def _violation(c: FloatArray, r: FloatArray, nb: int, x: FloatArray) -> float:
     return v
 
 
-@njit(cache=True)
+@_jit
 def _faces(centres: FloatArray, radii: FloatArray, n_balls: IntArray) -> tuple:
     """Circles (centre, unit normal, radius) of every pair of spheres that meet in a circle,
     and the feasible vertices of every triple (3-D), per region."""
@@ -419,7 +428,7 @@ def _faces(centres: FloatArray, radii: FloatArray, n_balls: IntArray) -> tuple:
     return cm, cn, cr, nc, vt, nv
 
 
-@njit(cache=True)
+@_jit
 def _best(
     mode: int,
     i: int,
@@ -494,7 +503,7 @@ def _best(
 # --------------------------------------------------------------------------------------------
 
 
-@njit(cache=True)
+@_jit
 def _d_min(i: int, j: int, geo: tuple, tol: float, gap_tol: float, buf: FloatArray) -> tuple:
     """(upper, lower) bounds of the distance between regions i and j; buf: (7, dim) scratch."""
     a, b, xa, xb, u, x, w = buf[0], buf[1], buf[2], buf[3], buf[4], buf[5], buf[6]
@@ -520,7 +529,7 @@ def _d_min(i: int, j: int, geo: tuple, tol: float, gap_tol: float, buf: FloatArr
     return upper, lower
 
 
-@njit(cache=True)
+@_jit
 def _ascend(
     i: int, j: int, geo: tuple, u: FloatArray, steps: int, tol: float, eps: float, buf: FloatArray
 ) -> tuple:
@@ -550,7 +559,7 @@ def _ascend(
     return psi, best
 
 
-@njit(cache=True)
+@_jit
 def _starts(i: int, j: int, geo: tuple, grid: FloatArray) -> FloatArray:
     """Candidate directions for d_max: centre and vertex lines, cap-to-circle, a grid."""
     centres, _, n_balls, cm, cn, cr, nc, vt, nv = geo
@@ -586,7 +595,7 @@ def _starts(i: int, j: int, geo: tuple, grid: FloatArray) -> FloatArray:
     return out
 
 
-@njit(cache=True)
+@_jit
 def _d_max(i: int, j: int, geo: tuple, grid: FloatArray, tol: float, eps: float) -> float:
     starts = _starts(i, j, geo, grid)
     dim = starts.shape[1]
@@ -617,7 +626,7 @@ def _d_max(i: int, j: int, geo: tuple, grid: FloatArray, tol: float, eps: float)
     return best
 
 
-@njit(cache=True)
+@_jit
 def _bounds_kernel(geo: tuple, pairs: IntArray, grid: FloatArray) -> tuple:
     centres, radii, n_balls = geo[0], geo[1], geo[2]
     m = pairs.shape[0]

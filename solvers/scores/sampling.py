@@ -42,6 +42,9 @@ _MAX_ROUNDS = 40
 #: Below this estimated acceptance rate rejection sampling is refused as hopeless.
 MIN_ACCEPTANCE = 1e-4
 
+# Compiled kernels; the numpy error model gives inf/nan instead of raising.
+_jit = njit(cache=True, error_model="numpy")
+
 
 class RegionPlan(NamedTuple):
     """Reduced form of every region: ``kind`` and the (up to) two balls or point defining it.
@@ -230,7 +233,7 @@ def _ball_points(centre: FloatArray, radius: FloatArray, u: FloatArray) -> Float
     return centre + (radius * rho)[..., None] * e
 
 
-@njit(cache=True)
+@_jit
 def _cap_height(r: float, size: float, dim: int) -> float:
     """Height of the cap (3-D) or circular segment (2-D) of a ball of radius r with that size."""
     if r <= 0.0:
@@ -264,18 +267,19 @@ def _cap_height(r: float, size: float, dim: int) -> float:
     return 2.0 * r * np.sin(0.25 * phi) ** 2
 
 
-@njit(cache=True)
+@_jit
 def _map_lenses(frame: FloatArray, prm: FloatArray, owner: IntArray, u: FloatArray) -> FloatArray:
-    """Map uniforms u (N, dim) onto the lenses ``owner`` (frame (L, 4, dim), prm (L, 5)).
+    """Map uniforms u (N, dim) onto the lenses ``owner`` (frame (L, 4, dim), prm (L, 6)).
 
     frame rows: centre a, unit axis a -> b, two unit vectors across (only the first in 2-D);
-    prm: radius a, radius b, centre distance, lens size, size of the cap of ball b.
+    prm: radius a, radius b, centre distance, lens size, size of the cap of ball b, all in
+    units of the length scale prm[:, 5] (so that tiny lenses do not underflow).
     """
     n, dim = u.shape
     out = np.empty((n, dim))
     for k in range(n):
         f, p = frame[owner[k]], prm[owner[k]]
-        ra, rb, d, size, size_b = p[0], p[1], p[2], p[3], p[4]
+        ra, rb, d, size, size_b, scale = p[0], p[1], p[2], p[3], p[4], p[5]
         v = u[k, 0] * size
         if v <= size_b:  # cap of ball b, measured from its far end
             h = _cap_height(rb, v, dim)
@@ -285,6 +289,8 @@ def _map_lenses(frame: FloatArray, prm: FloatArray, owner: IntArray, u: FloatArr
             g = _cap_height(ra, size - v, dim)
             x = ra - g
             sec = np.sqrt(max(g * (2.0 * ra - g), 0.0))
+        x *= scale
+        sec *= scale
         if dim == 3:
             rad = sec * np.sqrt(u[k, 1])
             c1 = rad * np.cos(2.0 * np.pi * u[k, 2])
@@ -298,7 +304,7 @@ def _map_lenses(frame: FloatArray, prm: FloatArray, owner: IntArray, u: FloatArr
     return out
 
 
-@njit(cache=True)
+@_jit
 def _inside_all(
     centres: FloatArray, radii: FloatArray, n_balls: IntArray, owner: IntArray, pts: FloatArray
 ) -> NDArray[np.bool_]:
@@ -321,9 +327,12 @@ def _inside_all(
 def _lens_frames(
     ca: FloatArray, ra: FloatArray, cb: FloatArray, rb: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
-    """Frames (L, 4, dim) and parameters (L, 5) of proper lenses, for :func:`_map_lenses`."""
+    """Frames (L, 4, dim) and parameters (L, 6) of proper lenses, for :func:`_map_lenses`."""
     n, dim = ca.shape
-    d, axis, x1 = _lens_axis(ca, ra, cb, rb)
+    scale = np.maximum(np.maximum(ra, rb), 1e-300)
+    _, axis, _ = _lens_axis(ca, ra, cb, rb)
+    ra, rb = ra / scale, rb / scale
+    d, _, x1 = _lens_axis(ca / scale[:, None], ra, cb / scale[:, None], rb)
     _, hb, size = _lens_size(ra, rb, d, x1, dim)
     frame = np.zeros((n, 4, dim))
     frame[:, 0], frame[:, 1] = ca, axis
@@ -335,7 +344,7 @@ def _lens_frames(
         frame[:, 2], frame[:, 3] = e1, np.cross(axis, e1)
     else:
         frame[:, 2] = np.stack([-axis[:, 1], axis[:, 0]], axis=-1)
-    prm = np.stack([ra, rb, d, size, _cap_size(rb, hb, dim)], axis=1)
+    prm = np.stack([ra, rb, d, size, _cap_size(rb, hb, dim), scale], axis=1)
     return frame, prm
 
 

@@ -1,0 +1,76 @@
+"""link_scores(): both readings, both methods, on the regions the estimator builds."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from solvers.examples import estimator_problem, random_problem
+from solvers.geometry import Region, pack_regions
+from solvers.scores import distance_interval, estimated_link_cost, link_scores
+
+
+def scored_pairs(problem_regions: str, n_pairs: int = 24) -> tuple[object, np.ndarray]:
+    if problem_regions == "ball":
+        problem, _ = random_problem(40, seed=11)
+    else:
+        problem, _ = estimator_problem(40, seed=11)
+    idx = problem.indexed()
+    pairs = np.concatenate([idx.links, idx.candidate_links])
+    # Keep the pairs with at least one multi-ball region first: they exercise the QMC path.
+    multi = (idx.regions.n_balls[pairs[:, 0]] > 1) | (idx.regions.n_balls[pairs[:, 1]] > 1)
+    order = np.argsort(~multi, kind="stable")
+    return idx.regions, pairs[order[:n_pairs]]
+
+
+@pytest.mark.parametrize("kind", ["ball", "paper"])
+def test_exact_scores_agree_with_large_monte_carlo(kind: str) -> None:
+    regions, pairs = scored_pairs(kind)
+    args = (1.0, 0.6, 0.8, 1.0)
+    exact = link_scores(regions, pairs, *args)
+    mc = link_scores(regions, pairs, *args, method="montecarlo", samples=200_000, seed=1)
+    np.testing.assert_allclose(exact.confidence_score, mc.confidence_score, atol=5e-3)
+    np.testing.assert_allclose(exact.risk_score, mc.risk_score, atol=5e-3)
+    np.testing.assert_allclose(exact.risk_score_alpha, mc.risk_score_alpha, atol=5e-3)
+
+
+def test_montecarlo_is_deterministic_for_a_seed_and_varies_with_it() -> None:
+    regions, pairs = scored_pairs("paper", 10)
+    a = link_scores(regions, pairs, 1.0, 0.6, 0.8, 1.0, method="montecarlo", samples=500, seed=4)
+    b = link_scores(regions, pairs, 1.0, 0.6, 0.8, 1.0, method="montecarlo", samples=500, seed=4)
+    c = link_scores(regions, pairs, 1.0, 0.6, 0.8, 1.0, method="montecarlo", samples=500, seed=5)
+    np.testing.assert_array_equal(a.risk_score, b.risk_score)
+    assert not np.array_equal(a.risk_score, c.risk_score)
+
+
+def test_interval_reading_matches_its_definition() -> None:
+    regions, pairs = scored_pairs("paper")
+    R, rho, alpha = 1.0, 0.6, 0.8
+    s = link_scores(regions, pairs, R, rho, alpha, 1.0, reading="interval")
+    lo, hi = distance_interval(regions, pairs)
+    for k in range(len(pairs)):
+        grid = np.linspace(lo[k], hi[k], 200_001)
+        within = grid[grid <= R]
+        if within.size < 2:
+            assert s.risk_score[k] == 1.0
+            continue
+        risk = np.mean(within > rho * R)
+        assert s.risk_score[k] == pytest.approx(risk, abs=1e-4)
+        assert s.confidence_score[k] == pytest.approx(np.mean(grid < rho * R), abs=1e-4)
+
+
+def test_degenerate_conventions() -> None:
+    far = pack_regions([Region.ball([0, 0, 0], 0.1), Region.ball([3, 0, 0], 0.1)])
+    s = link_scores(far, np.array([[0, 1]]), 1.0, 0.6, 0.8, 1.0)
+    assert s.risk_score[0] == 1.0 and s.confidence_score[0] == 0.0
+    s = link_scores(far, np.array([[0, 1]]), 1.0, 0.6, 0.8, 1.0, reading="interval")
+    assert s.risk_score[0] == 1.0
+    points = pack_regions([Region.ball([0, 0, 0], 0.0), Region.ball([0.7, 0, 0], 0.0)])
+    for reading in ("uniform", "interval"):
+        s = link_scores(points, np.array([[0, 1]]), 1.0, 0.6, 0.8, 1.0, reading=reading)
+        assert (s.risk_score[0], s.risk_score_alpha[0], s.confidence_score[0]) == (1.0, 0.0, 0.0)
+
+
+def test_estimated_cost_formula() -> None:
+    risk = np.array([0.0, 0.5, 1.0])
+    np.testing.assert_allclose(estimated_link_cost(risk, 2.0, 0.6, 3.0), 3.0 * 2.0 * 0.4 * risk)
