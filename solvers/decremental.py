@@ -23,10 +23,10 @@ sources of large eccentricity are tried first because they are the ones that fai
 worst case stays quadratic per deletion (all pairs may change), as the paper notes; the
 work is proportional to the number of pairs whose distance changes.
 
-Backends: ``"numba"`` runs the compiled kernels of :mod:`solvers._kernels` on a mutable
-padded neighbour list; ``"numpy"`` finds the affected sources with vectorised
-comparisons and reruns ``scipy.sparse.csgraph`` BFS from them (a slow, independent
-reference). Both are exact and give identical results.
+Backends: ``"numba"`` runs the compiled kernels of :mod:`solvers._graph_kernels` and
+:mod:`solvers._decremental_kernels` on a mutable padded neighbour list; ``"numpy"`` finds
+the affected sources with vectorised comparisons and reruns ``scipy.sparse.csgraph`` BFS
+from them (a slow, independent reference). Both are exact and give identical results.
 """
 
 from __future__ import annotations
@@ -34,7 +34,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _kernels
+from . import _decremental_kernels, _graph_kernels
 from .errors import InvalidProblemError
 from .graph import _check_graph, central_node, eccentricities, hop_distances, neighbour_rows
 
@@ -81,10 +81,10 @@ class DecrementalEccentricity:
     def __init__(self, n: int, links: ArrayLike, backend: str = "auto") -> None:
         if backend not in _BACKENDS:
             raise InvalidProblemError("backend", f"expected one of {_BACKENDS}, got {backend!r}")
-        if backend == "numba" and not _kernels.NUMBA_AVAILABLE:
+        if backend == "numba" and not _graph_kernels.NUMBA_AVAILABLE:
             raise InvalidProblemError("backend", "numba is not installed")
         if backend == "auto":
-            backend = "numba" if _kernels.NUMBA_AVAILABLE else "numpy"
+            backend = "numba" if _graph_kernels.NUMBA_AVAILABLE else "numpy"
         self.backend = backend
         self.n = int(n)
         self._links = _check_graph(n, links)
@@ -94,9 +94,9 @@ class DecrementalEccentricity:
             raise InvalidProblemError("links", "duplicate links")
         if backend == "numba":
             self._nbr, self._deg = neighbour_rows(self.n, self._links)
-            self.dist = _kernels.all_pairs_hops(self._nbr, self._deg)
+            self.dist = _graph_kernels.all_pairs_hops(self._nbr, self._deg)
             # scratch space of the kernels, allocated once
-            self._work = np.empty((_kernels.WORK_ROWS, self.n), dtype=np.int32)
+            self._work = np.empty((_decremental_kernels.WORK_ROWS, self.n), dtype=np.int32)
             self._log = np.empty((3, 4 * self.n + 16), dtype=np.int32)
         else:
             self._nbrs = [set[int]() for _ in range(self.n)]
@@ -158,7 +158,7 @@ class DecrementalEccentricity:
             raise InvalidProblemError("pairs", "a link is listed twice")
         bound = self._bound(diameter_bound)
         if self.backend == "numba":
-            deleted = _kernels.delete_links(
+            deleted = _decremental_kernels.delete_links(
                 self._nbr, self._deg, self.dist, self.ecc, self._work, self._log, keys, bound
             )
         else:
@@ -175,12 +175,12 @@ class DecrementalEccentricity:
 
     def delete(self, u: int, v: int) -> None:
         """Delete (u, v) unconditionally; disconnected pairs become ``UNREACHABLE``."""
-        self._run(u, v, _kernels.UNREACHABLE, strict=False, commit=True)
+        self._run(u, v, _graph_kernels.UNREACHABLE, strict=False, commit=True)
 
     @staticmethod
     def _bound(diameter_bound: int) -> int:
         # a disconnected result must fail even for an absurdly large bound
-        return min(int(diameter_bound), _kernels.UNREACHABLE - 1)
+        return min(int(diameter_bound), _graph_kernels.UNREACHABLE - 1)
 
     def _run(self, u: int, v: int, bound: int, *, strict: bool, commit: bool) -> bool:
         u, v = int(u), int(v)  # one compiled signature whatever integer type comes in
@@ -189,7 +189,7 @@ class DecrementalEccentricity:
         if k < 0 or not self._alive[k]:
             raise InvalidProblemError("links", f"({u}, {v}) is not a current link")
         if self.backend == "numba":
-            diam = _kernels.delete_link(
+            diam = _decremental_kernels.delete_link(
                 self._nbr,
                 self._deg,
                 self.dist,
@@ -212,7 +212,7 @@ class DecrementalEccentricity:
         return True
 
     def _delete_numpy(self, u: int, v: int, k: int, bound: int, strict: bool, commit: bool) -> int:
-        """Vectorised reference path: same contract as ``_kernels.delete_link``."""
+        """Vectorised reference path: same contract as ``_decremental_kernels.delete_link``."""
         if strict and self._diameter > bound:
             return -1
         dist = self.dist

@@ -13,8 +13,8 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.sparse import csr_array
 from scipy.sparse.csgraph import connected_components, shortest_path
 
-from . import _kernels
-from ._kernels import UNREACHABLE
+from . import _graph_kernels
+from ._graph_kernels import UNREACHABLE
 from .errors import InvalidProblemError
 
 __all__ = [
@@ -135,10 +135,10 @@ def hop_distances(
     if rows.size == 0 or n == 0:
         return np.zeros((rows.size, n), dtype=np.int32)
     use_kernel = sources is None and (
-        method == "kernel" or (method == "auto" and _kernels.NUMBA_AVAILABLE)
+        method == "kernel" or (method == "auto" and _graph_kernels.NUMBA_AVAILABLE)
     )
     if use_kernel:
-        return np.asarray(_kernels.all_pairs_hops(*neighbour_rows(n, links)), dtype=np.int32)
+        return np.asarray(_graph_kernels.all_pairs_hops(*neighbour_rows(n, links)), dtype=np.int32)
     hops = shortest_path(adjacency(n, links), directed=False, unweighted=True, indices=rows)
     out = np.full(hops.shape, UNREACHABLE, dtype=np.int32)
     finite = np.isfinite(hops)
@@ -268,4 +268,4 @@ def bridges(n: int, links: ArrayLike) -> NDArray[np.bool_]:
     if arr.shape[0] == 0:
         return np.zeros(0, dtype=np.bool_)
     indptr, heads, ids, _ = _arcs(n, arr)
-    return np.asarray(_kernels.bridge_mask(indptr, heads, ids, arr.shape[0]), dtype=np.bool_)
+    return np.asarray(_graph_kernels.bridge_mask(indptr, heads, ids, arr.shape[0]), dtype=np.bool_)

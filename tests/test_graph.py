@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from numpy.typing import NDArray
 
-from solvers import _kernels
+from solvers import _graph_kernels
 from solvers.errors import InvalidProblemError
 from solvers.graph import (
     UNREACHABLE,
@@ -155,7 +155,7 @@ def test_small_cases() -> None:
 def test_bridge_kernel_as_plain_python_matches(graph: Graph) -> None:
     # the code path used when numba is not installed
     n, links = graph
-    kernel = getattr(_kernels.bridge_mask, "py_func", _kernels.bridge_mask)
+    kernel = getattr(_graph_kernels.bridge_mask, "py_func", _graph_kernels.bridge_mask)
     indptr, heads, ids, _ = _arcs(n, links)
     np.testing.assert_array_equal(kernel(indptr, heads, ids, len(links)), bridges(n, links))
 

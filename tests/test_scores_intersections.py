@@ -18,7 +18,8 @@ from scipy import integrate, optimize, spatial
 
 from solvers.errors import InvalidProblemError
 from solvers.geometry import Region, pack_regions
-from solvers.scores.intersections import distance_bounds, smoothed_distance_cdf
+from solvers.scores.bounds import distance_bounds
+from solvers.scores.intersections import smoothed_distance_cdf
 from solvers.scores.montecarlo import montecarlo_distance_cdf
 from solvers.scores.sampling import sample_regions
 

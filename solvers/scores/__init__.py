@@ -30,7 +30,8 @@ from numpy.typing import NDArray
 from ..errors import InvalidProblemError
 from ..geometry import PackedRegions
 from .balls import ball_distance_cdf, ball_distance_interval
-from .intersections import distance_bounds, smoothed_distance_cdf
+from .bounds import distance_bounds
+from .intersections import smoothed_distance_cdf
 from .montecarlo import montecarlo_distance_cdf
 from .sampling import sample_regions
 

@@ -1,7 +1,8 @@
 """Exact uniform samples in intersections of balls, for the uniform reading of the scores.
 
-Every region is first reduced to its simplest form (balls containing another ball, or the
-proposal lens, are dropped; two touching balls leave a single point), then sampled by kind:
+Every region is first reduced to its simplest form by :func:`~.planning.plan_regions` (balls
+containing another ball, or the proposal lens, are dropped; two touching balls leave a single
+point), then sampled by kind:
 
 * ball: ``c + r u^(1/dim) e`` with ``e`` a uniform direction (area-preserving maps);
 * lens (two balls): the axial coordinate inverts the volume marginal (two spherical caps,
@@ -13,208 +14,42 @@ proposal lens, are dropped; two touching balls leave a single point), then sampl
   first try followed by independent tries), the count is exact and nothing is self-normalised.
 
 Quasi-random mode uses one Sobol sequence with ``dim`` coordinates per region, randomised by a
-linear matrix scramble and a digital shift (each point is then uniform), so that the ``k``-th
-samples of any two regions form a low-discrepancy design for that pair.
+linear matrix scramble and a digital shift (each point is then uniform, see :mod:`.sobol`), so
+that the ``k``-th samples of any two regions form a low-discrepancy design for that pair.
 """
 
 from __future__ import annotations
 
-from functools import lru_cache
-from typing import NamedTuple
-
 import numpy as np
 from numba import njit
 from numpy.typing import NDArray
-from scipy.stats import qmc as _qmc
 
 from ..errors import InvalidProblemError
-from ..geometry import TOUCH_TOL, PackedRegions
+from ..geometry import PackedRegions
+from .planning import (
+    KIND_BALL,
+    KIND_LENS,
+    KIND_POINT,
+    KIND_REJECT,
+    RegionPlan,
+    _cap_size,
+    _lens_axis,
+    _lens_size,
+    plan_regions,
+)
+from .sobol import region_uniforms
 
-__all__ = ["RegionPlan", "plan_regions", "sample_regions"]
+__all__ = ["sample_regions"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
-KIND_BALL, KIND_LENS, KIND_POINT, KIND_REJECT = 0, 1, 2, 3
-_BITS = 30
-_MAX_SOBOL_DIM = 21201
 _MAX_ROUNDS = 40
 #: Below this estimated acceptance rate rejection sampling is refused as hopeless.
 MIN_ACCEPTANCE = 1e-4
 
 # Compiled kernels; the numpy error model gives inf/nan instead of raising.
 _jit = njit(cache=True, error_model="numpy")
-
-
-class RegionPlan(NamedTuple):
-    """Reduced form of every region: ``kind`` and the (up to) two balls or point defining it.
-
-    ``ball_a``/``ball_b`` index balls of the region (for a ball both are the same; for a
-    rejection region they give the proposal lens); ``point`` is the location of point regions.
-    """
-
-    kind: IntArray
-    ball_a: IntArray
-    ball_b: IntArray
-    point: FloatArray
-
-
-def _lens_axis(
-    ca: FloatArray, ra: FloatArray, cb: FloatArray, rb: FloatArray
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Centre distance, unit axis a -> b and axial position of the rim plane (from ``ca``)."""
-    diff = cb - ca
-    d = np.linalg.norm(diff, axis=-1)
-    safe = np.where(d > 0, d, 1.0)
-    axis = diff / safe[..., None]
-    x1 = (d * d + ra * ra - rb * rb) / (2.0 * safe)
-    return d, axis, x1
-
-
-def _lens_size(
-    ra: FloatArray, rb: FloatArray, d: FloatArray, x1: FloatArray, dim: int
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Heights of the two caps (of ball a beyond the rim plane, of ball b before it), and size."""
-    ha = np.clip(ra - x1, 0.0, 2.0 * ra)
-    hb = np.clip(rb - d + x1, 0.0, 2.0 * rb)
-    return ha, hb, _cap_size(ra, ha, dim) + _cap_size(rb, hb, dim)
-
-
-def _cap_size(r: FloatArray, h: FloatArray, dim: int) -> FloatArray:
-    if dim == 3:
-        return np.pi * h * h * (3.0 * r - h) / 3.0
-    phi = 2.0 * np.arccos(np.clip(1.0 - h / np.where(r > 0, r, 1.0), -1.0, 1.0))
-    return 0.5 * r * r * (phi - np.sin(phi))
-
-
-def _lens_far_distance(
-    ca: FloatArray, ra: FloatArray, cb: FloatArray, rb: FloatArray, p: FloatArray
-) -> FloatArray:
-    """Largest distance from ``p`` to a point of the proper lens ``B(ca, ra) ∩ B(cb, rb)``."""
-    _, axis, x1 = _lens_axis(ca, ra, cb, rb)
-    best = np.zeros(p.shape[:-1])
-    for c, r, c_other, r_other in ((ca, ra, cb, rb), (cb, rb, ca, ra)):
-        off = c - p
-        n_off = np.linalg.norm(off, axis=-1)
-        far = c + off * (r / np.where(n_off > 0, n_off, 1.0))[..., None]
-        ok = np.linalg.norm(far - c_other, axis=-1) <= r_other * (1 + 1e-12) + 1e-12
-        best = np.where(ok, np.maximum(best, n_off + r), best)
-    rim_r = np.sqrt(np.maximum(ra * ra - x1 * x1, 0.0))
-    rel = p - (ca + x1[..., None] * axis)
-    along = np.sum(rel * axis, axis=-1)
-    across = np.sqrt(np.maximum(np.sum(rel * rel, axis=-1) - along * along, 0.0))
-    return np.maximum(best, np.hypot(along, across + rim_r))
-
-
-def plan_regions(regions: PackedRegions) -> RegionPlan:
-    """Reduce every region to a point, a ball, a lens or a rejection region (vectorised).
-
-    Examples
-    --------
-    >>> from solvers.geometry import Region, pack_regions
-    >>> big = Region(np.array([[0.0, 0, 0], [0.1, 0, 0]]), np.array([0.2, 1.0]))
-    >>> int(plan_regions(pack_regions([big])).kind[0]) == KIND_BALL
-    True
-    """
-    c, r, nb = regions.centres, regions.radii, regions.n_balls
-    n, k_max, dim = c.shape
-    idx = np.arange(k_max)
-    valid = idx[None, :] < nb[:, None]
-    d = np.linalg.norm(c[:, :, None, :] - c[:, None, :, :], axis=-1)
-    tol = TOUCH_TOL * (1.0 + r[:, :, None] + r[:, None, :])
-    pair_ok = valid[:, :, None] & valid[:, None, :] & (idx[:, None] != idx[None, :])
-    inside = pair_ok & (d + r[:, :, None] <= r[:, None, :] + tol)  # ball k within ball l
-    mutual = inside & inside.transpose(0, 2, 1)
-    drops = inside & ~(mutual & (idx[:, None] > idx[None, :]))
-    keep = valid & ~drops.any(axis=1)
-
-    kept_pair = keep[:, :, None] & keep[:, None, :] & (idx[:, None] < idx[None, :])
-    touch = kept_pair & (r[:, :, None] + r[:, None, :] - d <= tol)
-    is_point = touch.any(axis=(1, 2))
-    flat = np.argmax(np.where(kept_pair, -_pair_lens_size(c, r, d, dim), -np.inf).reshape(n, -1), 1)
-    ka, kb = np.divmod(flat, k_max)
-    rows = np.arange(n)
-    # Balls that contain the chosen proposal lens add nothing.
-    ca, cb = c[rows, ka][:, None], c[rows, kb][:, None]
-    ra, rb = r[rows, ka][:, None], r[rows, kb][:, None]
-    far = _lens_far_distance(ca, ra, cb, rb, c)
-    multi = keep.sum(axis=1) >= 3
-    covers = multi[:, None] & keep & (far <= r + TOUCH_TOL * (1.0 + r))
-    covers[rows, ka] = covers[rows, kb] = False
-    count = (keep & ~covers).sum(axis=1)
-
-    first = np.argmax(keep, axis=1)
-    kind = np.where(count == 1, KIND_BALL, np.where(count == 2, KIND_LENS, KIND_REJECT))
-    ball_a = np.where(count == 1, first, ka)
-    ball_b = np.where(count == 1, first, kb)
-    tflat = np.argmax(touch.reshape(n, -1), axis=1)
-    ta, tb = np.divmod(tflat, k_max)
-    cta, ctb, rta = c[rows, ta], c[rows, tb], r[rows, ta]
-    dt = np.linalg.norm(ctb - cta, axis=-1)
-    point = cta + (ctb - cta) * (rta / np.where(dt > 0, dt, 1.0))[:, None]
-    point = np.where(is_point[:, None], point, c[rows, first])
-    kind = np.where(is_point, KIND_POINT, kind)
-    return RegionPlan(
-        kind.astype(np.int64), ball_a.astype(np.int64), ball_b.astype(np.int64), point
-    )
-
-
-def _pair_lens_size(c: FloatArray, r: FloatArray, d: FloatArray, dim: int) -> FloatArray:
-    """Size (volume or area) of the lens of every pair of balls, shape (n, K, K)."""
-    ra, rb = r[:, :, None], r[:, None, :]
-    safe = np.where(d > 0, d, 1.0)
-    x1 = (d * d + ra * ra - rb * rb) / (2.0 * safe)
-    return _lens_size(ra, rb, d, x1, dim)[2]
-
-
-@lru_cache(maxsize=32)
-def _sobol_columns(n_dims: int, m: int) -> NDArray[np.uint64]:
-    """Generator columns (m, n_dims) of the unscrambled Sobol net with 2^m points.
-
-    scipy enumerates the net in Gray-code order, so its point 2^(c+1) - 1 is column c.
-    """
-    pts = _qmc.Sobol(n_dims, scramble=False, bits=_BITS).random_base2(m)
-    cols = (pts[(1 << np.arange(1, m + 1)) - 1] * (1 << _BITS)).astype(np.uint64)
-    cols.flags.writeable = False
-    return cols
-
-
-_DIGIT_SHIFT = np.arange(_BITS - 1, -1, -1, dtype=np.uint64)  # digit h sits at bit 29 - h
-
-
-def _scrambled_sobol(n_points: int, n_dims: int, rng: np.random.Generator) -> FloatArray:
-    """Sobol points randomised by a linear matrix scramble and a digital shift (n_points, n_dims).
-
-    The scramble is linear over GF(2), so it is applied to the generator columns once; the
-    points are then XOR combinations of the scrambled columns (binary order, built by doubling).
-    """
-    m = max(int(np.ceil(np.log2(max(n_points, 2)))), 1)
-    cols = _sobol_columns(n_dims, m)
-    h = np.arange(_BITS, dtype=np.uint64)
-    lower = (np.uint64(1) << (np.uint64(_BITS) - h)) - np.uint64(1)
-    lms = rng.integers(0, 1 << _BITS, size=(n_dims, _BITS), dtype=np.uint64) & lower
-    lms |= np.uint64(1) << _DIGIT_SHIFT  # unit diagonal
-    digits = (cols[:, :, None] >> _DIGIT_SHIFT) & np.uint64(1)
-    scrambled = np.bitwise_xor.reduce(digits * lms[None], axis=2)
-    ints = np.zeros((1 << m, n_dims), dtype=np.uint64)
-    for c in range(m):
-        ints[1 << c : 2 << c] = ints[: 1 << c] ^ scrambled[c]
-    ints = ints[:n_points] ^ rng.integers(0, 1 << _BITS, size=n_dims, dtype=np.uint64)
-    return (ints.astype(np.float64) + 0.5) / float(1 << _BITS)
-
-
-def _uniforms(
-    n_regions: int, n_points: int, dim: int, rng: np.random.Generator, qmc: bool
-) -> FloatArray:
-    """Uniform numbers of shape (n_regions, n_points, dim); Sobol dims per region if qmc."""
-    total = n_regions * dim
-    if not qmc:
-        return rng.random((n_regions, n_points, dim))
-    n_q = min(total, _MAX_SOBOL_DIM - _MAX_SOBOL_DIM % dim)
-    u = _scrambled_sobol(n_points, n_q, rng)
-    if n_q < total:  # beyond Sobol's dimensions: independent pseudo-random points (unbiased)
-        u = np.concatenate([u, rng.random((n_points, total - n_q))], axis=1)
-    return np.ascontiguousarray(u.reshape(n_points, n_regions, dim).transpose(1, 0, 2))
 
 
 def _ball_points(centre: FloatArray, radius: FloatArray, u: FloatArray) -> FloatArray:
@@ -433,7 +268,7 @@ def sample_regions(
     plan = plan_regions(regions)
     n, _, dim = regions.centres.shape
     rng_u, rng_rej = (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(2))
-    u = _uniforms(n, n_samples, dim, rng_u, qmc)
+    u = region_uniforms(n, n_samples, dim, rng_u, qmc)
     out = np.empty((n, n_samples, dim))
     rows = np.arange(n)
     ca = regions.centres[rows, plan.ball_a]

@@ -1,165 +1,33 @@
-"""Compiled kernels of the graph layer: hop matrix, bridges, decremental distances.
+"""Compiled kernels of the decremental distances: delete a link, repair the hop matrix.
 
-The kernels work on a *padded neighbour list*: ``nbr[i, :deg[i]]`` are the neighbours of
-node ``i`` (``int32``, row width = the initial maximum degree). Deleting a link swaps the
-neighbour with the last one of the row and shortens ``deg``, so deletions cost O(degree)
-and no allocation. The decremental kernel relies on ``dist`` being the exact, symmetric
-hop-distance matrix of the graph stored in ``nbr``/``deg``, and reuses a scratch
-workspace owned by the caller so that a call allocates (almost) nothing.
+The kernels work on the *padded neighbour list* of :mod:`solvers._graph_kernels`:
+``nbr[i, :deg[i]]`` are the neighbours of node ``i`` (``int32``, row width = the initial
+maximum degree). Deleting a link swaps the neighbour with the last one of the row and
+shortens ``deg``, so deletions cost O(degree) and no allocation. :func:`delete_link`
+relies on ``dist`` being the exact, symmetric hop-distance matrix of the graph stored in
+``nbr``/``deg`` (as :func:`~solvers._graph_kernels.all_pairs_hops` builds it), and reuses a
+scratch workspace of :data:`WORK_ROWS` rows owned by the caller so that a call allocates
+(almost) nothing.
 
 All kernels use ``cache=True``: the compile cost (about 10-20 s on this machine) is paid
-once per machine, later processes load them in well under a second. When numba is not
-importable the functions run as plain Python (correct, slow); :data:`NUMBA_AVAILABLE`
-tells which, and ``solvers.decremental`` then picks its numpy backend.
+once per machine. Without numba they run as plain Python (see
+:data:`~solvers._graph_kernels.NUMBA_AVAILABLE`), and ``solvers.decremental`` then picks
+its numpy backend.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
+from ._graph_kernels import UNREACHABLE, njit
+
 __all__ = [
-    "NUMBA_AVAILABLE",
-    "UNREACHABLE",
     "WORK_ROWS",
-    "all_pairs_hops",
-    "bridge_mask",
     "delete_link",
     "delete_links",
 ]
-
-UNREACHABLE = int(np.iinfo(np.int32).max // 4)
-"""Hop distance of a disconnected pair; small enough that ``UNREACHABLE + n`` fits int32."""
-
-_numba: Any
-try:
-    import numba as _numba
-except ImportError:  # pragma: no cover - numba is a declared dependency
-    _numba = None
-
-NUMBA_AVAILABLE = _numba is not None
-
-
-def njit(*args: Any, **kwargs: Any) -> Any:
-    """``numba.njit``, or a stand-in returning the Python function when numba is absent."""
-    if _numba is not None:
-        return _numba.njit(*args, **kwargs)
-    if args and callable(args[0]):
-        return args[0]
-
-    def wrap(func: Callable[..., Any]) -> Callable[..., Any]:
-        return func
-
-    return wrap
-
-
-# lowest set bit -> bit index: multiplying an isolated bit by a de Bruijn sequence puts a
-# distinct 6-bit pattern in the top bits; the table inverts that map
-_DEBRUIJN_INT = 0x03F79D71B4CB0A89
-_DEBRUIJN = np.uint64(_DEBRUIJN_INT)
-_DEBRUIJN_INDEX = np.zeros(64, dtype=np.int64)
-for _bit in range(64):
-    _DEBRUIJN_INDEX[((_DEBRUIJN_INT << _bit) & (2**64 - 1)) >> 58] = _bit
-
-
-@njit(cache=True)
-def all_pairs_hops(nbr: Any, deg: Any) -> Any:
-    """Hop matrix by bit-parallel BFS: 64 sources advance together, one bit each.
-
-    A level costs one OR over every link per batch of 64 sources, so the whole matrix
-    takes about ``(n / 64) * diameter * 2m`` word operations plus one write per pair.
-    """
-    n = deg.shape[0]
-    dist = np.full((n, n), UNREACHABLE, dtype=np.int32)
-    seen = np.zeros(n, dtype=np.uint64)
-    front = np.zeros(n, dtype=np.uint64)
-    nxt = np.zeros(n, dtype=np.uint64)
-    one = np.uint64(1)
-    for b0 in range(0, n, 64):
-        width = min(64, n - b0)
-        seen[:] = 0
-        front[:] = 0
-        for j in range(width):
-            bit = one << np.uint64(j)
-            seen[b0 + j] = bit
-            front[b0 + j] = bit
-            dist[b0 + j, b0 + j] = 0
-        level = 0
-        while True:
-            level += 1
-            grew = np.uint64(0)
-            for x in range(n):
-                acc = np.uint64(0)
-                for k in range(deg[x]):
-                    acc |= front[nbr[x, k]]
-                acc &= ~seen[x]
-                nxt[x] = acc
-                grew |= acc
-            if grew == 0:
-                break
-            for x in range(n):
-                w = nxt[x]
-                seen[x] |= w
-                row = dist[x]  # symmetric: row x, columns of this batch
-                while w != 0:
-                    low = w & (~w + one)
-                    j = _DEBRUIJN_INDEX[(low * _DEBRUIJN) >> np.uint64(58)]
-                    row[b0 + j] = level
-                    w ^= low
-            front, nxt = nxt, front
-    return dist
-
-
-@njit(cache=True)
-def bridge_mask(indptr: Any, indices: Any, edge_id: Any, m: int) -> Any:
-    """Tarjan's low-link bridge test with an explicit stack (CSR with per-arc link ids)."""
-    n = indptr.shape[0] - 1
-    tin = np.full(n, -1, dtype=np.int64)
-    low = np.zeros(n, dtype=np.int64)
-    cursor = np.zeros(n, dtype=np.int64)
-    parent_link = np.full(n, -1, dtype=np.int64)
-    stack = np.empty(n, dtype=np.int64)
-    out = np.zeros(m, dtype=np.bool_)
-    timer = 0
-    for root in range(n):
-        if tin[root] != -1:
-            continue
-        tin[root] = timer
-        low[root] = timer
-        timer += 1
-        cursor[root] = indptr[root]
-        stack[0] = root
-        sp = 1
-        while sp > 0:
-            x = stack[sp - 1]
-            if cursor[x] < indptr[x + 1]:
-                k = cursor[x]
-                cursor[x] += 1
-                # skipping by link id (not by parent node) keeps the test right for any input
-                if edge_id[k] == parent_link[x]:
-                    continue
-                y = indices[k]
-                if tin[y] == -1:
-                    tin[y] = timer
-                    low[y] = timer
-                    timer += 1
-                    parent_link[y] = edge_id[k]
-                    cursor[y] = indptr[y]
-                    stack[sp] = y
-                    sp += 1
-                elif tin[y] < low[x]:
-                    low[x] = tin[y]
-            else:
-                sp -= 1
-                if sp > 0:
-                    p = stack[sp - 1]
-                    if low[x] < low[p]:
-                        low[p] = low[x]
-                    if low[x] > tin[p]:
-                        out[parent_link[x]] = True
-    return out
 
 
 @njit(cache=True)
