@@ -37,7 +37,7 @@ COMMON_OPTIONS: dict[str, OptionSpec] = {
         SCORE_METHODS,
     ),
     "score_samples": OptionSpec(
-        256,
+        512,
         int,
         "Samples per region (exact, intersections) or per link (montecarlo).",
         minimum=1,

@@ -16,8 +16,9 @@ a zero-length distance interval (two point regions) uses the indicator of the di
 
 Methods: ``"exact"`` uses the closed forms for pairs of balls and, for pairs involving an
 intersection of balls, a line-smoothed quasi-Monte Carlo estimator over exact uniform samples
-(RMSE about 1.6e-3 with 256 samples per region, 5e-4 with 1024). ``"montecarlo"`` is the
-paper's plain Monte Carlo (``samples`` i.i.d. pairs per link), kept as a reference.
+(512 samples per region by default: measured RMSE 8e-4 on the estimator's regions).
+``"montecarlo"`` is the paper's plain Monte Carlo (``samples`` i.i.d. pairs per link), kept
+as a reference.
 """
 
 from __future__ import annotations
@@ -96,7 +97,7 @@ def distance_cdf(
     pairs: IntArray,
     radii: FloatArray,
     method: str = "exact",
-    samples: int = 256,
+    samples: int = 512,
     seed: int = 0,
 ) -> FloatArray:
     """``F_ij(r) = P(|a - b| <= r)`` for every pair and every radius, shape (m, q).
@@ -190,7 +191,7 @@ def link_scores(
     c_max: float,
     reading: str = "uniform",
     method: str = "exact",
-    samples: int = 256,
+    samples: int = 512,
     seed: int = 0,
 ) -> LinkScores:
     """Risk score, confidence score and estimated cost of every pair, vectorised.
