@@ -1,0 +1,172 @@
+"""What every optimisation method shares: presolve, the HiGHS call through CVXPY, checks.
+
+The HiGHS answer is never trusted blindly: CVXPY can hand back a vector of zeros when HiGHS
+stops before it has any incumbent, so a solution counts only when HiGHS reports a feasible
+primal solution *and* :func:`certify` confirms connectivity, the diameter bound and the
+budget on the kept graph by BFS.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..decision import Limit, Status
+from ..graph import UNREACHABLE, bridges, eccentricities, hop_distances
+from .base import OptionSpec
+
+__all__ = [
+    "MIP_OPTIONS",
+    "Certificate",
+    "FormulationResult",
+    "SolveOutcome",
+    "certify",
+    "fixed_links",
+    "solve_highs",
+]
+
+MIP_OPTIONS = {
+    "time_limit": OptionSpec(
+        10.0, float, "Wall-clock limit in seconds over all solver rounds.", minimum=0.001
+    ),
+    "mip_rel_gap": OptionSpec(
+        1e-6, float, "Relative optimality gap at which HiGHS may stop.", minimum=0.0
+    ),
+}
+
+# HiGHS reports primal_solution_status 2 (kSolutionStatusFeasible) when it has a solution.
+_HIGHS_FEASIBLE = 2
+
+
+@dataclass(frozen=True)
+class Certificate:
+    """The checked facts about a kept-link set."""
+
+    connected: bool
+    diameter: int
+    cost: float
+    budget_met: bool
+
+    def ok(self, diameter_bound: int) -> bool:
+        return self.connected and self.diameter <= diameter_bound and self.budget_met
+
+
+def certify(
+    n: int,
+    links: NDArray[np.int64],
+    keep: NDArray[np.bool_],
+    cost: NDArray[np.float64],
+    budget_limit: float,
+) -> Certificate:
+    """BFS check of the graph of kept links: connectivity, diameter, estimated cost."""
+    ecc = eccentricities(hop_distances(n, links[keep])) if n else np.zeros(0, dtype=np.int32)
+    diameter = int(ecc.max()) if n else 0
+    total = float(cost[keep].sum())
+    return Certificate(diameter < UNREACHABLE, diameter, total, total <= budget_limit + 1e-9)
+
+
+def fixed_links(
+    n: int, links: NDArray[np.int64], cost: NDArray[np.float64], keep_zero_cost: bool
+) -> NDArray[np.bool_]:
+    """Links every optimal decision keeps: bridges, and (when allowed) zero-cost links.
+
+    Keeping a zero-cost link never raises the cost and never lengthens a path, so some
+    optimum keeps it whenever the number of kept links is free (not in tree mode).
+    """
+    fixed = bridges(n, links)
+    if keep_zero_cost:
+        fixed |= cost <= 0.0
+    return fixed
+
+
+@dataclass
+class SolveOutcome:
+    """One HiGHS solve: the binary vector (None without a usable incumbent) and its facts."""
+
+    x: NDArray[np.bool_] | None
+    status: Status
+    limit: Limit
+    objective: float | None
+    bound: float | None
+    compile_seconds: float
+    solve_seconds: float
+    message: str = ""
+
+
+def solve_highs(
+    problem: Any,
+    x: Any,
+    time_limit: float,
+    mip_rel_gap: float,
+    threads: int = 1,
+) -> SolveOutcome:
+    """Solve a CVXPY problem with HiGHS; map the outcome to a :class:`Status` and limit."""
+    import cvxpy as cp
+
+    t0 = time.perf_counter()
+    opts: dict[str, Any] = {
+        "time_limit": max(float(time_limit), 1e-3),
+        "mip_rel_gap": float(mip_rel_gap),
+        "threads": int(threads),
+        "output_flag": False,
+    }
+    try:
+        problem.solve(solver=cp.HIGHS, **opts)
+    except cp.error.SolverError as exc:
+        wall = time.perf_counter() - t0
+        return SolveOutcome(
+            None, Status.NUMERICAL_ERROR, Limit.NONE, None, None, 0.0, wall, str(exc)
+        )
+    wall = time.perf_counter() - t0
+    compile_s = float(getattr(problem, "compilation_time", 0.0) or 0.0)
+    stats = problem.solver_stats
+    info = stats.extra_stats if stats is not None else None
+    solve_s = max(wall - compile_s, 0.0)
+    bound = _finite(getattr(info, "mip_dual_bound", None))
+    has_solution = (
+        x.value is not None
+        and info is not None
+        and getattr(info, "primal_solution_status", 0) == _HIGHS_FEASIBLE
+    )
+    value = np.asarray(x.value) > 0.5 if has_solution else None
+    objective = _finite(problem.value) if has_solution else None
+    if problem.status == cp.OPTIMAL:
+        return SolveOutcome(value, Status.OPTIMAL, Limit.NONE, objective, bound, compile_s, solve_s)
+    if problem.status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
+        return SolveOutcome(None, Status.INFEASIBLE, Limit.NONE, None, None, compile_s, solve_s)
+    limit = Limit.TIME if wall >= 0.95 * time_limit else Limit.OTHER
+    status = Status.FEASIBLE if value is not None else Status.NO_SOLUTION_FOUND
+    return SolveOutcome(value, status, limit, objective, bound, compile_s, solve_s, problem.status)
+
+
+@dataclass
+class FormulationResult:
+    """What a formulation's whole solve loop (all rounds) returns to its method.
+
+    ``keep`` is a mask over the base links, already certified (or None); ``bound`` is a
+    valid lower bound on the objective of every feasible decision (None when unknown).
+    """
+
+    keep: NDArray[np.bool_] | None
+    status: Status
+    limit: Limit
+    objective: float | None
+    bound: float | None
+    compile_seconds: float
+    solve_seconds: float
+    rounds: int
+    message: str = ""
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def _finite(value: Any) -> float | None:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        return None
+    return v if math.isfinite(v) else None
