@@ -12,12 +12,14 @@ import argparse
 import json
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 from solvers import METHODS, Decision, decide
 from solvers.errors import TopoctlError
 from solvers.examples import example_problem
 from solvers.interchange import decision_to_dict, problem_from_dict, problem_to_dict
+from topoctl.compare import VARIANTS, compare, format_table, summarise, write_results
 
 __all__ = ["main"]
 
@@ -90,7 +92,40 @@ def build_parser() -> argparse.ArgumentParser:
         )
         p.add_argument("--json", action="store_true", help="print the decision as JSON")
     sub.add_parser("example", help="print the built-in example problem as JSON")
+    cmp = sub.add_parser("compare", help="run every method on generated instances")
+    cmp.add_argument("--sizes", default="20,50", help="comma-separated team sizes N")
+    cmp.add_argument("--tau", default="5,8,10,15", help="comma-separated diameter bounds")
+    cmp.add_argument("--seeds", type=int, default=3, help="instances per (N, tau_D)")
+    cmp.add_argument("--first-seed", type=int, default=0)
+    cmp.add_argument("--methods", default=",".join(VARIANTS), help="comma-separated variants")
+    cmp.add_argument("--workers", type=int, default=2, help="worker processes")
+    cmp.add_argument("--time-limit", type=float, default=10.0, help="seconds per exact solve")
+    cmp.add_argument("--out", type=Path, default=None, help="write OUT.csv and OUT.json")
     return parser
+
+
+def _compare(args: argparse.Namespace) -> int:
+    variants = [v for v in args.methods.split(",") if v]
+    unknown = [v for v in variants if v not in VARIANTS]
+    if unknown:
+        print(
+            f"topoctl: error: unknown variant(s) {unknown}; known: {list(VARIANTS)}",
+            file=sys.stderr,
+        )
+        return 2
+    rows = compare(
+        [int(s) for s in args.sizes.split(",")],
+        [int(s) for s in args.tau.split(",")],
+        range(args.first_seed, args.first_seed + args.seeds),
+        variants,
+        workers=args.workers,
+        time_limit=args.time_limit,
+    )
+    print(format_table(summarise(rows)))
+    if args.out:
+        for path in write_results(rows, args.out):
+            print(f"wrote {path}")
+    return 0
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -99,6 +134,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.command == "example":
             print(json.dumps(problem_to_dict(example_problem()), indent=2))
             return 0
+        if args.command == "compare":
+            return _compare(args)
         if args.command == "demo":
             return _decide_and_print(example_problem(), args)
         with sys.stdin if args.file == "-" else open(args.file, encoding="utf-8") as fh:

@@ -1,0 +1,170 @@
+"""``topoctl compare``: every method on the same generated instances, side by side.
+
+Instances are 3-D random geometric teams (:func:`solvers.examples.random_problem`) with a
+fixed diameter bound; each (N, tau_D, seed) instance runs in its own worker process, all
+methods on it in turn, so a method's time is measured on an otherwise identical load. The
+gap of a method is ``(cost - best lower bound) / cost``, the best lower bound being the
+largest bound proven for the unrestricted problem on that instance (from ``milp`` or
+``relaxation``; the tree-mode bound is not one, since trees are a restriction).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import statistics
+import time
+from collections.abc import Iterable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from solvers import METHODS, Parameters, decide
+from solvers.examples import random_problem
+from solvers.graph import diameter, hop_distances
+
+__all__ = ["VARIANTS", "compare", "summarise"]
+
+#: Variant name -> (registered method, options). Method B is ``mst``, Method C ``mst_diameter``.
+VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
+    "greedy_cost": ("greedy", {"candidate_order": "cost"}),
+    "greedy_paper": ("greedy", {"candidate_order": "paper"}),
+    "milp": ("milp", {}),
+    "relaxation": ("relaxation", {}),
+    "mst_B": ("mst", {}),
+    "mst_diameter_C": ("mst_diameter", {}),
+    "milp_tree": ("milp", {"tree": True}),
+}
+
+#: Variants whose bound is a valid lower bound on the unrestricted problem.
+_BOUNDING = ("milp", "relaxation")
+
+
+@dataclass(frozen=True)
+class Job:
+    n: int
+    diameter_bound: int
+    seed: int
+    variants: tuple[str, ...]
+    time_limit: float
+
+
+def _run(job: Job) -> list[dict[str, Any]]:
+    par = Parameters(diameter_bound=job.diameter_bound, cost_threshold=0.02)
+    problem, team = random_problem(job.n, seed=job.seed, diameter_slack=None, parameters=par)
+    base_diameter = diameter(hop_distances(job.n, team.links))
+    rows: list[dict[str, Any]] = []
+    for name in job.variants:
+        method, options = VARIANTS[name]
+        if method not in METHODS:
+            continue
+        opts = dict(options)
+        if "time_limit" in METHODS[method].options:
+            opts["time_limit"] = job.time_limit
+        t0 = time.perf_counter()
+        d = decide(problem, method, **opts)
+        wall = time.perf_counter() - t0
+        rows.append(
+            {
+                "n": job.n,
+                "tau_D": job.diameter_bound,
+                "seed": job.seed,
+                "base_diameter": base_diameter,
+                "variant": name,
+                "status": d.status.value,
+                "limit": d.limit.value,
+                "cost": d.cost_after_deletion,
+                "bound": d.bound,
+                "diameter": d.diameter_after_deletion,
+                "deleted": len(d.deleted_links),
+                "seconds": wall,
+                "build_seconds": d.timings.build,
+                "solve_seconds": d.timings.solve,
+            }
+        )
+    bounds = [r["bound"] for r in rows if r["variant"] in _BOUNDING and r["bound"] is not None]
+    best = max(bounds) if bounds else None
+    for r in rows:
+        feasible = r["status"] in ("OPTIMAL", "FEASIBLE")
+        r["best_bound"] = best
+        r["gap"] = (
+            (r["cost"] - best) / max(r["cost"], 1e-9) if best is not None and feasible else None
+        )
+    return rows
+
+
+def compare(
+    sizes: Sequence[int],
+    diameter_bounds: Sequence[int],
+    seeds: Iterable[int],
+    variants: Sequence[str] = tuple(VARIANTS),
+    workers: int = 2,
+    time_limit: float = 10.0,
+) -> list[dict[str, Any]]:
+    """Run every variant on every instance; one row per (instance, variant)."""
+    jobs = [
+        Job(n, tau, seed, tuple(variants), time_limit)
+        for n in sizes
+        for tau in diameter_bounds
+        for seed in seeds
+    ]
+    rows: list[dict[str, Any]] = []
+    with ProcessPoolExecutor(max_workers=max(1, workers)) as pool:
+        for result in pool.map(_run, jobs):
+            rows.extend(result)
+    return rows
+
+
+def summarise(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Medians per (N, tau_D, variant), with status counts."""
+    groups: dict[tuple[int, int, str], list[dict[str, Any]]] = {}
+    for r in rows:
+        groups.setdefault((r["n"], r["tau_D"], r["variant"]), []).append(r)
+    out = []
+    for (n, tau, variant), items in sorted(groups.items(), key=lambda kv: kv[0]):
+        gaps = [r["gap"] for r in items if r["gap"] is not None]
+        statuses: dict[str, int] = {}
+        for r in items:
+            statuses[r["status"]] = statuses.get(r["status"], 0) + 1
+        out.append(
+            {
+                "n": n,
+                "tau_D": tau,
+                "variant": variant,
+                "instances": len(items),
+                "cost": statistics.median(r["cost"] for r in items),
+                "gap": statistics.median(gaps) if gaps else None,
+                "diameter": statistics.median(r["diameter"] for r in items),
+                "seconds": statistics.median(r["seconds"] for r in items),
+                "statuses": ", ".join(f"{k} {v}" for k, v in sorted(statuses.items())),
+            }
+        )
+    return out
+
+
+def format_table(summary: Sequence[dict[str, Any]]) -> str:
+    """The summary as a markdown table."""
+    lines = [
+        "| N | tau_D | method | instances | cost | gap | diameter | seconds | statuses |",
+        "|---:|---:|---|---:|---:|---:|---:|---:|---|",
+    ]
+    for s in summary:
+        gap = "-" if s["gap"] is None else f"{100 * s['gap']:.1f}%"
+        lines.append(
+            f"| {s['n']} | {s['tau_D']} | {s['variant']} | {s['instances']} | {s['cost']:.3f} "
+            f"| {gap} | {s['diameter']:g} | {s['seconds']:.3f} | {s['statuses']} |"
+        )
+    return "\n".join(lines)
+
+
+def write_results(rows: Sequence[dict[str, Any]], out: Path) -> tuple[Path, Path]:
+    """Write the rows as ``out.csv`` and rows plus summary as ``out.json``."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    csv_path, json_path = out.with_suffix(".csv"), out.with_suffix(".json")
+    with csv_path.open("w", newline="", encoding="utf-8") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else ["n"])
+        writer.writeheader()
+        writer.writerows(rows)
+    json_path.write_text(json.dumps({"rows": list(rows), "summary": summarise(rows)}, indent=2))
+    return csv_path, json_path
