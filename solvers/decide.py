@@ -21,6 +21,7 @@ from .graph import UNREACHABLE, central_node, eccentricities, hop_distances
 from .methods.base import DecisionContext, MethodFn, MethodResult, MethodSpec, OptionSpec
 from .methods.greedy import GREEDY_OPTIONS, greedy
 from .methods.mst import MST_DIAMETER_OPTIONS, mst, mst_diameter
+from .methods.relaxation import RELAXATION_OPTIONS, relaxation
 from .problem import Problem
 from .scores import READINGS, SCORE_METHODS, link_scores
 
@@ -76,6 +77,12 @@ register_method(
     mst_diameter,
     "Method C: MST repaired to meet the diameter bound.",
     MST_DIAMETER_OPTIONS,
+)
+register_method(
+    "relaxation",
+    relaxation,
+    "LP relaxation of the layered model (Clarabel): a lower bound, rounded and repaired.",
+    RELAXATION_OPTIONS,
 )
 
 

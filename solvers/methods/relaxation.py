@@ -1,0 +1,326 @@
+"""Method ``relaxation``: the LP relaxation of the layered model, rounded and repaired.
+
+The LP (the aggregated layered model of :mod:`solvers.methods.layered` with ``x`` in
+``[0, 1]``) is solved by Clarabel. Its bound is made rigorous independently of the
+interior-point accuracy: for any multipliers ``lam >= 0`` (inequalities) and ``mu``
+(equalities), ``-lam.b - mu.e + sum_j min(r_j lo_j, r_j hi_j)`` with reduced costs
+``r = c + A^T lam + E^T mu`` is a lower bound on the LP over the box ``lo <= z <= hi``, and
+the box ``[0, 1]`` on every layered variable loses nothing (see the layered module). So
+Clarabel's duals, even from a stopped or loose solve, give a valid bound, which is also a
+lower bound on every decision's cost because the model is a relaxation; an LP over a subset
+of sources is a relaxation too. The reported bound is the larger of it and the cost of a
+minimum spanning tree (any connected kept graph costs at least that).
+
+Sources: all nodes when the all-sources LP has at most ``max_lp_size`` variables (or when
+asked), else source generation: start from the ends of a diameter path and the centre (as
+many as fit), and after each round add the nodes whose eccentricity in the rounded graph
+exceeds tau_D, the most violated first, while the LP stays within ``max_lp_size``.
+
+Rounding and repair: keep the links with ``x >= 0.5`` and the fixed ones (bridges and
+zero-cost links), add back deleted links until the graph is connected with diameter
+``<= tau_D`` and delete greedily by descending cost while that holds
+(:func:`~solvers.methods.layered.repair_keep`). The candidate order and cost threshold of
+Algorithm 1 do not apply (every link may be deleted); additions follow the confidence rule.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..decision import Limit, Status
+from ..graph import UNREACHABLE, hop_distances
+from .base import DecisionContext, MethodResult, OptionSpec
+from .greedy import confident_additions
+from .layered import LayeredModel, build_layered, initial_sources, repair_keep, source_sizes
+from .mip import certify, fixed_links
+from .mst import spanning_tree_mask
+
+__all__ = ["RELAXATION_OPTIONS", "lagrangian_bound", "relaxation"]
+
+RELAXATION_OPTIONS = {
+    "objective": OptionSpec(
+        "cost",
+        str,
+        "Minimise the estimated cost of the kept graph (the only objective).",
+        ("cost",),
+    ),
+    "aggregated": OptionSpec(
+        True, bool, "Aggregated linking rows (strong); False gives the plain hop-indexed LP."
+    ),
+    "strict": OptionSpec(True, bool, "Exact-layer rows (stronger) instead of cumulative ones."),
+    "lp_sources": OptionSpec(
+        "auto",
+        str,
+        "'all' nodes as sources, 'generate' them from violations, or 'auto': all when the "
+        "LP fits in max_lp_size variables.",
+        ("auto", "all", "generate"),
+    ),
+    "max_lp_size": OptionSpec(
+        16000,
+        int,
+        "Most layered LP variables (all sources under 'auto', and the cap of source "
+        "generation, which always keeps one source).",
+        minimum=1,
+    ),
+    "lp_tolerance": OptionSpec(
+        None,
+        (float, type(None)),
+        "Clarabel's gap and feasibility tolerance; null: 1e-6 with all sources, 1e-3 under "
+        "source generation (the bound stays valid either way, only weaker when loose).",
+        minimum=1e-12,
+    ),
+    "time_limit": OptionSpec(
+        10.0, float, "Wall-clock limit in seconds over all LP rounds.", minimum=0.001
+    ),
+}
+
+
+def lagrangian_bound(model: LayeredModel) -> float | None:
+    """A valid lower bound on the LP of ``model`` from the duals of its last solve.
+
+    With ``lam`` the duals (inequality ones clipped at 0) and the box ``x`` in
+    ``[x_lo, 1]``, ``w`` in ``[0, 1]``: ``-lam.b - mu (n-1) + sum min(r lo, r hi)`` over
+    the reduced costs ``r``. None when the solve left no duals.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> links = np.array([[0, 1], [1, 2], [2, 3], [3, 0]])
+    >>> model = build_layered(4, links, np.ones(4), 3, [0, 2], np.zeros(4, bool), np.inf,
+    ...                       integer=False)
+    >>> _ = model.problem.solve(solver="CLARABEL")
+    >>> bound = lagrangian_bound(model)
+    >>> bool(bound <= model.problem.value + 1e-12), round(bound, 6)
+    (True, 3.0)
+    """
+    rows = model.rows.dual_value
+    eqs = None if model.equalities is None else model.equalities.dual_value
+    tree = None if model.tree_row is None else model.tree_row.dual_value
+    if rows is None or (model.equalities is not None and eqs is None):
+        return None
+    if model.tree_row is not None and tree is None:
+        return None
+    lam = np.maximum(np.atleast_1d(np.asarray(rows, dtype=np.float64)), 0.0)
+    if eqs is not None:
+        lam = np.concatenate([np.atleast_1d(np.asarray(eqs, dtype=np.float64)), lam])
+    mu = 0.0 if tree is None else float(np.asarray(tree))
+    r_x = model.c_x + model.a_x.T @ lam + mu
+    r_w = model.a_w.T @ lam
+    value = -float(lam @ model.b) - mu * (model.n - 1)
+    value += float(np.minimum(r_x * model.x_lo, r_x).sum()) + float(np.minimum(r_w, 0.0).sum())
+    return value
+
+
+@dataclass
+class _LPRun:
+    """What the LP rounds found: the best bound, the best repaired decision, the effort."""
+
+    mode: str
+    bound: float = -np.inf
+    keep: NDArray[np.bool_] | None = None
+    value: float = np.inf
+    rounds: int = 0
+    build_seconds: float = 0.0
+    solve_seconds: float = 0.0
+    limit: Limit = Limit.NONE
+    infeasible: bool = False
+    sources: list[int] = field(default_factory=list)
+
+    def offer(self, keep: NDArray[np.bool_] | None, cost: NDArray[np.float64]) -> None:
+        if keep is not None and float(cost[keep].sum()) < self.value:
+            self.keep, self.value = keep, float(cost[keep].sum())
+
+
+def relaxation(ctx: DecisionContext) -> MethodResult:
+    """The LP bound and a rounded, repaired decision (see the module docstring).
+
+    ``extra`` reports ``lp_bound`` (the Lagrangian bound of the LP), ``mst_bound``,
+    ``sources``, ``source_mode`` ("all" or "generate") and ``rounds``.
+
+    Examples
+    --------
+    >>> from solvers import decide
+    >>> from solvers.examples import example_problem
+    >>> d = decide(example_problem(), "relaxation")
+    >>> d.feasible, d.bound <= d.objective + 1e-9, d.diameter_after_deletion <= 8
+    (True, True, True)
+    """
+    pb, opts = ctx.problem, ctx.options
+    n, links, cost = pb.n, pb.links, ctx.link_cost
+    tau = int(pb.parameters.diameter_bound)
+    limit = pb.parameters.budget - pb.parameters.budget_margin
+    t0 = time.perf_counter()
+    added = confident_additions(ctx)
+    base_dist = hop_distances(n, links)
+    before = int(base_dist.max()) if n else 0
+    nothing = np.zeros(len(links), dtype=bool)
+    if before > tau:
+        reason = "is disconnected" if before >= UNREACHABLE else f"has diameter {before}"
+        message = f"the base graph {reason}, above diameter_bound {tau}; no deletion can meet it"
+        return MethodResult(nothing, added, Status.INFEASIBLE, message=message)
+    if n < 2 or len(links) == 0:
+        total = float(cost.sum())
+        return MethodResult(nothing, added, Status.OPTIMAL, objective=total, bound=total)
+    fixed = fixed_links(n, links, cost, keep_zero_cost=True)
+    tree = spanning_tree_mask(n, links, cost)
+    # every connected kept graph costs at least a spanning tree (costs are >= 0)
+    mst_bound = float(cost[tree].sum()) if cost.min() >= 0.0 else -np.inf
+    run = _lp_rounds(n, links, cost, tau, fixed, limit, base_dist, opts, t0, mst_bound)
+    # the spanning tree, repaired, competes with the rounded LP answers
+    run.offer(repair_keep(n, links, cost, tree, fixed, tau), cost)
+    bound = max(run.bound, mst_bound)
+    extra: dict[str, Any] = {
+        "lp_bound": float(run.bound) if np.isfinite(run.bound) else None,
+        "mst_bound": mst_bound if np.isfinite(mst_bound) else None,
+        "sources": run.sources,
+        "source_mode": run.mode,
+        "rounds": run.rounds,
+    }
+    if run.infeasible:
+        status, keep, value = Status.INFEASIBLE, None, None
+        message = (
+            "the LP relaxation is infeasible: no kept graph meets the diameter bound within "
+            f"budget - budget_margin ({limit:.6g})"
+        )
+    else:
+        assert run.keep is not None  # the repaired spanning tree always meets the bound
+        status, keep, value = Status.FEASIBLE, run.keep, run.value
+        message = (
+            f"{run.mode} sources ({len(run.sources)}), {run.rounds} LP rounds; LP bound "
+            f"{extra['lp_bound']}, spanning-tree bound {extra['mst_bound']}"
+        )
+        if not certify(n, links, keep, cost, limit).budget_met:
+            status = Status.NO_SOLUTION_FOUND
+            message += f"; the rounded cost {value:.6g} exceeds budget - budget_margin"
+        elif value - bound <= 1e-9 * max(abs(value), 1.0):
+            status, bound = Status.OPTIMAL, min(bound, value)
+    return MethodResult(
+        nothing if keep is None else ~keep,
+        added,
+        status,
+        run.limit,
+        message,
+        objective=value,
+        bound=None if run.infeasible else bound,
+        build_seconds=run.build_seconds,
+        solve_seconds=time.perf_counter() - t0 - run.build_seconds,
+        diameter_before=before,
+        extra=extra,
+    )
+
+
+def _lp_rounds(
+    n: int,
+    links: NDArray[np.int64],
+    cost: NDArray[np.float64],
+    tau: int,
+    fixed: NDArray[np.bool_],
+    limit: float,
+    base_dist: NDArray[np.int32],
+    opts: Any,
+    t0: float,
+    floor: float,
+) -> _LPRun:
+    """Solve the LP for growing source sets; round and repair each answer."""
+    import cvxpy as cp
+
+    strict, size_cap = bool(opts["strict"]), int(opts["max_lp_size"])
+    sizes = source_sizes(links, tau, base_dist, strict)
+    mode = opts["lp_sources"]
+    if mode == "auto":
+        mode = "all" if int(sizes.sum()) <= size_cap else "generate"
+    if mode == "all":
+        sources = np.arange(n)
+    else:
+        sources = _fit(initial_sources(n, base_dist), np.zeros(0, np.int64), sizes, size_cap)
+    tol = opts["lp_tolerance"]
+    tol = float(tol) if tol is not None else (1e-6 if mode == "all" else 1e-3)
+    run = _LPRun(mode)
+    while True:
+        run.sources = sources.tolist()
+        remaining = float(opts["time_limit"]) - (time.perf_counter() - t0)
+        if remaining <= 0.0:
+            run.limit = Limit.TIME
+            return run
+        t_build = time.perf_counter()
+        model = build_layered(
+            n,
+            links,
+            cost,
+            tau,
+            sources,
+            fixed,
+            limit,
+            "cost",
+            False,
+            bool(opts["aggregated"]),
+            integer=False,
+            strict=strict,
+        )
+        t_solve = time.perf_counter()
+        settings = {"tol_gap_rel": tol, "tol_gap_abs": tol, "tol_feas": tol, "tol_ktratio": tol}
+        try:
+            model.problem.solve(solver=cp.CLARABEL, time_limit=remaining, **settings)
+        except cp.error.SolverError:
+            run.limit = Limit.OTHER
+            return run
+        compile_s = float(getattr(model.problem, "compilation_time", 0.0) or 0.0)
+        run.build_seconds += t_solve - t_build + compile_s
+        run.solve_seconds += time.perf_counter() - t_solve - compile_s
+        run.rounds += 1
+        if model.problem.status == cp.INFEASIBLE:
+            run.infeasible = True
+            return run
+        bound = lagrangian_bound(model)
+        if bound is not None:
+            run.bound = max(run.bound, bound)
+        if model.problem.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
+            run.limit = Limit.TIME if model.problem.status == cp.USER_LIMIT else Limit.OTHER
+        if model.x.value is None:
+            return run
+        x_lp = np.asarray(model.x.value, dtype=np.float64)
+        for threshold in _THRESHOLDS:
+            run.offer(repair_keep(n, links, cost, (x_lp >= threshold) | fixed, fixed, tau), cost)
+        proven = run.value - max(run.bound, floor) <= 1e-9 * max(abs(run.value), 1.0)
+        if mode == "all" or run.limit is not Limit.NONE or proven:
+            return run
+        grown = _fit(_violated(n, links[(x_lp >= 0.5) | fixed], tau), sources, sizes, size_cap)
+        if grown.size == sources.size:
+            return run
+        sources = grown
+
+
+# Rounding thresholds tried on each LP answer; the cheapest repaired graph is kept.
+_THRESHOLDS = (0.5, 0.25, 0.75)
+
+
+def _violated(n: int, kept: NDArray[np.int64], tau: int) -> NDArray[np.int64]:
+    """Nodes with eccentricity above ``tau`` in ``kept``, the most far-off pairs first."""
+    far = (hop_distances(n, kept) > tau).sum(axis=1)
+    order = np.argsort(-far, kind="stable")
+    return order[far[order] > 0]
+
+
+def _fit(
+    candidates: NDArray[np.int64],
+    sources: NDArray[np.int64],
+    sizes: NDArray[np.int64],
+    cap: int,
+) -> NDArray[np.int64]:
+    """``sources`` plus the candidates, in order, that keep the LP within ``cap``.
+
+    The first candidate is always taken when ``sources`` is empty, so no round is empty.
+    """
+    chosen = set(sources.tolist())
+    total = int(sizes[sources].sum()) if sources.size else 0
+    for v in candidates.tolist():
+        if v in chosen or (chosen and total + int(sizes[v]) > cap):
+            continue
+        chosen.add(v)
+        total += int(sizes[v])
+    return np.array(sorted(chosen), dtype=np.int64)

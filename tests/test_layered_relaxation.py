@@ -1,0 +1,325 @@
+"""Layered formulations and the relaxation method against brute force and networkx."""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import replace
+
+import cvxpy as cp
+import networkx as nx
+import numpy as np
+import pytest
+from numpy.typing import NDArray
+
+from solvers import METHODS, Problem, Status, decide
+from solvers.decide import COMMON_OPTIONS
+from solvers.examples import random_problem
+from solvers.graph import hop_distances
+from solvers.methods.layered import (
+    build_layered,
+    initial_sources,
+    repair_keep,
+    solve_layered,
+    source_sizes,
+)
+from solvers.methods.mip import fixed_links
+from solvers.methods.relaxation import lagrangian_bound
+from solvers.scores import link_scores
+
+VARIANTS = [(True, True), (True, False), (False, True), (False, False)]  # aggregated, strict
+
+
+def random_graph(n: int, extra: int, rng: np.random.Generator) -> NDArray[np.int64]:
+    """A connected graph: a random tree plus ``extra`` random further links."""
+    edges = {(int(rng.integers(0, v)), v) for v in range(1, n)}
+    pool = [e for e in itertools.combinations(range(n), 2) if e not in edges]
+    for k in rng.choice(len(pool), size=min(extra, len(pool)), replace=False):
+        edges.add(pool[int(k)])
+    return np.array(sorted(edges), dtype=np.int64)
+
+
+def nx_graph(n: int, links: NDArray[np.int64]) -> nx.Graph:
+    g = nx.Graph()
+    g.add_nodes_from(range(n))
+    g.add_edges_from(map(tuple, links.tolist()))
+    return g
+
+
+def max_ecc(n: int, links: NDArray[np.int64], sources: NDArray[np.int64]) -> float:
+    g = nx_graph(n, links)
+    if not nx.is_connected(g):
+        return np.inf
+    ecc = nx.eccentricity(g)
+    return max(ecc[int(s)] for s in sources)
+
+
+def feasible_with_x(model: object, mask: NDArray[np.bool_]) -> bool:
+    """Whether the model has a solution with x fixed to ``mask`` (an LP in y, f)."""
+    prob = model.problem  # type: ignore[attr-defined]
+    fixed = cp.Problem(cp.Minimize(0), [*prob.constraints, model.x <= mask])  # type: ignore[attr-defined]
+    fixed.solve(solver=cp.HIGHS, threads=1, output_flag=False)
+    assert fixed.status in (cp.OPTIMAL, cp.INFEASIBLE), fixed.status
+    return bool(fixed.status == cp.OPTIMAL)
+
+
+@pytest.mark.parametrize(("aggregated", "strict"), VARIANTS)
+def test_continuous_y_exact_for_binary_x(aggregated: bool, strict: bool) -> None:
+    rng = np.random.default_rng(11)
+    for trial in range(4):
+        n = int(rng.integers(4, 9))
+        links = random_graph(n, int(rng.integers(1, 6)), rng)
+        m = len(links)
+        tau = nx.diameter(nx_graph(n, links)) + int(rng.integers(0, 3))
+        for sources in (np.arange(n), rng.choice(n, size=2, replace=False)):
+            masks = rng.random((12, m)) < 0.7
+            masks[0] = True
+            for mask in masks:
+                model = build_layered(
+                    n,
+                    links,
+                    np.ones(m),
+                    tau,
+                    sources,
+                    mask,
+                    np.inf,
+                    aggregated=aggregated,
+                    integer=False,
+                    strict=strict,
+                )
+                expected = max_ecc(n, links[mask], sources) <= tau
+                assert feasible_with_x(model, mask) == expected, (trial, mask.tolist())
+
+
+Table = tuple[NDArray[np.bool_], NDArray[np.bool_], int]
+
+
+def feasibility_table(n: int, links: NDArray[np.int64], tau: int) -> Table:
+    """Every subset of links (rows), whether it is connected with diameter <= tau, and n."""
+    m = len(links)
+    masks = ((np.arange(2**m)[:, None] >> np.arange(m)) & 1).astype(bool)
+    ok = np.zeros(len(masks), dtype=bool)
+    for i, keep in enumerate(masks):
+        if keep.sum() >= n - 1:
+            g = nx_graph(n, links[keep])
+            ok[i] = nx.is_connected(g) and nx.diameter(g) <= tau
+    return masks, ok, n
+
+
+def brute_force(
+    table: Table,
+    cost: NDArray[np.float64],
+    budget: float,
+    objective: str,
+    tree: bool,
+) -> float | None:
+    """Best objective over all link subsets (kept cost, or deletions), None if infeasible."""
+    masks, ok, n = table
+    totals = masks.astype(float) @ cost
+    good = ok & (totals <= budget + 1e-9)
+    if tree:
+        good &= masks.sum(axis=1) == n - 1
+    if not good.any():
+        return None
+    if objective == "cost":
+        return float(totals[good].min())
+    return float((~masks[good]).sum(axis=1).min())
+
+
+@pytest.fixture(scope="module")
+def small_instances() -> list[tuple[int, NDArray[np.int64], int, Table]]:
+    rng = np.random.default_rng(5)
+    out = []
+    for n in (5, 6, 7, 8):
+        links = random_graph(n, 12 - (n - 1), rng)
+        tau = nx.diameter(nx_graph(n, links)) + int(rng.integers(0, 2))
+        out.append((n, links, tau, feasibility_table(n, links, tau)))
+    return out
+
+
+@pytest.mark.parametrize(("aggregated", "strict"), VARIANTS)
+def test_solve_layered_matches_brute_force(
+    small_instances: list[tuple[int, NDArray[np.int64], int, Table]],
+    aggregated: bool,
+    strict: bool,
+) -> None:
+    rng = np.random.default_rng(int(aggregated) + 2 * int(strict))
+    for n, links, tau, table in small_instances:
+        m = len(links)
+        cost = np.round(rng.random(m), 3)
+        cost[rng.random(m) < 0.15] = 0.0
+        cheapest = brute_force(table, cost, np.inf, "cost", False)
+        assert cheapest is not None
+        cases = [
+            ("cost", False, np.inf),
+            ("cost", True, np.inf),
+            ("keep_most", False, 0.5 * (cheapest + float(cost.sum()))),
+            ("cost", False, cheapest - 1e-3),  # budget-infeasible
+        ]
+        for objective, tree, budget in cases:
+            want = brute_force(table, cost, budget, objective, tree)
+            fixed = fixed_links(n, links, cost, keep_zero_cost=not tree)
+            r = solve_layered(
+                n,
+                links,
+                cost,
+                tau,
+                fixed,
+                budget,
+                objective,
+                tree,
+                aggregated,
+                time_limit=30.0,
+                strict=strict,
+            )
+            if want is None:
+                assert r.status is Status.INFEASIBLE and r.keep is None
+                continue
+            assert r.status is Status.OPTIMAL, r.message
+            assert r.keep is not None and r.objective is not None
+            assert r.objective == pytest.approx(want, abs=1e-9)
+            kept = nx_graph(n, links[r.keep])
+            assert nx.is_connected(kept) and nx.diameter(kept) <= tau
+            assert float(cost[r.keep].sum()) <= budget + 1e-9
+            assert not tree or int(r.keep.sum()) == n - 1
+            assert r.bound is not None and r.bound <= r.objective + 1e-9
+
+
+def test_solve_layered_infeasible_base_and_time_limit() -> None:
+    rng = np.random.default_rng(3)
+    links = random_graph(8, 2, rng)
+    tau = nx.diameter(nx_graph(8, links)) - 1
+    r = solve_layered(8, links, np.ones(len(links)), tau, np.zeros(len(links), bool), np.inf)
+    assert r.status is Status.INFEASIBLE and "diameter" in r.message
+    _, team = random_problem(50, 1, diameter_slack=None)
+    cost = np.random.default_rng(0).random(len(team.links))
+    fixed = fixed_links(50, team.links, cost, keep_zero_cost=True)
+    r = solve_layered(50, team.links, cost, 8, fixed, np.inf, time_limit=1.0)
+    assert r.status in (Status.OPTIMAL, Status.FEASIBLE, Status.NO_SOLUTION_FOUND)
+    if r.keep is not None:
+        kept = nx_graph(50, team.links[r.keep])
+        assert nx.is_connected(kept) and nx.diameter(kept) <= 8
+
+
+def test_source_sizes_and_lagrangian_bound() -> None:
+    rng = np.random.default_rng(8)
+    for _ in range(3):
+        n = 9
+        links = random_graph(n, 6, rng)
+        m = len(links)
+        cost = rng.random(m)
+        tau = nx.diameter(nx_graph(n, links)) + 1
+        sources = initial_sources(n, hop_distances(n, links))
+        for aggregated, strict in VARIANTS:
+            model = build_layered(
+                n,
+                links,
+                cost,
+                tau,
+                sources,
+                np.zeros(m, bool),
+                0.9 * cost.sum(),
+                aggregated=aggregated,
+                integer=False,
+                strict=strict,
+            )
+            size = source_sizes(links, tau, hop_distances(n, links, np.sort(sources)), strict)
+            assert int(size.sum()) == model.n_y + model.n_f
+            model.problem.solve(solver=cp.CLARABEL)
+            bound = lagrangian_bound(model)
+            assert bound is not None
+            assert model.problem.value - 1e-5 <= bound <= model.problem.value + 1e-9
+
+
+def test_repair_keep_meets_the_bound() -> None:
+    rng = np.random.default_rng(4)
+    for _ in range(20):
+        n = int(rng.integers(5, 25))
+        links = random_graph(n, int(rng.integers(0, 2 * n)), rng)
+        tau = nx.diameter(nx_graph(n, links)) + int(rng.integers(0, 3))
+        cost = rng.random(len(links))
+        fixed = fixed_links(n, links, cost, keep_zero_cost=True)
+        keep = repair_keep(n, links, cost, rng.random(len(links)) < 0.3, fixed, tau)
+        assert keep is not None and keep[fixed].all()
+        kept = nx_graph(n, links[keep])
+        assert nx.is_connected(kept) and nx.diameter(kept) <= tau
+        for e in np.flatnonzero(keep & ~fixed):  # greedy deletion left it minimal
+            g = nx_graph(n, links[keep & (np.arange(len(links)) != e)])
+            assert not nx.is_connected(g) or nx.diameter(g) > tau
+
+
+def base_costs(problem: Problem) -> NDArray[np.float64]:
+    """The estimated base-link costs exactly as decide() scores them (default options)."""
+    idx = problem.indexed()
+    par = idx.parameters
+    pairs = np.concatenate([idx.links, idx.candidate_links])
+    opts = {k: COMMON_OPTIONS[k].default for k in ("reading", "score_samples", "seed")}
+    scores = link_scores(
+        idx.regions,
+        pairs,
+        par.communication_radius,
+        par.rho_m,
+        par.alpha,
+        par.c_max,
+        reading=opts["reading"],
+        method=COMMON_OPTIONS["score_method"].default,
+        samples=opts["score_samples"],
+        seed=opts["seed"],
+    )
+    return np.asarray(scores.estimated_cost[: len(idx.links)])
+
+
+def check_decision(problem: Problem, d: object) -> nx.Graph:
+    deleted = {frozenset(e) for e in d.deleted_links}  # type: ignore[attr-defined]
+    kept = [e for e in problem.links if frozenset(e) not in deleted]
+    g = nx.Graph()
+    g.add_nodes_from(problem.nodes)
+    g.add_edges_from(kept)
+    assert nx.is_connected(g)
+    assert nx.diameter(g) <= problem.parameters.diameter_bound
+    return g
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_relaxation_brackets_the_brute_force_optimum(seed: int) -> None:
+    problem, _ = random_problem(8, seed, diameter_slack=1, base_degree=3.0)
+    costs = base_costs(problem)
+    idx = problem.indexed()
+    tau = problem.parameters.diameter_bound
+    want = brute_force(feasibility_table(8, idx.links, tau), costs, np.inf, "cost", False)
+    assert want is not None
+    for aggregated in (True, False):
+        d = decide(problem, "relaxation", aggregated=aggregated)
+        assert d.cost_before == pytest.approx(float(costs.sum()), abs=1e-9)
+        assert d.status in (Status.FEASIBLE, Status.OPTIMAL)
+        check_decision(problem, d)
+        assert d.bound is not None and d.objective is not None
+        assert d.bound <= want + 1e-9 <= d.objective + 2e-9
+        assert d.objective == pytest.approx(d.cost_after_deletion, abs=1e-9)
+
+
+@pytest.mark.parametrize(("n", "seed"), [(15, 0), (20, 1), (25, 2), (30, 3)])
+def test_relaxation_bound_below_greedy_and_decision_valid(n: int, seed: int) -> None:
+    problem, _ = random_problem(n, seed, diameter_slack=2)
+    d = decide(problem, "relaxation", time_limit=20.0)
+    g = decide(problem, "greedy")
+    assert d.feasible and g.feasible
+    check_decision(problem, d)
+    assert d.bound is not None and d.objective is not None
+    assert d.bound <= d.objective + 1e-9
+    assert d.bound <= g.cost_after_deletion + 1e-9
+    if "milp" in METHODS:  # the exact method, when registered beside this one
+        exact = decide(problem, "milp", time_limit=30.0)
+        if exact.status is Status.OPTIMAL:
+            assert d.bound <= exact.cost_after_deletion + 1e-9 <= d.objective + 2e-9
+
+
+def test_relaxation_infeasible_inputs() -> None:
+    problem, _ = random_problem(12, 0, diameter_slack=0)
+    par = problem.parameters
+    tight = replace(problem, parameters=replace(par, diameter_bound=par.diameter_bound - 1))
+    d = decide(tight, "relaxation")
+    assert d.status is Status.INFEASIBLE and not d.deleted_links
+    poor = replace(problem, parameters=replace(par, budget=1e-6))
+    d = decide(poor, "relaxation")
+    assert d.status in (Status.INFEASIBLE, Status.NO_SOLUTION_FOUND)
+    assert not d.feasible
