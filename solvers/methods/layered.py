@@ -475,7 +475,8 @@ def solve_layered(
     certified incumbent (:func:`repair_keep`), which ends the loop early when it meets the
     round's bound within ``mip_rel_gap``. ``objective``/``bound`` are the kept cost for
     "cost" and the number of deleted links for "keep_most" (both minimised); ``extra``
-    holds the final ``sources`` and ``aggregated``. ``time_limit`` covers all rounds.
+    holds the final ``sources``, ``aggregated`` and ``strict``. ``time_limit`` covers all
+    rounds; ``compile_seconds`` sums the sparse-matrix build and CVXPY's compile time.
 
     Examples
     --------
@@ -545,9 +546,8 @@ def solve_layered(
         if out.x is None:
             return state.stop(out.limit, out.message)
         keep = out.x | fix
-        if certify(n, lk, keep, cost_arr, budget_limit).ok(tau) and (
-            not tree or int(keep.sum()) == n - 1
-        ):
+        cert = certify(n, lk, keep, cost_arr, budget_limit)
+        if cert.ok(tau) and (not tree or int(keep.sum()) == n - 1):
             state.offer(keep)
             if out.status is Status.OPTIMAL:
                 return state.finish(Status.OPTIMAL, keep)
@@ -559,7 +559,8 @@ def solve_layered(
         ecc = eccentricities(hop_distances(n, lk[keep]))
         new = np.setdiff1d(np.flatnonzero(ecc > tau), sources)
         if out.status is not Status.OPTIMAL or new.size == 0:
-            return state.stop(out.limit, out.message or "an answer failed its own sources")
+            failed = "budget - budget_margin" if not cert.budget_met else "its own sources"
+            return state.stop(out.limit, out.message or f"an answer failed the check: {failed}")
         if state.proven(mip_rel_gap):
             return state.finish(Status.OPTIMAL, state.best)
         sources = np.union1d(sources, new)
