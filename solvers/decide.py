@@ -20,6 +20,7 @@ from .errors import UnknownMethodError, UnknownOptionError
 from .graph import UNREACHABLE, central_node, eccentricities, hop_distances
 from .methods.base import DecisionContext, MethodFn, MethodResult, MethodSpec, OptionSpec
 from .methods.greedy import GREEDY_OPTIONS, greedy
+from .methods.milp import MILP_OPTIONS, milp
 from .methods.mst import MST_DIAMETER_OPTIONS, mst, mst_diameter
 from .methods.relaxation import RELAXATION_OPTIONS, relaxation
 from .problem import Problem
@@ -77,6 +78,12 @@ register_method(
     mst_diameter,
     "Method C: MST repaired to meet the diameter bound.",
     MST_DIAMETER_OPTIONS,
+)
+register_method(
+    "milp",
+    milp,
+    "Exact MILP (HiGHS via CVXPY): least cost (or fewest deletions) meeting the diameter bound.",
+    MILP_OPTIONS,
 )
 register_method(
     "relaxation",

@@ -35,7 +35,7 @@ def test_solvers_public_names() -> None:
 
 
 def test_registered_methods() -> None:
-    assert {"greedy", "mst", "mst_diameter"} <= set(solvers.METHODS)
+    assert {"greedy", "mst", "mst_diameter", "milp", "relaxation"} <= set(solvers.METHODS)
     for name, spec in solvers.METHODS.items():
         assert spec.name == name and spec.summary
         assert set(solvers.COMMON_OPTIONS) <= set(solvers.method_options(name))
@@ -68,6 +68,11 @@ def test_every_module_declares_all() -> None:
         "solvers.methods.base",
         "solvers.methods.greedy",
         "solvers.methods.mst",
+        "solvers.methods.mip",
+        "solvers.methods.milp",
+        "solvers.methods.covering",
+        "solvers.methods.layered",
+        "solvers.methods.relaxation",
     ]
     for name in modules:
         module = importlib.import_module(name)

@@ -1,0 +1,104 @@
+"""Benchmark: the exact MILP and the LP relaxation against the greedy, on 3-D random
+geometric teams (communication degree 8, base degree 6).
+
+    python benchmarks/bench_milp.py --out benchmarks/results/milp.json
+
+For each (N, tau_D) it reports, as medians over the seeds whose base graph meets the bound:
+wall time to a proven optimum, the share of it spent compiling the CVXPY model, the status
+counts, the relaxation's time and bound, and the greedy's gap to the optimum.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from solvers import Parameters, decide
+from solvers.examples import random_problem
+from solvers.graph import diameter, hop_distances
+
+CASES = ((20, 8, "milp"), (50, 8, "milp"), (200, None, "relaxation"), (50, 8, "relaxation"))
+
+
+def run_case(n: int, tau: int | None, method: str, seeds: int, time_limit: float) -> dict[str, Any]:
+    walls, compile_share, gaps, greedy_gaps, statuses = [], [], [], [], {}
+    used = 0
+    seed = 0
+    while used < seeds and seed < 10 * seeds:
+        problem, team = random_problem(n, seed=seed, diameter_slack=None)
+        seed += 1
+        base = diameter(hop_distances(n, team.links))
+        bound = tau if tau is not None else base + 2
+        if base > bound:
+            continue
+        par = Parameters(diameter_bound=bound, cost_threshold=0.02)
+        problem = replace(problem, parameters=par)
+        used += 1
+        t0 = time.perf_counter()
+        d = decide(problem, method, time_limit=time_limit)
+        wall = time.perf_counter() - t0
+        walls.append(wall)
+        compile_share.append(d.timings.build / wall if wall > 0 else 0.0)
+        statuses[d.status.value] = statuses.get(d.status.value, 0) + 1
+        if d.gap is not None:
+            gaps.append(d.gap)
+        g = decide(problem, "greedy")
+        if d.status.value == "OPTIMAL" and d.objective is not None:
+            greedy_gaps.append(
+                (g.cost_after_deletion - d.objective) / max(g.cost_after_deletion, 1e-9)
+            )
+    return {
+        "n": n,
+        "tau_D": tau if tau is not None else "base+2",
+        "method": method,
+        "instances": used,
+        "wall_s": statistics.median(walls) if walls else None,
+        "compile_share": statistics.median(compile_share) if compile_share else None,
+        "gap_to_bound": statistics.median(gaps) if gaps else None,
+        "greedy_gap_to_optimum": statistics.median(greedy_gaps) if greedy_gaps else None,
+        "statuses": statuses,
+    }
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, default=5)
+    ap.add_argument("--time-limit", type=float, default=30.0)
+    ap.add_argument("--out", type=Path, default=None)
+    args = ap.parse_args()
+    rows = []
+    print(
+        f"{'N':>4} {'tau_D':>7} {'method':>11} {'inst':>4} {'wall s':>8} {'compile':>8} "
+        f"{'gap':>8} {'greedy gap':>10}  statuses"
+    )
+    for n, tau, method in CASES:
+        row = run_case(n, tau, method, args.seeds, args.time_limit)
+        rows.append(row)
+
+        def pct(v: float | None) -> str:
+            return "-" if v is None else f"{100 * v:.1f}%"
+
+        wall = "-" if row["wall_s"] is None else f"{row['wall_s']:.3f}"
+        print(
+            f"{n:4d} {row['tau_D']!s:>7} {method:>11} {row['instances']:4d} {wall:>8} "
+            f"{pct(row['compile_share']):>8} {pct(row['gap_to_bound']):>8} "
+            f"{pct(row['greedy_gap_to_optimum']):>10}  {row['statuses']}",
+            flush=True,
+        )
+    if args.out:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(json.dumps({"benchmark": "milp", "rows": rows}, indent=2))
+        print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,192 @@
+"""The exact method ``milp``: the decision as a mixed-integer program solved by HiGHS.
+
+Three formulations share this entry point: ``"covering"`` (default, the binary covering
+model with an arborescence for connectivity, :mod:`solvers.methods.covering`), and the
+hop-indexed models ``"layered"`` (aggregated linking rows) and ``"layered_plain"``
+(:mod:`solvers.methods.layered`). Every one returns a decision certified by BFS
+(connected, diameter <= tau_D, within budget - budget_margin); the optimisation decides
+only the deletions, and the additions follow the confidence rule of Algorithm 1 (Part B),
+as they cannot break the diameter bound. The candidate order and the cost threshold c_bar
+of Algorithm 1 do not apply: the exact methods may delete any link.
+
+Objectives: ``"cost"`` minimises the estimated cost of the kept graph; ``"keep_most"``
+minimises the number of deleted links (keeps the most) under the budget; ``objective`` and
+``bound`` of the decision are in those units. ``tree=True`` keeps exactly ``n - 1`` links:
+the diameter-constrained minimum spanning tree, an exact Method C.
+
+When the time limit stops the search, the best certified decision among the formulation's
+incumbent and the heuristics (Algorithm 1 with the cost order and the final budget rule;
+Method C in tree mode) is returned as FEASIBLE with the best lower bound proven so far
+(every round solves a relaxation), or NO_SOLUTION_FOUND (nothing deleted) without one.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import replace
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..decision import Limit, Status
+from ..graph import UNREACHABLE, eccentricities, hop_distances
+from .base import DecisionContext, MethodResult, OptionSpec
+from .covering import solve_covering
+from .greedy import confident_additions, greedy
+from .mip import MIP_OPTIONS, FormulationResult, certify, fixed_links
+from .mst import mst_diameter
+
+__all__ = ["FORMULATIONS", "MILP_OPTIONS", "milp"]
+
+FORMULATIONS = ("covering", "layered", "layered_plain")
+
+MILP_OPTIONS = {
+    "formulation": OptionSpec(
+        "covering",
+        str,
+        "'covering' (covering cuts and an arborescence, row generation), 'layered' "
+        "(hop-indexed, aggregated linking rows) or 'layered_plain' (hop-indexed, plain rows).",
+        FORMULATIONS,
+    ),
+    "objective": OptionSpec(
+        "cost",
+        str,
+        "'cost': minimise the estimated cost kept; 'keep_most': delete the fewest links "
+        "within the budget.",
+        ("cost", "keep_most"),
+    ),
+    "tree": OptionSpec(
+        False, bool, "Keep exactly n - 1 links: the diameter-constrained minimum spanning tree."
+    ),
+    **MIP_OPTIONS,
+}
+
+# Method C's swaps cost seconds at a few hundred nodes; the fallback keeps its MST and
+# BFS-tree steps only.
+_FALLBACK_SWAPS = 0
+
+
+def milp(ctx: DecisionContext) -> MethodResult:
+    """The exact decision (see the module docstring) on the scored problem.
+
+    Examples
+    --------
+    >>> from solvers import decide
+    >>> from solvers.examples import random_problem
+    >>> problem, _ = random_problem(12, seed=1)
+    >>> d = decide(problem, "milp")
+    >>> d.status.value, d.gap is not None and d.gap <= 1e-6
+    ('OPTIMAL', True)
+    """
+    t0 = time.perf_counter()
+    pb, opts = ctx.problem, ctx.options
+    n, links, cost = pb.n, pb.links, ctx.link_cost
+    par = pb.parameters
+    tau = int(par.diameter_bound)
+    budget_limit = par.budget - par.budget_margin
+    objective, tree, formulation = opts["objective"], bool(opts["tree"]), opts["formulation"]
+    time_limit = float(opts["time_limit"])
+    added = confident_additions(ctx)
+    base_ecc = eccentricities(hop_distances(n, links)) if n else np.zeros(0, np.int32)
+    diameter_before = int(base_ecc.max()) if n else 0
+    nothing = np.zeros(len(links), dtype=bool)
+    if diameter_before > tau:
+        reason = "disconnected" if diameter_before >= UNREACHABLE else f"{diameter_before}"
+        return MethodResult(
+            deleted=nothing,
+            added=added,
+            status=Status.INFEASIBLE,
+            message=f"the base graph's diameter {reason} exceeds diameter_bound {tau}; "
+            "no deletion can meet the bound",
+            diameter_before=diameter_before,
+            kept_eccentricities=base_ecc,
+            extra={"formulation": formulation, "rounds": 0, "cuts": 0},
+        )
+    fixed = fixed_links(n, links, cost, keep_zero_cost=not tree)
+    remaining = max(time_limit - (time.perf_counter() - t0), 1e-3)
+    res = _solve(ctx, formulation, fixed, budget_limit, remaining)
+    keep, status, limit, message = res.keep, res.status, res.limit, res.message
+    if status not in (Status.OPTIMAL, Status.INFEASIBLE):
+        keep, status, message = _best_incumbent(ctx, res, budget_limit)
+    if status is Status.INFEASIBLE and not message:
+        message = "the budget is below the cheapest graph meeting the diameter bound"
+    value = _value(keep, cost, objective) if keep is not None else None
+    extra = dict(res.extra)
+    cuts = int(extra.get("diameter_cuts", 0)) + int(extra.get("directed_cuts", 0))
+    extra.update(formulation=formulation, rounds=res.rounds, cuts=cuts)
+    return MethodResult(
+        deleted=nothing if keep is None else ~keep,
+        added=added,
+        status=status,
+        limit=Limit.NONE if status is Status.OPTIMAL else limit,
+        message=message,
+        objective=value,
+        bound=res.bound if status is not Status.INFEASIBLE else None,
+        build_seconds=res.compile_seconds,
+        solve_seconds=res.solve_seconds,
+        diameter_before=diameter_before,
+        extra=extra,
+    )
+
+
+def _solve(
+    ctx: DecisionContext,
+    formulation: str,
+    fixed: NDArray[np.bool_],
+    budget_limit: float,
+    time_limit: float,
+) -> FormulationResult:
+    pb, opts = ctx.problem, ctx.options
+    args = (pb.n, pb.links, ctx.link_cost, int(pb.parameters.diameter_bound), fixed, budget_limit)
+    objective, tree, gap = opts["objective"], bool(opts["tree"]), float(opts["mip_rel_gap"])
+    if formulation == "covering":
+        return solve_covering(*args, objective, tree, time_limit, gap)
+    from .layered import solve_layered  # written separately; imported when asked for
+
+    return solve_layered(
+        *args,
+        objective=objective,
+        tree=tree,
+        aggregated=formulation == "layered",
+        time_limit=time_limit,
+        mip_rel_gap=gap,
+    )
+
+
+def _value(keep: NDArray[np.bool_], cost: NDArray[np.float64], objective: str) -> float:
+    return float(cost[keep].sum()) if objective == "cost" else float((~keep).sum())
+
+
+def _best_incumbent(
+    ctx: DecisionContext, res: FormulationResult, budget_limit: float
+) -> tuple[NDArray[np.bool_] | None, Status, str]:
+    """The best certified decision among the formulation's and the heuristics'."""
+    pb, opts = ctx.problem, ctx.options
+    n, links, cost = pb.n, pb.links, ctx.link_cost
+    tau, tree, objective = int(pb.parameters.diameter_bound), bool(opts["tree"]), opts["objective"]
+    candidates = [] if res.keep is None else [res.keep]
+    if tree:
+        heuristic = mst_diameter(replace(ctx, options={**opts, "max_swaps": _FALLBACK_SWAPS}))
+    else:
+        rule = {**opts, "candidate_order": "cost", "budget_rule": "final"}
+        heuristic = greedy(replace(ctx, options=rule))
+    candidates.append(~heuristic.deleted)
+    best, best_value = None, math.inf
+    for keep in candidates:
+        if tree and int(keep.sum()) != n - 1:
+            continue
+        if not certify(n, links, keep, cost, budget_limit).ok(tau):
+            continue
+        value = _value(keep, cost, objective)
+        if value < best_value:
+            best, best_value = keep, value
+    if res.limit is Limit.NONE:
+        what = res.message or "the formulation ended without a proof"
+    else:
+        what = f"stopped by the {res.limit.value.lower()} limit"
+        what += f" ({res.message})" if res.message else ""
+    if best is None:
+        return None, Status.NO_SOLUTION_FOUND, f"{what}; no certified decision, nothing deleted"
+    source = "the formulation's" if res.keep is not None and best is res.keep else "a heuristic"
+    return best, Status.FEASIBLE, f"{what}; best certified decision is {source}"

@@ -1,0 +1,254 @@
+"""The exact method ``milp``: brute-force optima, statuses, the time limit, the cut kernel."""
+
+from __future__ import annotations
+
+import importlib.util
+import itertools
+import time
+from dataclasses import replace
+
+import networkx as nx
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from solvers import Decision, Limit, Parameters, Problem, Status, decide
+from solvers.examples import random_problem
+from solvers.methods.covering import minimal_cuts, repair
+from solvers.scores import link_scores
+
+HAS_LAYERED = importlib.util.find_spec("solvers.methods.layered") is not None
+
+
+def link_costs(problem: Problem) -> tuple[np.ndarray, np.ndarray]:
+    """Base links (index rows) and their estimated costs, scored as decide() does."""
+    idx = problem.indexed()
+    par = idx.parameters
+    s = link_scores(
+        idx.regions, idx.links, par.communication_radius, par.rho_m, par.alpha, par.c_max
+    )
+    return idx.links, s.estimated_cost
+
+
+def brute_force(problem: Problem) -> dict[str, float | None]:
+    """Optima over every subset of base links: min cost, min deletions, min-cost tree.
+
+    Reachability within tau_D hops by boolean matrix powers over all keep-masks at once.
+    """
+    links, cost = link_costs(problem)
+    n, m = len(problem.nodes), len(links)
+    par = problem.parameters
+    tau, limit = par.diameter_bound, par.budget - par.budget_margin
+    masks = ((np.arange(2**m)[:, None] >> np.arange(m)) & 1).astype(bool)
+    ok = np.zeros(len(masks), dtype=bool)
+    for start in range(0, len(masks), 16384):
+        chunk = masks[start : start + 16384]
+        adj = np.zeros((len(chunk), n, n), dtype=np.float32)
+        adj[:, links[:, 0], links[:, 1]] = chunk
+        adj[:, links[:, 1], links[:, 0]] = chunk
+        reach = adj + np.eye(n, dtype=np.float32)
+        for _ in range(tau - 1):
+            reach = np.minimum(reach + reach @ adj, 1.0)
+        ok[start : start + 16384] = (reach > 0).all(axis=(1, 2))
+    kept_cost = masks.astype(np.float64) @ cost
+    ok &= kept_cost <= limit + 1e-9
+    count = masks.sum(axis=1)
+    best: dict[str, float | None] = {"cost": None, "keep_most": None, "tree": None}
+    if ok.any():
+        best["cost"] = float(kept_cost[ok].min())
+        best["keep_most"] = float(m - count[ok].max())
+        i = int(np.flatnonzero(ok)[np.argmin(kept_cost[ok])])
+        g = nx.Graph(list(map(tuple, links[masks[i]])))
+        g.add_nodes_from(range(n))
+        assert nx.is_connected(g) and nx.diameter(g) <= tau  # the reference checks itself
+    trees = ok & (count == n - 1)
+    if trees.any():
+        best["tree"] = float(kept_cost[trees].min())
+    return best
+
+
+def kept_graph(problem: Problem, d: Decision) -> nx.Graph:
+    deleted = {frozenset(e) for e in d.deleted_links}
+    g = nx.Graph([e for e in problem.links if frozenset(e) not in deleted])
+    g.add_nodes_from(problem.nodes)
+    return g
+
+
+def check_invariants(problem: Problem, d: Decision) -> None:
+    base = {frozenset(e) for e in problem.links}
+    cands = {frozenset(e) for e in problem.candidate_links} - base
+    assert {frozenset(e) for e in d.deleted_links} <= base
+    assert {frozenset(e) for e in d.added_links} <= cands
+    g = kept_graph(problem, d)
+    assert nx.is_connected(g)
+    assert d.diameter_after_deletion == nx.diameter(g)
+    if d.feasible:
+        par = problem.parameters
+        assert d.diameter_after_deletion <= par.diameter_bound
+        assert d.budget_met
+        assert d.cost_after_deletion <= par.budget - par.budget_margin + 1e-9
+    ecc = nx.eccentricity(g)
+    assert ecc[d.fallback_central_node] == min(ecc.values())
+
+
+SMALL = [
+    (n, seed, dim, slack)
+    for n, seed, dim, slack in itertools.product((6, 8, 9), (0, 1), (2, 3), (0, 1, 2))
+    if (n + seed + dim + slack) % 2 == 0
+]
+
+
+@pytest.mark.parametrize(("n", "seed", "dim", "slack"), SMALL)
+def test_milp_equals_brute_force(n: int, seed: int, dim: int, slack: int) -> None:
+    problem, _ = random_problem(n, seed, dim, slack, base_degree=3.5)
+    _, cost = link_costs(problem)
+    # a budget that binds for "keep_most" but leaves the cheapest graph feasible
+    par = replace(problem.parameters, budget=0.75 * float(cost.sum()), budget_margin=0.01)
+    problem = replace(problem, parameters=par)
+    best = brute_force(problem)
+    for mode, options in (
+        ("cost", {}),
+        ("keep_most", {"objective": "keep_most"}),
+        ("tree", {"tree": True}),
+    ):
+        d = decide(problem, "milp", **options)
+        if best[mode] is None:
+            assert d.status is Status.INFEASIBLE and d.message
+            assert d.deleted_links == ()
+            continue
+        assert d.status is Status.OPTIMAL, (mode, d.message)
+        check_invariants(problem, d)
+        assert d.objective == pytest.approx(best[mode], rel=1e-6, abs=1e-9)
+        if mode == "keep_most":
+            assert len(d.deleted_links) == best[mode]
+        else:
+            assert d.cost_after_deletion == pytest.approx(best[mode], rel=1e-6, abs=1e-9)
+        if mode == "tree":
+            assert len(problem.links) - len(d.deleted_links) == n - 1
+        assert d.bound is not None and d.bound <= d.objective + 1e-9
+
+
+@pytest.mark.skipif(not HAS_LAYERED, reason="the layered formulations are not available")
+@pytest.mark.parametrize("formulation", ["layered", "layered_plain"])
+def test_layered_formulations_equal_brute_force(formulation: str) -> None:
+    for seed in (0, 1):
+        problem, _ = random_problem(8, seed, 3, 1, base_degree=3.5)
+        best = brute_force(problem)
+        d = decide(problem, "milp", formulation=formulation)
+        assert d.status is Status.OPTIMAL
+        assert d.cost_after_deletion == pytest.approx(best["cost"], rel=1e-6, abs=1e-9)
+
+
+def test_diameter_infeasible_is_a_status() -> None:
+    problem, _ = random_problem(15, seed=2, diameter_slack=-1)
+    d = decide(problem, "milp")
+    assert d.status is Status.INFEASIBLE
+    assert "diameter" in d.message
+    assert d.deleted_links == ()
+
+
+@pytest.mark.parametrize("tree", [False, True])
+def test_budget_infeasible_is_a_status(tree: bool) -> None:
+    problem, _ = random_problem(9, seed=4, diameter_slack=1, base_degree=3.5)
+    best = brute_force(problem)["tree" if tree else "cost"]
+    assert best is not None
+    par = replace(problem.parameters, budget=0.999 * best - 1e-6)
+    d = decide(replace(problem, parameters=par), "milp", tree=tree)
+    assert d.status is Status.INFEASIBLE
+    assert "budget" in d.message
+    assert d.deleted_links == ()
+
+
+def test_time_limit_returns_a_checked_decision_in_time() -> None:
+    decide(random_problem(20, seed=0, diameter_slack=0)[0], "milp", time_limit=1.0)  # warm up
+    problem, _ = random_problem(400, seed=0, diameter_slack=0)
+    t0 = time.perf_counter()
+    d = decide(problem, "milp", time_limit=1.0)
+    wall = time.perf_counter() - t0
+    assert wall < 2.0
+    assert d.status in (Status.FEASIBLE, Status.NO_SOLUTION_FOUND)
+    assert d.limit is Limit.TIME
+    g = kept_graph(problem, d)
+    assert nx.is_connected(g)
+    if d.status is Status.FEASIBLE:
+        assert nx.diameter(g) <= problem.parameters.diameter_bound
+        assert d.bound is not None and d.bound <= d.objective
+    else:
+        assert d.deleted_links == ()
+
+
+@pytest.mark.parametrize("n", [20, 25, 30])
+def test_milp_costs_no_more_than_greedy(n: int) -> None:
+    par = Parameters(diameter_bound=8, cost_threshold=0.02)
+    problem, _ = random_problem(n, seed=n, diameter_slack=None, parameters=par)
+    greedy = decide(problem, "greedy")
+    d = decide(problem, "milp", time_limit=3.0)
+    check_invariants(problem, d)
+    assert d.feasible
+    if greedy.feasible:
+        assert d.cost_after_deletion <= greedy.cost_after_deletion * (1 + 1e-6) + 1e-9
+    assert d.bound is not None and d.bound <= d.cost_after_deletion + 1e-9
+
+
+def _graph_case(seed: int, n: int, extra: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    tree = [(int(rng.integers(0, v)), v) for v in range(1, n)]
+    pairs = [(i, j) for i in range(n) for j in range(i + 1, n) if (i, j) not in set(tree)]
+    chosen = rng.permutation(len(pairs))[:extra]
+    return np.array(sorted(tree + [pairs[k] for k in chosen]), dtype=np.int64)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    seed=st.integers(0, 10_000),
+    n=st.integers(4, 12),
+    extra=st.integers(0, 12),
+    bound=st.integers(1, 5),
+    share=st.floats(0.2, 0.9),
+)
+def test_minimal_cuts_separate_and_are_minimal(
+    seed: int, n: int, extra: int, bound: int, share: float
+) -> None:
+    links = _graph_case(seed, n, extra)
+    rng = np.random.default_rng(seed + 1)
+    keep = rng.random(len(links)) < share
+    g = nx.Graph(list(map(tuple, links[keep])))
+    g.add_nodes_from(range(n))
+    dist = dict(nx.all_pairs_shortest_path_length(g))
+    pairs = [(s, t) for s in range(n) for t in range(s + 1, n) if dist[s].get(t, n) > bound]
+    if not pairs:
+        return
+    order = rng.permutation(np.flatnonzero(~keep))
+    cuts = minimal_cuts(n, links, keep, np.array(pairs), bound, order)
+    assert len(cuts) == len(pairs)
+
+    def far(removed: set[int], s: int, t: int) -> bool:
+        h = nx.Graph([tuple(e) for k, e in enumerate(links.tolist()) if k not in removed])
+        h.add_nodes_from(range(n))
+        return not nx.has_path(h, s, t) or nx.shortest_path_length(h, s, t) > bound
+
+    for (s, t), cut in zip(pairs, cuts, strict=True):
+        removed = set(cut.tolist())
+        assert removed <= set(np.flatnonzero(~keep).tolist())
+        assert far(removed, s, t)
+        assert all(not far(removed - {e}, s, t) for e in removed)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 10_000), n=st.integers(4, 12), extra=st.integers(0, 12))
+def test_repair_meets_the_bound(seed: int, n: int, extra: int) -> None:
+    links = _graph_case(seed, n, extra)
+    rng = np.random.default_rng(seed)
+    g = nx.Graph(list(map(tuple, links)))
+    bound = nx.diameter(g) + int(rng.integers(0, 2))
+    cost = rng.random(len(links))
+    keep = rng.random(len(links)) < 0.5
+    fixed = rng.random(len(links)) < 0.2
+    out = repair(n, links, cost, keep, bound, fixed)
+    assert out is not None
+    h = nx.Graph(list(map(tuple, links[out])))
+    h.add_nodes_from(range(n))
+    assert nx.is_connected(h) and nx.diameter(h) <= bound
+    assert out[fixed].all()
+    assert repair(n, links, cost, keep, nx.diameter(g) - 1, fixed) is None
