@@ -6,6 +6,7 @@ The one entry point is :func:`decide`; every method returns a :class:`Decision`.
 from .decide import COMMON_OPTIONS, METHODS, decide, method_options, register_method
 from .decision import Decision, Limit, Status, Timings
 from .errors import InvalidProblemError, TopoctlError, UnknownMethodError, UnknownOptionError
+from .evaluate import Evaluation, evaluate
 from .geometry import Region
 from .problem import Link, Node, Parameters, Problem
 
@@ -13,6 +14,7 @@ __all__ = [
     "COMMON_OPTIONS",
     "METHODS",
     "Decision",
+    "Evaluation",
     "InvalidProblemError",
     "Limit",
     "Link",
@@ -26,6 +28,7 @@ __all__ = [
     "UnknownMethodError",
     "UnknownOptionError",
     "decide",
+    "evaluate",
     "method_options",
     "register_method",
 ]

@@ -26,7 +26,15 @@ from .methods.relaxation import RELAXATION_OPTIONS, relaxation
 from .problem import Problem
 from .scores import READINGS, SCORE_METHODS, link_scores
 
-__all__ = ["COMMON_OPTIONS", "METHODS", "decide", "method_options", "register_method"]
+__all__ = [
+    "COMMON_OPTIONS",
+    "METHODS",
+    "decide",
+    "method_options",
+    "register_method",
+    "resolve_options",
+    "scored_context",
+]
 
 COMMON_OPTIONS: dict[str, OptionSpec] = {
     "reading": OptionSpec(
@@ -100,7 +108,11 @@ def method_options(method: str) -> dict[str, OptionSpec]:
     return {**COMMON_OPTIONS, **METHODS[method].options}
 
 
-def _resolve_options(method: str, given: Mapping[str, Any]) -> dict[str, Any]:
+def resolve_options(method: str, given: Mapping[str, Any]) -> dict[str, Any]:
+    """Check ``given`` against ``method``'s options and fill in the defaults.
+
+    Raises :class:`UnknownMethodError` or :class:`UnknownOptionError` (naming the option).
+    """
     specs = method_options(method)
     options: dict[str, Any] = {}
     for name, value in given.items():
@@ -143,13 +155,25 @@ def decide(problem: Problem, method: str = "greedy", **options: Any) -> Decision
     """
     if method not in METHODS:
         raise UnknownMethodError(method, sorted(METHODS))
-    opts = _resolve_options(method, options)
+    opts = resolve_options(method, options)
     t_start = time.perf_counter()
     if opts["validate"]:
         problem.validate()
+    t_score = time.perf_counter()
+    ctx = scored_context(problem, opts)
+    scoring = time.perf_counter() - t_score
+    result = METHODS[method].fn(ctx)
+    return _finish(problem, ctx, result, method, opts, scoring, t_start)
+
+
+def scored_context(problem: Problem, options: Mapping[str, Any]) -> DecisionContext:
+    """Score every base and candidate link of a validated problem once.
+
+    ``options`` must hold the common scoring options (``reading``, ``score_method``,
+    ``score_samples``, ``seed``), as :data:`COMMON_OPTIONS` defines them.
+    """
     idx = problem.indexed()
     par = idx.parameters
-    t_score = time.perf_counter()
     pairs = np.concatenate([idx.links, idx.candidate_links])
     scores = link_scores(
         idx.regions,
@@ -158,17 +182,15 @@ def decide(problem: Problem, method: str = "greedy", **options: Any) -> Decision
         par.rho_m,
         par.alpha,
         par.c_max,
-        reading=opts["reading"],
-        method=opts["score_method"],
-        samples=opts["score_samples"],
-        seed=opts["seed"],
+        reading=options["reading"],
+        method=options["score_method"],
+        samples=options["score_samples"],
+        seed=options["seed"],
     )
     m = len(idx.links)
-    split = [_take(scores, slice(0, m)), _take(scores, slice(m, None))]
-    scoring = time.perf_counter() - t_score
-    ctx = DecisionContext(idx, split[0], split[1], opts)
-    result = METHODS[method].fn(ctx)
-    return _finish(problem, ctx, result, method, opts, scoring, t_start)
+    return DecisionContext(
+        idx, _take(scores, slice(0, m)), _take(scores, slice(m, None)), dict(options)
+    )
 
 
 def _take(scores: Any, part: slice) -> Any:

@@ -10,6 +10,7 @@ EXPECTED = {
     "COMMON_OPTIONS",
     "METHODS",
     "Decision",
+    "Evaluation",
     "InvalidProblemError",
     "Limit",
     "Link",
@@ -23,6 +24,7 @@ EXPECTED = {
     "UnknownMethodError",
     "UnknownOptionError",
     "decide",
+    "evaluate",
     "method_options",
     "register_method",
 }
@@ -47,6 +49,7 @@ def test_every_module_declares_all() -> None:
         "solvers.problem",
         "solvers.decision",
         "solvers.decide",
+        "solvers.evaluate",
         "solvers.errors",
         "solvers.model",
         "solvers.regions",

@@ -1,0 +1,109 @@
+"""solvers.evaluate: a proposed decision scored like decide() scores its own."""
+
+from __future__ import annotations
+
+import networkx as nx
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from solvers import InvalidProblemError, UnknownOptionError, decide, evaluate
+from solvers.examples import random_problem
+
+
+@pytest.mark.parametrize("method", ["greedy", "mst", "mst_diameter", "milp"])
+@pytest.mark.parametrize("seed", [0, 1])
+def test_evaluating_a_decision_reproduces_it(method: str, seed: int) -> None:
+    problem, _ = random_problem(14, seed=seed)
+    d = decide(problem, method, seed=seed)
+    ev = evaluate(problem, list(d.deleted_links), list(d.added_links), seed=seed)
+    assert ev.cost_before == pytest.approx(d.cost_before, abs=1e-9)
+    assert ev.cost_after_deletion == pytest.approx(d.cost_after_deletion, abs=1e-9)
+    assert ev.cost_after == pytest.approx(d.cost_after, abs=1e-9)
+    assert (ev.diameter_before, ev.diameter_after_deletion) == (
+        d.diameter_before,
+        d.diameter_after_deletion,
+    )
+    assert ev.diameter_after == d.diameter_after
+    assert (ev.central_node, ev.fallback_central_node) == (
+        d.central_node,
+        d.fallback_central_node,
+    )
+    assert ev.budget_met == d.budget_met
+    assert ev.feasible == (
+        d.diameter_after_deletion <= problem.parameters.diameter_bound and d.budget_met
+    )
+
+
+@given(st.integers(0, 10_000), st.data())
+def test_connectivity_and_diameters_match_networkx(seed: int, data: st.DataObject) -> None:
+    problem, _ = random_problem(10, seed=seed % 50)
+    links = list(problem.links)
+    cands = list(problem.candidate_links)
+    deleted = data.draw(st.lists(st.sampled_from(links), unique=True)) if links else []
+    added = data.draw(st.lists(st.sampled_from(cands), unique=True)) if cands else []
+    # either orientation names the same link
+    deleted = [(v, u) if k % 2 else (u, v) for k, (u, v) in enumerate(deleted)]
+    ev = evaluate(problem, deleted, added)
+    kept = nx.Graph(links)
+    kept.add_nodes_from(problem.nodes)
+    kept.remove_edges_from(deleted)
+    after = kept.copy()
+    after.add_edges_from(added)
+    assert ev.connected_after_deletion == nx.is_connected(kept)
+    assert ev.connected_after == nx.is_connected(after)
+    if nx.is_connected(kept):
+        assert ev.diameter_after_deletion == nx.diameter(kept)
+        ecc = nx.eccentricity(kept)
+        assert ecc[ev.fallback_central_node] == min(ecc.values())
+    else:
+        assert ev.diameter_after_deletion is None and not ev.feasible
+    if nx.is_connected(after):
+        assert ev.diameter_after == nx.diameter(after)
+    bound = problem.parameters.diameter_bound
+    expect = (
+        nx.is_connected(kept)
+        and nx.diameter(kept) <= bound
+        and ev.cost_after_deletion
+        <= problem.parameters.budget - problem.parameters.budget_margin + 1e-9
+    )
+    assert ev.feasible == expect and ev.feasible == (not ev.violations)
+
+
+def test_fixed_rule_keeps_the_central_node() -> None:
+    problem, _ = random_problem(12, seed=3)
+    ev = evaluate(problem, [], [], central_node_rule="fixed")
+    assert ev.central_node == ev.fallback_central_node == problem.central_node
+
+
+@pytest.mark.parametrize(
+    ("deleted", "added", "field"),
+    [
+        ([(0, 0)], [], "deleted_links[0]"),
+        ([(0, 999)], [], "deleted_links[0]"),
+        ([[1]], [], "deleted_links[0]"),
+        ([], "base", "added_links[0]"),
+        ("cand", [], "deleted_links[0]"),
+        ("twice", [], "deleted_links[1]"),
+    ],
+)
+def test_bad_proposals_name_the_item(deleted: object, added: object, field: str) -> None:
+    problem, _ = random_problem(12, seed=4)
+    if deleted == "cand":
+        deleted = [problem.candidate_links[0]]
+    if deleted == "twice":
+        u, v = problem.links[0]
+        deleted = [(u, v), (v, u)]
+    if added == "base":
+        added = [problem.links[0]]
+    with pytest.raises(InvalidProblemError) as err:
+        evaluate(problem, deleted, added)  # type: ignore[arg-type]
+    assert err.value.field == field
+
+
+def test_unknown_option_is_rejected() -> None:
+    problem, _ = random_problem(8, seed=0)
+    with pytest.raises(UnknownOptionError):
+        evaluate(problem, [], [], time_limit=1.0)
+    with pytest.raises(UnknownOptionError):
+        evaluate(problem, [], [], seed="zero")
