@@ -25,11 +25,32 @@ from solvers import Parameters, decide
 from solvers.examples import random_problem
 from solvers.graph import diameter, hop_distances
 
-CASES = ((20, 8, "milp"), (50, 8, "milp"), (200, None, "relaxation"), (50, 8, "relaxation"))
+#: (N, tau_D or None for base diameter + 2, label, method, options)
+CASES: tuple[tuple[int, int | None, str, str, dict[str, Any]], ...] = (
+    (20, 8, "milp", "milp", {}),
+    (50, 8, "milp", "milp", {}),
+    (20, 8, "milp_tree", "milp", {"tree": True}),
+    (50, 8, "milp_tree", "milp", {"tree": True}),
+    (200, None, "relaxation", "relaxation", {}),
+    (50, 8, "relaxation", "relaxation", {}),
+)
 
 
-def run_case(n: int, tau: int | None, method: str, seeds: int, time_limit: float) -> dict[str, Any]:
-    walls, compile_share, gaps, greedy_gaps, statuses = [], [], [], [], {}
+def run_case(
+    n: int,
+    tau: int | None,
+    label: str,
+    method: str,
+    options: dict[str, Any],
+    seeds: int,
+    time_limit: float,
+) -> dict[str, Any]:
+    walls: list[float] = []
+    compile_share: list[float] = []
+    gaps: list[float] = []
+    greedy_gaps: list[float] = []
+    statuses: dict[str, int] = {}
+    greedy_bound_gaps: list[float] = []
     used = 0
     seed = 0
     while used < seeds and seed < 10 * seeds:
@@ -43,7 +64,7 @@ def run_case(n: int, tau: int | None, method: str, seeds: int, time_limit: float
         problem = replace(problem, parameters=par)
         used += 1
         t0 = time.perf_counter()
-        d = decide(problem, method, time_limit=time_limit)
+        d = decide(problem, method, time_limit=time_limit, **options)
         wall = time.perf_counter() - t0
         walls.append(wall)
         compile_share.append(d.timings.build / wall if wall > 0 else 0.0)
@@ -51,19 +72,22 @@ def run_case(n: int, tau: int | None, method: str, seeds: int, time_limit: float
         if d.gap is not None:
             gaps.append(d.gap)
         g = decide(problem, "greedy")
+        gc = max(g.cost_after_deletion, 1e-9)
         if d.status.value == "OPTIMAL" and d.objective is not None:
-            greedy_gaps.append(
-                (g.cost_after_deletion - d.objective) / max(g.cost_after_deletion, 1e-9)
-            )
+            greedy_gaps.append((g.cost_after_deletion - d.objective) / gc)
+        elif d.bound is not None and label == "milp":
+            # no proven optimum: greedy's gap to the best bound (an upper estimate)
+            greedy_bound_gaps.append((g.cost_after_deletion - d.bound) / gc)
     return {
         "n": n,
         "tau_D": tau if tau is not None else "base+2",
-        "method": method,
+        "method": label,
         "instances": used,
         "wall_s": statistics.median(walls) if walls else None,
         "compile_share": statistics.median(compile_share) if compile_share else None,
         "gap_to_bound": statistics.median(gaps) if gaps else None,
         "greedy_gap_to_optimum": statistics.median(greedy_gaps) if greedy_gaps else None,
+        "greedy_gap_to_bound": statistics.median(greedy_bound_gaps) if greedy_bound_gaps else None,
         "statuses": statuses,
     }
 
@@ -77,10 +101,10 @@ def main() -> int:
     rows = []
     print(
         f"{'N':>4} {'tau_D':>7} {'method':>11} {'inst':>4} {'wall s':>8} {'compile':>8} "
-        f"{'gap':>8} {'greedy gap':>10}  statuses"
+        f"{'gap':>8} {'greedy gap':>10} {'to bound':>9}  statuses"
     )
-    for n, tau, method in CASES:
-        row = run_case(n, tau, method, args.seeds, args.time_limit)
+    for n, tau, label, method, options in CASES:
+        row = run_case(n, tau, label, method, options, args.seeds, args.time_limit)
         rows.append(row)
 
         def pct(v: float | None) -> str:
@@ -88,9 +112,10 @@ def main() -> int:
 
         wall = "-" if row["wall_s"] is None else f"{row['wall_s']:.3f}"
         print(
-            f"{n:4d} {row['tau_D']!s:>7} {method:>11} {row['instances']:4d} {wall:>8} "
+            f"{n:4d} {row['tau_D']!s:>7} {label:>11} {row['instances']:4d} {wall:>8} "
             f"{pct(row['compile_share']):>8} {pct(row['gap_to_bound']):>8} "
-            f"{pct(row['greedy_gap_to_optimum']):>10}  {row['statuses']}",
+            f"{pct(row['greedy_gap_to_optimum']):>10} {pct(row['greedy_gap_to_bound']):>9}  "
+            f"{row['statuses']}",
             flush=True,
         )
     if args.out:

@@ -134,8 +134,7 @@ def evaluate(
         violations.append("the graph after deletion is disconnected")
     elif not diameter_met:
         violations.append(
-            f"the graph after deletion has diameter {d_kept} > diameter_bound "
-            f"{par.diameter_bound}"
+            f"the graph after deletion has diameter {d_kept} > diameter_bound {par.diameter_bound}"
         )
     if not budget_met:
         violations.append(
@@ -210,4 +209,3 @@ def _diameter(ecc: NDArray[np.integer]) -> int | None:
         return 0
     d = int(ecc.max())
     return None if d >= UNREACHABLE else d
-

@@ -15,13 +15,8 @@ from solvers import METHODS, Problem, Status, decide
 from solvers.decide import COMMON_OPTIONS
 from solvers.examples import random_problem
 from solvers.graph import hop_distances
-from solvers.methods.layered import (
-    build_layered,
-    initial_sources,
-    repair_keep,
-    solve_layered,
-    source_sizes,
-)
+from solvers.methods.layered import build_layered, source_sizes
+from solvers.methods.layered_solve import initial_sources, repair_keep, solve_layered
 from solvers.methods.mip import fixed_links
 from solvers.methods.relaxation import lagrangian_bound
 from solvers.scores import link_scores

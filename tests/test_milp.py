@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 
 from solvers import Decision, Limit, Parameters, Problem, Status, decide
 from solvers.examples import random_problem
-from solvers.methods.covering import minimal_cuts, repair
+from solvers.methods.covering_cuts import minimal_cuts, repair
 from solvers.scores import link_scores
 
 HAS_LAYERED = importlib.util.find_spec("solvers.methods.layered") is not None

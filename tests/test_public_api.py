@@ -74,7 +74,9 @@ def test_every_module_declares_all() -> None:
         "solvers.methods.mip",
         "solvers.methods.milp",
         "solvers.methods.covering",
+        "solvers.methods.covering_cuts",
         "solvers.methods.layered",
+        "solvers.methods.layered_solve",
         "solvers.methods.relaxation",
     ]
     for name in modules:

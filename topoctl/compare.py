@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import csv
 import json
+import multiprocessing
 import statistics
 import time
 from collections.abc import Iterable, Sequence
@@ -110,7 +111,10 @@ def compare(
         for seed in seeds
     ]
     rows: list[dict[str, Any]] = []
-    with ProcessPoolExecutor(max_workers=max(1, workers)) as pool:
+    # forkserver, not fork: a forked child of a process that has run Clarabel (whose thread
+    # pool does not survive fork) can deadlock.
+    context = multiprocessing.get_context("forkserver")
+    with ProcessPoolExecutor(max_workers=max(1, workers), mp_context=context) as pool:
         for result in pool.map(_run, jobs):
             rows.extend(result)
     return rows

@@ -1,13 +1,19 @@
 """The exact method ``milp``: the decision as a mixed-integer program solved by HiGHS.
 
-Three formulations share this entry point: ``"covering"`` (default, the binary covering
-model with an arborescence for connectivity, :mod:`solvers.methods.covering`), and the
-hop-indexed models ``"layered"`` (aggregated linking rows) and ``"layered_plain"``
-(:mod:`solvers.methods.layered`). Every one returns a decision certified by BFS
-(connected, diameter <= tau_D, within budget - budget_margin); the optimisation decides
-only the deletions, and the additions follow the confidence rule of Algorithm 1 (Part B),
-as they cannot break the diameter bound. The candidate order and the cost threshold c_bar
-of Algorithm 1 do not apply: the exact methods may delete any link.
+Four formulations share this entry point: ``"covering"`` (the binary covering model with an
+arborescence for connectivity, :mod:`solvers.methods.covering`), ``"center"`` (tree mode
+only: the compact centre-based model of the diameter-constrained spanning tree,
+:mod:`solvers.methods.center`), and the hop-indexed models ``"layered"`` (aggregated linking
+rows) and ``"layered_plain"`` (:mod:`solvers.methods.layered`). The default ``"auto"``
+takes ``"center"`` in tree mode; otherwise ``"covering"`` with most of the time limit and,
+when that does not close the gap, the optimal tree in the time left as a further incumbent
+(every tree meeting the bound is a feasible decision, often a cheap one).
+
+Every one returns a decision certified by BFS (connected, diameter <= tau_D, within
+budget - budget_margin); the optimisation decides only the deletions, and the additions
+follow the confidence rule of Algorithm 1 (Part B), as they cannot break the diameter bound.
+The candidate order and the cost threshold c_bar of Algorithm 1 do not apply: the exact
+methods may delete any link.
 
 Objectives: ``"cost"`` minimises the estimated cost of the kept graph; ``"keep_most"``
 minimises the number of deleted links (keeps the most) under the budget; ``objective`` and
@@ -30,8 +36,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..decision import Limit, Status
+from ..errors import UnknownOptionError
 from ..graph import UNREACHABLE, eccentricities, hop_distances
 from .base import DecisionContext, MethodResult, OptionSpec
+from .center import solve_center_tree
 from .covering import solve_covering
 from .greedy import confident_additions, greedy
 from .mip import MIP_OPTIONS, FormulationResult, certify, fixed_links
@@ -39,14 +47,16 @@ from .mst import mst_diameter
 
 __all__ = ["FORMULATIONS", "MILP_OPTIONS", "milp"]
 
-FORMULATIONS = ("covering", "layered", "layered_plain")
+FORMULATIONS = ("auto", "covering", "center", "layered", "layered_plain")
 
 MILP_OPTIONS = {
     "formulation": OptionSpec(
-        "covering",
+        "auto",
         str,
-        "'covering' (covering cuts and an arborescence, row generation), 'layered' "
-        "(hop-indexed, aggregated linking rows) or 'layered_plain' (hop-indexed, plain rows).",
+        "'auto' (center in tree mode, else covering then the optimal tree as incumbent), "
+        "'covering' (covering cuts and an arborescence, row generation), 'center' (tree mode "
+        "only: centre-based compact model), 'layered' (hop-indexed, aggregated linking rows) "
+        "or 'layered_plain' (hop-indexed, plain rows).",
         FORMULATIONS,
     ),
     "objective": OptionSpec(
@@ -61,6 +71,11 @@ MILP_OPTIONS = {
     ),
     **MIP_OPTIONS,
 }
+
+# In "auto" general mode: the covering search's share of the time limit, and the least time
+# worth giving the tree model afterwards.
+_COVERING_SHARE = 0.6
+_MIN_TREE_SECONDS = 0.05
 
 # Method C's swaps cost seconds at a few hundred nodes; the fallback keeps its MST and
 # BFS-tree steps only.
@@ -87,6 +102,13 @@ def milp(ctx: DecisionContext) -> MethodResult:
     budget_limit = par.budget - par.budget_margin
     objective, tree, formulation = opts["objective"], bool(opts["tree"]), opts["formulation"]
     time_limit = float(opts["time_limit"])
+    auto = formulation == "auto"
+    if auto:
+        formulation = "center" if tree else "covering"
+    if formulation == "center" and not tree:
+        raise UnknownOptionError(
+            "milp", "formulation", "'center' solves tree mode only (tree=True)"
+        )
     added = confident_additions(ctx)
     base_ecc = eccentricities(hop_distances(n, links)) if n else np.zeros(0, np.int32)
     diameter_before = int(base_ecc.max()) if n else 0
@@ -105,10 +127,20 @@ def milp(ctx: DecisionContext) -> MethodResult:
         )
     fixed = fixed_links(n, links, cost, keep_zero_cost=not tree)
     remaining = max(time_limit - (time.perf_counter() - t0), 1e-3)
-    res = _solve(ctx, formulation, fixed, budget_limit, remaining)
+    share = _COVERING_SHARE if auto and not tree else 1.0
+    res = _solve(ctx, formulation, fixed, budget_limit, share * remaining)
     keep, status, limit, message = res.keep, res.status, res.limit, res.message
+    others: list[NDArray[np.bool_]] = []
+    if auto and not tree and status not in (Status.OPTIMAL, Status.INFEASIBLE):
+        left = time_limit - (time.perf_counter() - t0)
+        if left > _MIN_TREE_SECONDS:
+            t = solve_center_tree(n, links, cost, tau, budget_limit, "cost", left, 1e-6)
+            res.compile_seconds += t.compile_seconds
+            res.solve_seconds += t.solve_seconds
+            if t.keep is not None:
+                others.append(t.keep)
     if status not in (Status.OPTIMAL, Status.INFEASIBLE):
-        keep, status, message = _best_incumbent(ctx, res, budget_limit)
+        keep, status, message = _best_incumbent(ctx, res, budget_limit, others)
     if status is Status.INFEASIBLE and not message:
         message = "the budget is below the cheapest graph meeting the diameter bound"
     value = _value(keep, cost, objective) if keep is not None else None
@@ -142,7 +174,10 @@ def _solve(
     objective, tree, gap = opts["objective"], bool(opts["tree"]), float(opts["mip_rel_gap"])
     if formulation == "covering":
         return solve_covering(*args, objective, tree, time_limit, gap)
-    from .layered import solve_layered  # written separately; imported when asked for
+    if formulation == "center":
+        n, links, cost, tau = args[0], args[1], args[2], args[3]
+        return solve_center_tree(n, links, cost, tau, budget_limit, objective, time_limit, gap)
+    from .layered_solve import solve_layered  # written separately; imported when asked for
 
     return solve_layered(
         *args,
@@ -159,13 +194,16 @@ def _value(keep: NDArray[np.bool_], cost: NDArray[np.float64], objective: str) -
 
 
 def _best_incumbent(
-    ctx: DecisionContext, res: FormulationResult, budget_limit: float
+    ctx: DecisionContext,
+    res: FormulationResult,
+    budget_limit: float,
+    others: list[NDArray[np.bool_]],
 ) -> tuple[NDArray[np.bool_] | None, Status, str]:
-    """The best certified decision among the formulation's and the heuristics'."""
+    """The best certified decision among the formulation's, ``others`` and the heuristics'."""
     pb, opts = ctx.problem, ctx.options
     n, links, cost = pb.n, pb.links, ctx.link_cost
     tau, tree, objective = int(pb.parameters.diameter_bound), bool(opts["tree"]), opts["objective"]
-    candidates = [] if res.keep is None else [res.keep]
+    candidates = ([] if res.keep is None else [res.keep]) + list(others)
     if tree:
         heuristic = mst_diameter(replace(ctx, options={**opts, "max_swaps": _FALLBACK_SWAPS}))
     else:
@@ -188,5 +226,10 @@ def _best_incumbent(
         what += f" ({res.message})" if res.message else ""
     if best is None:
         return None, Status.NO_SOLUTION_FOUND, f"{what}; no certified decision, nothing deleted"
-    source = "the formulation's" if res.keep is not None and best is res.keep else "a heuristic"
+    if res.keep is not None and best is res.keep:
+        source = "the formulation's"
+    elif any(best is o for o in others):
+        source = "the optimal tree's"
+    else:
+        source = "a heuristic's"
     return best, Status.FEASIBLE, f"{what}; best certified decision is {source}"

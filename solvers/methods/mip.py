@@ -3,13 +3,16 @@
 The HiGHS answer is never trusted blindly: CVXPY can hand back a vector of zeros when HiGHS
 stops before it has any incumbent, so a solution counts only when HiGHS reports a feasible
 primal solution *and* :func:`certify` confirms connectivity, the diameter bound and the
-budget on the kept graph by BFS.
+budget on the kept graph by BFS. The status is mapped here from HiGHS's own report, so
+CVXPY's "Solution may be inaccurate" warning is silenced inside the call.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 import time
+import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -41,6 +44,8 @@ MIP_OPTIONS = {
 
 # HiGHS reports primal_solution_status 2 (kSolutionStatusFeasible) when it has a solution.
 _HIGHS_FEASIBLE = 2
+# The warning CVXPY raises for an inaccurate status; solve_highs maps the status itself.
+_INACCURATE_WARNING = "Solution may be inaccurate"
 
 
 @dataclass(frozen=True)
@@ -108,6 +113,7 @@ def solve_highs(
     """Solve a CVXPY problem with HiGHS; map the outcome to a :class:`Status` and limit."""
     import cvxpy as cp
 
+    _absorb_highs_banner()
     t0 = time.perf_counter()
     opts: dict[str, Any] = {
         "time_limit": max(float(time_limit), 1e-3),
@@ -116,7 +122,9 @@ def solve_highs(
         "output_flag": False,
     }
     try:
-        problem.solve(solver=cp.HIGHS, **opts)
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", _INACCURATE_WARNING, UserWarning)
+            problem.solve(solver=cp.HIGHS, **opts)
     except cp.error.SolverError as exc:
         wall = time.perf_counter() - t0
         return SolveOutcome(
@@ -162,6 +170,26 @@ class FormulationResult:
     rounds: int
     message: str = ""
     extra: dict[str, Any] = field(default_factory=dict)
+
+
+@functools.cache
+def _absorb_highs_banner() -> None:
+    """Let HiGHS write its once-per-process banner with console logging off.
+
+    HiGHS prints its version banner to stdout the first time an instance whose
+    ``output_flag`` is on logs anything, and ``highspy.Highs()`` logs while registering its
+    callbacks, before CVXPY can pass ``output_flag=False``. A throwaway bare instance with
+    ``log_to_console`` off takes that first banner (to no stream), so later instances stay
+    quiet. No model is solved and no option of later solves changes.
+    """
+    try:
+        from highspy._core import _Highs  # the bare class: no logging on construction
+
+        quiet = _Highs()
+        quiet.setOptionValue("log_to_console", False)
+        quiet.setCallback(None, None)  # the first logging call: writes the banner nowhere
+    except (ImportError, AttributeError, TypeError, RuntimeError):  # banner only, never results
+        return
 
 
 def _finite(value: Any) -> float | None:

@@ -19,7 +19,7 @@ exceeds tau_D, the most violated first, while the LP stays within ``max_lp_size`
 Rounding and repair: keep the links with ``x >= 0.5`` and the fixed ones (bridges and
 zero-cost links), add back deleted links until the graph is connected with diameter
 ``<= tau_D`` and delete greedily by descending cost while that holds
-(:func:`~solvers.methods.layered.repair_keep`). The candidate order and cost threshold of
+(:func:`~solvers.methods.layered_solve.repair_keep`). The candidate order and cost threshold of
 Algorithm 1 do not apply (every link may be deleted); additions follow the confidence rule.
 """
 
@@ -36,7 +36,8 @@ from ..decision import Limit, Status
 from ..graph import UNREACHABLE, hop_distances
 from .base import DecisionContext, MethodResult, OptionSpec
 from .greedy import confident_additions
-from .layered import LayeredModel, build_layered, initial_sources, repair_keep, source_sizes
+from .layered import LayeredModel, build_layered, source_sizes
+from .layered_solve import initial_sources, repair_keep
 from .mip import certify, fixed_links
 from .mst import spanning_tree_mask
 

@@ -1,0 +1,97 @@
+"""The centre-based tree model equals a brute force over every spanning tree."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import networkx as nx
+import numpy as np
+import pytest
+
+from solvers.decision import Status
+from solvers.methods.center import solve_center_tree
+
+
+def random_graph(n: int, m: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """A connected graph: a random tree plus random further links; random costs with ties."""
+    rng = np.random.default_rng(seed)
+    tree = {(int(rng.integers(0, v)), v) for v in range(1, n)}
+    others = [(i, j) for i in range(n) for j in range(i + 1, n) if (i, j) not in tree]
+    extra = rng.choice(len(others), size=min(m - (n - 1), len(others)), replace=False)
+    links = np.array(sorted(tree | {others[k] for k in extra}), dtype=np.int64)
+    cost = rng.choice([0.0, 0.25, 0.5, 1.0, 1.5], size=len(links))
+    return links, cost
+
+
+def best_tree(n: int, links: np.ndarray, cost: np.ndarray, bound: int, budget: float) -> float:
+    """Cheapest spanning tree of diameter <= bound within budget, by enumeration (inf: none)."""
+    best = math.inf
+    for subset in itertools.combinations(range(len(links)), n - 1):
+        g = nx.Graph()
+        g.add_nodes_from(range(n))
+        g.add_edges_from(map(tuple, links[list(subset)]))
+        if not nx.is_tree(g) or nx.diameter(g) > bound:
+            continue
+        total = float(cost[list(subset)].sum())
+        if total <= budget + 1e-9:
+            best = min(best, total)
+    return best
+
+
+CASES = [
+    (n, seed, bound)
+    for n, seed in [(5, 0), (6, 1), (7, 2), (8, 3), (9, 4)]
+    for bound in (2, 3, 4, 5)
+]
+
+
+@pytest.mark.parametrize(("n", "seed", "bound"), CASES)
+def test_equals_brute_force(n: int, seed: int, bound: int) -> None:
+    links, cost = random_graph(n, n + 4, seed)
+    expect = best_tree(n, links, cost, bound, math.inf)
+    r = solve_center_tree(n, links, cost, bound, math.inf)
+    if math.isinf(expect):
+        assert r.status is Status.INFEASIBLE and r.keep is None
+        return
+    assert r.status is Status.OPTIMAL
+    assert r.objective == pytest.approx(expect, abs=1e-9)
+    kept = nx.Graph(list(map(tuple, links[r.keep])))
+    kept.add_nodes_from(range(n))
+    assert nx.is_tree(kept) and nx.diameter(kept) <= bound
+    assert float(cost[r.keep].sum()) == pytest.approx(expect, abs=1e-9)
+
+
+@pytest.mark.parametrize("seed", [5, 6])
+def test_budget_below_the_best_tree_is_infeasible(seed: int) -> None:
+    n, bound = 8, 4
+    links, cost = random_graph(n, n + 5, seed)
+    expect = best_tree(n, links, cost, bound, math.inf)
+    assert math.isfinite(expect)
+    ok = solve_center_tree(n, links, cost, bound, expect + 1e-6)
+    assert ok.status is Status.OPTIMAL
+    assert ok.objective == pytest.approx(expect, abs=1e-9)
+    tight = solve_center_tree(n, links, cost, bound, expect - 0.1)
+    assert tight.status is Status.INFEASIBLE and "budget" in tight.message
+
+
+def test_keep_most_counts_deletions() -> None:
+    n = 7
+    links, cost = random_graph(n, n + 3, 9)
+    r = solve_center_tree(n, links, cost, 4, math.inf, objective="keep_most")
+    assert r.status is Status.OPTIMAL
+    assert r.objective == r.bound == len(links) - (n - 1)
+
+
+def test_decide_uses_it_in_tree_mode_and_rejects_it_otherwise() -> None:
+    from solvers import UnknownOptionError, decide
+    from solvers.examples import random_problem
+
+    problem, _ = random_problem(12, seed=2)
+    auto = decide(problem, "milp", tree=True)
+    covering = decide(problem, "milp", tree=True, formulation="covering")
+    assert auto.status is covering.status is Status.OPTIMAL
+    assert auto.objective == pytest.approx(covering.objective, rel=1e-6)
+    assert len(problem.links) - len(auto.deleted_links) == len(problem.nodes) - 1
+    with pytest.raises(UnknownOptionError, match="tree"):
+        decide(problem, "milp", formulation="center")
