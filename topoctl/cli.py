@@ -19,6 +19,7 @@ from solvers import METHODS, Decision, decide
 from solvers.errors import TopoctlError
 from solvers.examples import example_problem
 from solvers.interchange import decision_to_dict, problem_from_dict, problem_to_dict
+from topoctl import service_commands
 from topoctl.compare import VARIANTS, compare, format_table, summarise, write_results
 
 __all__ = ["main"]
@@ -101,6 +102,7 @@ def build_parser() -> argparse.ArgumentParser:
     cmp.add_argument("--workers", type=int, default=2, help="worker processes")
     cmp.add_argument("--time-limit", type=float, default=10.0, help="seconds per exact solve")
     cmp.add_argument("--out", type=Path, default=None, help="write OUT.csv and OUT.json")
+    service_commands.add_parsers(sub)
     return parser
 
 
@@ -136,6 +138,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return 0
         if args.command == "compare":
             return _compare(args)
+        if args.command in ("serve", "openapi"):
+            return service_commands.run(args)
         if args.command == "demo":
             return _decide_and_print(example_problem(), args)
         with sys.stdin if args.file == "-" else open(args.file, encoding="utf-8") as fh:

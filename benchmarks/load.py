@@ -1,0 +1,508 @@
+"""Load command: N = 20 greedy decisions from 8 concurrent clients against the real server.
+
+    python -m benchmarks.load --out benchmarks/results/load.json
+    python -m benchmarks.load --url http://127.0.0.1:8000   # a server already running
+
+Without ``--url`` it starts ``uvicorn service.main:app`` on 127.0.0.1 (a free port) through
+``tests.live_server.running_server``; only loopback addresses are accepted. Two bounded
+phases follow a short unmeasured warm-up:
+
+* latency - the clients send at a paced total rate (default 300 requests/s) and report
+  p50/p99/max latency, the achieved rate and the errors;
+* throughput - the clients send back to back (closed loop) and report requests/s, p50, p99.
+
+An error is a transport failure, a status code other than 200, a decision whose status is
+not OPTIMAL/FEASIBLE, or an answer that differs from the first answer to the same body.
+The server's memory (RSS and PSS of the uvicorn process and all its descendants, i.e. the
+solver workers) is sampled every 0.5 s; its start/peak/end and its growth and slope after
+the warm-up are reported, and "flat" is judged on RSS (see ``run_load``). The
+clients share the machine's cores with the server, so their own CPU use is reported too,
+and the whole machine's (machine - client - server = other processes' load during the run).
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import contextlib
+import ipaddress
+import itertools
+import json
+import os
+import socket
+import statistics
+import sys
+import threading
+import time
+from collections import Counter
+from collections.abc import Iterator, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+from urllib.parse import urlsplit
+
+import httpx
+
+__all__ = ["MemorySampler", "PhaseResult", "build_bodies", "main", "run_load", "server_pid"]
+
+TARGETS = {"p50_ms": 5.0, "throughput_rps": 300.0}
+_ACCEPTED = ("OPTIMAL", "FEASIBLE")
+
+
+def build_bodies(n: int, seeds: int, options: dict[str, Any]) -> list[bytes]:
+    """JSON bodies of ``POST /v1/decisions`` for ``random_problem(n, seed=k)``, k < seeds."""
+    from solvers.examples import random_problem
+    from solvers.interchange import problem_to_dict
+
+    return [
+        json.dumps(
+            {
+                "problem": problem_to_dict(random_problem(n, seed=k)[0]),
+                "method": "greedy",
+                "options": options,
+            }
+        ).encode()
+        for k in range(seeds)
+    ]
+
+
+def check_loopback(url: str) -> str:
+    """``url`` without a trailing slash; SystemExit unless its host is loopback only.
+
+    Examples
+    --------
+    >>> check_loopback("http://127.0.0.1:8000/")
+    'http://127.0.0.1:8000'
+    """
+    host = urlsplit(url).hostname or ""
+    try:
+        addresses = {str(info[4][0]) for info in socket.getaddrinfo(host, None)}
+        loopback = bool(addresses) and all(
+            ipaddress.ip_address(a.split("%")[0]).is_loopback for a in addresses
+        )
+    except (OSError, ValueError):
+        loopback = False
+    if not loopback:
+        raise SystemExit(f"refusing to load {url!r}: only loopback hosts are allowed")
+    return url.rstrip("/")
+
+
+# ------------------------------------------------------------------------------ server side
+
+
+def server_pid(port: int) -> int | None:
+    """Pid of the process listening on TCP ``port`` (from /proc), or None."""
+    inodes = set()
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+        with contextlib.suppress(OSError):
+            for line in Path(table).read_text().splitlines()[1:]:
+                cols = line.split()
+                if cols[3] == "0A" and int(cols[1].rsplit(":", 1)[1], 16) == port:
+                    inodes.add(f"socket:[{cols[9]}]")
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit():
+            continue
+        with contextlib.suppress(OSError):
+            for fd in (proc / "fd").iterdir():
+                with contextlib.suppress(OSError):
+                    if os.readlink(fd) in inodes:
+                        return int(proc.name)
+    return None
+
+
+def process_tree(pid: int) -> list[int]:
+    """``pid`` and all its descendants (children read from /proc/<pid>/task/*/children)."""
+    tree, todo = [], [pid]
+    while todo:
+        current = todo.pop()
+        tree.append(current)
+        with contextlib.suppress(OSError):
+            for task in Path(f"/proc/{current}/task").iterdir():
+                with contextlib.suppress(OSError):
+                    todo += [int(c) for c in (task / "children").read_text().split()]
+    return tree
+
+
+def _tree_usage(pid: int) -> tuple[float, float, float]:
+    """(RSS MiB, PSS MiB, CPU seconds) summed over the process tree of ``pid``."""
+    rss_kib = pss_kib = 0
+    ticks = 0
+    for member in process_tree(pid):
+        with contextlib.suppress(OSError, ValueError, IndexError):
+            for line in Path(f"/proc/{member}/status").read_text().splitlines():
+                if line.startswith("VmRSS:"):
+                    rss_kib += int(line.split()[1])
+            for line in Path(f"/proc/{member}/smaps_rollup").read_text().splitlines():
+                if line.startswith("Pss:"):
+                    pss_kib += int(line.split()[1])
+            stat = Path(f"/proc/{member}/stat").read_text().rsplit(")", 1)[1].split()
+            ticks += int(stat[11]) + int(stat[12])  # utime, stime
+    return rss_kib / 1024, pss_kib / 1024, ticks / os.sysconf("SC_CLK_TCK")
+
+
+class MemorySampler:
+    """Samples the server tree's memory every ``interval`` seconds in a thread."""
+
+    def __init__(self, pid: int, interval: float = 0.5) -> None:
+        self.pid = pid
+        self.interval = interval
+        self.samples: list[tuple[float, float, float]] = []  # (t, rss MiB, pss MiB)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._loop, name="memory", daemon=True)
+        self._t0 = time.monotonic()
+
+    def cpu_seconds(self) -> float:
+        """CPU seconds used so far by the live processes of the server tree."""
+        return _tree_usage(self.pid)[2]
+
+    def _loop(self) -> None:
+        while not self._stop.is_set():
+            rss, pss, _ = _tree_usage(self.pid)
+            self.samples.append((time.monotonic() - self._t0, rss, pss))
+            self._stop.wait(self.interval)
+
+    def __enter__(self) -> MemorySampler:
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._stop.set()
+        self._thread.join()
+
+    def elapsed(self) -> float:
+        """Seconds since the sampler was made (the clock of the samples)."""
+        return time.monotonic() - self._t0
+
+    def summary(self, steady_from: float) -> dict[str, Any]:
+        """Start/peak/end of RSS and PSS (MiB) over the run, and for the samples taken from
+        ``steady_from`` on (after the warm-up): the first value, the growth to the end and
+        the least-squares slope (MiB/min)."""
+        steady = [s for s in self.samples if s[0] >= steady_from]
+        if len(steady) < 2:
+            return {"samples": len(self.samples)}
+        out: dict[str, Any] = {
+            "samples": len(self.samples),
+            "interval_s": self.interval,
+            "steady_from_s": steady_from,
+        }
+        t = [s[0] for s in steady]
+        for k, name in ((1, "rss"), (2, "pss")):
+            v = [s[k] for s in steady]
+            out[name] = {
+                "start_mib": self.samples[0][k],
+                "peak_mib": max(s[k] for s in self.samples),
+                "end_mib": self.samples[-1][k],
+                "steady_start_mib": v[0],
+                "steady_growth_mib": v[-1] - v[0],
+                "steady_slope_mib_per_min": 60 * statistics.linear_regression(t, v).slope,
+            }
+        return out
+
+
+# ------------------------------------------------------------------------------ client side
+
+
+@dataclass
+class PhaseResult:
+    """What one phase measured (latencies in milliseconds)."""
+
+    name: str
+    requests: int = 0
+    wall_s: float = 0.0
+    rate_rps: float = 0.0
+    p50_ms: float = float("nan")
+    p99_ms: float = float("nan")
+    max_ms: float = float("nan")
+    errors: dict[str, int] = field(default_factory=dict)
+    client_cpu_pct: float = 0.0  # of one core
+    server_cpu_pct: float | None = None  # of one core, all server processes together
+    machine_cpu_pct: float = 0.0  # of one core, every process on the machine
+    target_rate_rps: float | None = None
+
+
+def _machine_busy() -> float:
+    """CPU seconds the whole machine has spent busy (all cores, from /proc/stat)."""
+    fields = [int(x) for x in Path("/proc/stat").read_text().split("\n", 1)[0].split()[1:]]
+    idle = fields[3] + fields[4]  # idle, iowait
+    return (sum(fields[:8]) - idle) / os.sysconf("SC_CLK_TCK")
+
+
+def _quantile(sorted_ms: Sequence[float], q: float) -> float:
+    return sorted_ms[min(len(sorted_ms) - 1, int(q * len(sorted_ms)))]
+
+
+class _Tally:
+    """Latencies and errors of one phase; the schedule shared by its clients."""
+
+    def __init__(
+        self, requests: int, seconds: float, rate: float | None, answers: dict[int, Any]
+    ) -> None:
+        self.requests, self.seconds, self.rate, self.answers = requests, seconds, rate, answers
+        self.latencies: list[float] = []
+        self.errors: Counter[str] = Counter()
+        self.sent = 0
+        self.t0 = time.perf_counter()
+        self._slots = itertools.count()
+        self._lock = threading.Lock()
+
+    def next_slot(self) -> tuple[int, float] | None:
+        """(request index, seconds to wait before sending it), or None when the phase ends.
+
+        With a rate the k-th request (over all clients) is not sent before t0 + k / rate;
+        without one a client sends again as soon as its previous answer is in.
+        """
+        with self._lock:
+            k = next(self._slots)
+        if k >= self.requests or time.perf_counter() - self.t0 >= self.seconds:
+            return None
+        wait = 0.0 if self.rate is None else self.t0 + k / self.rate - time.perf_counter()
+        return k, max(wait, 0.0)
+
+    def record(self, item: int, latency: float, response: httpx.Response | Exception) -> None:
+        """Count one answer (or transport error) to body ``item``."""
+        with self._lock:
+            self.sent += 1
+            if isinstance(response, Exception):
+                self.errors[type(response).__name__] += 1
+                return
+            self.latencies.append(latency)
+        if response.status_code != 200:
+            self.errors[f"http {response.status_code}"] += 1
+            return
+        decision = response.json()
+        if decision.get("status") not in _ACCEPTED:
+            self.errors[f"status {decision.get('status')}"] += 1
+        answer = tuple(json.dumps(decision.get(k)) for k in _ANSWER)
+        if self.answers.setdefault(item, answer) != answer:
+            self.errors["differs from the first answer"] += 1
+
+
+_ANSWER = ("deleted_links", "added_links", "central_node", "fallback_central_node")
+_HEADERS = {"content-type": "application/json"}
+_LIMITS = httpx.Limits(max_connections=1, max_keepalive_connections=1)
+
+
+async def _async_client(http: httpx.AsyncClient, bodies: list[bytes], tally: _Tally) -> None:
+    while (slot := tally.next_slot()) is not None:
+        k, wait = slot
+        if wait > 0:
+            await asyncio.sleep(wait)
+        item = k % len(bodies)
+        start = time.perf_counter()
+        try:
+            response: httpx.Response | Exception = await http.post(
+                "/v1/decisions", content=bodies[item], headers=_HEADERS
+            )
+        except httpx.HTTPError as exc:
+            response = exc
+        tally.record(item, time.perf_counter() - start, response)
+
+
+def _thread_client(http: httpx.Client, bodies: list[bytes], tally: _Tally) -> None:
+    while (slot := tally.next_slot()) is not None:
+        k, wait = slot
+        if wait > 0:
+            time.sleep(wait)
+        item = k % len(bodies)
+        start = time.perf_counter()
+        try:
+            response: httpx.Response | Exception = http.post(
+                "/v1/decisions", content=bodies[item], headers=_HEADERS
+            )
+        except httpx.HTTPError as exc:
+            response = exc
+        tally.record(item, time.perf_counter() - start, response)
+
+
+def _phase(
+    name: str,
+    clients: Sequence[httpx.Client | httpx.AsyncClient],
+    bodies: list[bytes],
+    limits: tuple[int, float, float | None],
+    answers: dict[int, Any],
+    sampler: MemorySampler | None,
+) -> PhaseResult:
+    """Run every client until ``limits`` = (requests, seconds, rate or None) is reached."""
+    cpu0, server0 = time.process_time(), sampler.cpu_seconds() if sampler else 0.0
+    machine0 = _machine_busy()
+    tally = _Tally(*limits, answers)
+    async_clients = [c for c in clients if isinstance(c, httpx.AsyncClient)]
+    if async_clients:
+
+        async def together() -> None:
+            await asyncio.gather(*(_async_client(c, bodies, tally) for c in async_clients))
+
+        asyncio.get_event_loop().run_until_complete(together())
+    else:
+        threads = [
+            threading.Thread(target=_thread_client, args=(c, bodies, tally))
+            for c in clients
+            if isinstance(c, httpx.Client)
+        ]
+        for thread in threads:
+            thread.start()
+        for thread in threads:
+            thread.join()
+    wall = time.perf_counter() - tally.t0
+    cpu = time.process_time() - cpu0
+    machine = _machine_busy() - machine0
+    server = sampler.cpu_seconds() - server0 if sampler else 0.0
+    ms = sorted(1000 * x for x in tally.latencies)
+    result = PhaseResult(
+        name=name,
+        requests=tally.sent,
+        wall_s=wall,
+        rate_rps=tally.sent / wall,
+        errors=dict(tally.errors),
+        client_cpu_pct=100 * cpu / wall,
+        server_cpu_pct=100 * server / wall if sampler else None,
+        machine_cpu_pct=100 * machine / wall,
+        target_rate_rps=limits[2],
+    )
+    if ms:
+        result.p50_ms, result.p99_ms, result.max_ms = (
+            _quantile(ms, 0.5),
+            _quantile(ms, 0.99),
+            ms[-1],
+        )
+    return result
+
+
+def run_load(url: str, args: argparse.Namespace, pid: int | None) -> dict[str, Any]:
+    """Warm up, then run the latency and the throughput phase; return the report."""
+    bodies = build_bodies(args.nodes, args.seeds, json.loads(args.options))
+    answers: dict[int, Any] = {}
+    sampler = MemorySampler(pid, args.interval) if pid is not None else None
+    # One connection per client, opened once: keep-alive across the phases, and the
+    # clients' set-up cost (an SSL context each, even for http) stays out of the timings.
+    kind = httpx.AsyncClient if args.mode == "asyncio" else httpx.Client
+    clients: list[httpx.Client | httpx.AsyncClient] = [
+        kind(base_url=url, timeout=30.0, trust_env=False, limits=_LIMITS)
+        for _ in range(args.clients)
+    ]
+    loop = asyncio.new_event_loop()
+    asyncio.set_event_loop(loop)
+    try:
+        with sampler or contextlib.nullcontext():
+            common = (clients, bodies)
+            warm = _phase("warm-up", *common, (args.warmup, args.seconds, None), answers, sampler)
+            steady_from = sampler.elapsed() if sampler else 0.0
+            latency = _phase(
+                "latency", *common, (args.requests, args.seconds, args.rate), answers, sampler
+            )
+            throughput = _phase(
+                "throughput", *common, (args.requests, args.seconds, None), answers, sampler
+            )
+    finally:
+        for client in clients:
+            if isinstance(client, httpx.AsyncClient):
+                loop.run_until_complete(client.aclose())
+            else:
+                client.close()
+        loop.close()
+        asyncio.set_event_loop(None)
+    phases = [warm, latency, throughput]
+    memory = sampler.summary(steady_from) if sampler else None
+    errors = sum(sum(p.errors.values()) for p in phases)
+    checks = {
+        "p50 <= 5 ms (latency phase)": latency.p50_ms <= TARGETS["p50_ms"],
+        ">= 300 requests/s (throughput phase)": throughput.rate_rps >= TARGETS["throughput_rps"],
+        "0 errors": errors == 0,
+    }
+    if memory and "pss" in memory:
+        # Flat: after the warm-up RSS grows by less than 1 % (at least 4 MiB) to the end.
+        # Not PSS: it also rises as the forked workers copy pages they shared with the fork
+        # server (copy on write), which is bounded and no leak; RSS counts a page the same
+        # whether shared or copied.
+        rss = memory["rss"]
+        checks["memory flat"] = rss["steady_growth_mib"] < max(4.0, 0.01 * rss["steady_start_mib"])
+    return {
+        "url": url,
+        "mode": args.mode,
+        "server_pid": pid,
+        "nodes": args.nodes,
+        "bodies": len(bodies),
+        "body_bytes": [len(b) for b in bodies],
+        "clients": args.clients,
+        "cpus": os.cpu_count(),
+        "phases": [asdict(p) for p in phases],
+        "memory": memory,
+        "checks": checks,
+    }
+
+
+def print_report(report: dict[str, Any]) -> None:
+    """The phases as a table, then memory and the targets."""
+    cols = ("phase", "requests", "wall s", "req/s", "p50 ms", "p99 ms", "max ms", "errors",
+            "client CPU %", "server CPU %", "machine CPU %")  # fmt: skip
+    print(" | ".join(cols))
+    for p in report["phases"]:
+        server = "-" if p["server_cpu_pct"] is None else f"{p['server_cpu_pct']:.0f}"
+        row = (p["name"], p["requests"], f"{p['wall_s']:.2f}", f"{p['rate_rps']:.0f}",
+               f"{p['p50_ms']:.2f}", f"{p['p99_ms']:.2f}", f"{p['max_ms']:.2f}",
+               sum(p["errors"].values()), f"{p['client_cpu_pct']:.0f}", server,
+               f"{p['machine_cpu_pct']:.0f}")  # fmt: skip
+        print(" | ".join(str(x) for x in row))
+        for kind, count in p["errors"].items():
+            print(f"    {count} x {kind}")
+    memory = report["memory"]
+    if memory and "pss" in memory:
+        for name in ("rss", "pss"):
+            m = memory[name]
+            print(
+                f"server {name.upper()} MiB ({memory['samples']} samples): "
+                f"start {m['start_mib']:.1f}, peak {m['peak_mib']:.1f}, end {m['end_mib']:.1f}; "
+                f"after warm-up {m['steady_start_mib']:.1f} -> {m['steady_growth_mib']:+.1f} "
+                f"({m['steady_slope_mib_per_min']:+.2f} MiB/min)"
+            )
+    else:
+        print("server memory: not sampled (server process not found)")
+    for check, ok in report["checks"].items():
+        print(f"{'PASS' if ok else 'FAIL'}  {check}")
+
+
+@contextlib.contextmanager
+def _server(url: str | None, env: dict[str, str]) -> Iterator[str]:
+    if url is not None:
+        yield check_loopback(url)
+        return
+    from tests.live_server import running_server
+
+    with running_server(env) as started:
+        yield started
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Parse the command line, run the load, print the table, write ``--out``."""
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--url", help="a running server (loopback only); default: start one")
+    parser.add_argument("--env", action="append", default=[], metavar="KEY=VALUE",
+                        help="setting of the started server, e.g. TOPOCTL_POOL_SIZE=2")  # fmt: skip
+    parser.add_argument("--clients", type=int, default=8)
+    parser.add_argument("--mode", choices=("asyncio", "threads"), default="asyncio",
+                        help="clients as threads (sync httpx) or asyncio tasks")  # fmt: skip
+    parser.add_argument("--rate", type=float, default=300.0, help="latency phase, requests/s")
+    parser.add_argument("--requests", type=int, default=3000, help="cap per phase")
+    parser.add_argument("--seconds", type=float, default=10.0, help="cap per phase")
+    parser.add_argument("--warmup", type=int, default=200, help="unmeasured requests first")
+    parser.add_argument("--nodes", type=int, default=20)
+    parser.add_argument("--seeds", type=int, default=4, help="distinct problems")
+    parser.add_argument("--options", default="{}", help="JSON options of every request")
+    parser.add_argument("--interval", type=float, default=0.5, help="memory sampling, s")
+    parser.add_argument("--out", type=Path, help="write the report as JSON here")
+    args = parser.parse_args(argv)
+    if args.requests < 1 or not 0 < args.seconds <= 600 or args.clients < 1:
+        parser.error("--requests >= 1, 0 < --seconds <= 600 and --clients >= 1")
+    env = dict(item.split("=", 1) for item in args.env)
+    with _server(args.url, env) as url:
+        pid = server_pid(urlsplit(url).port or 80)
+        report = run_load(url, args, pid)
+    print_report(report)
+    if args.out is not None:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(json.dumps(report, indent=2) + "\n")
+    return 0 if all(report["checks"].values()) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,52 @@
+"""Settings of the service, read from ``TOPOCTL_*`` environment variables.
+
+Examples
+--------
+>>> Settings(pool_size=1).pool_size
+1
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+from pydantic import Field
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+__all__ = ["Settings", "get_settings"]
+
+
+class Settings(BaseSettings):
+    """Everything an operator may tune; each field is ``TOPOCTL_<NAME>`` in the environment."""
+
+    model_config = SettingsConfigDict(env_prefix="TOPOCTL_", extra="ignore", frozen=True)
+
+    host: str = Field(default="127.0.0.1", description="Interface uvicorn binds to.")
+    port: int = Field(default=8000, ge=0, le=65535, description="TCP port uvicorn listens on.")
+    workers: int = Field(default=1, ge=1, description="uvicorn worker processes.")
+    pool_size: int = Field(default=2, ge=1, description="Solver processes per server process.")
+    max_queue: int = Field(
+        default=64, ge=0, description="Requests that may wait for a solver slot before 503."
+    )
+    max_body_bytes: int = Field(default=4 * 1024 * 1024, ge=1, description="Largest request body.")
+    max_nodes: int = Field(default=1000, ge=1, description="Most nodes of one problem.")
+    max_batch: int = Field(default=64, ge=1, description="Most items of one batch request.")
+    default_time_limit: float = Field(
+        default=10.0, gt=0, description="Time limit (s) of methods that take one, when not given."
+    )
+    max_time_limit: float = Field(
+        default=120.0, gt=0, description="Largest time limit (s) honoured."
+    )
+    deadline_margin: float = Field(
+        default=1.0, ge=0, description="Seconds added to the time limit to form the hard deadline."
+    )
+    default_deadline: float = Field(
+        default=30.0, gt=0, description="Hard deadline (s) of work without a time limit."
+    )
+    retry_after: int = Field(default=1, ge=0, description="Retry-After (s) of a 503 answer.")
+
+
+@lru_cache(maxsize=1)
+def get_settings() -> Settings:
+    """The process's settings, read from the environment once."""
+    return Settings()

@@ -1,0 +1,91 @@
+"""The FastAPI application: ``create_app(settings)`` and the module-level ``app``.
+
+``uvicorn service.main:app`` serves it (``topoctl serve`` does exactly that). The solver
+pool starts in the background when the server starts, so that ``/v1/health/live`` answers
+at once and ``/v1/health/ready`` turns 200 when every worker is warm.
+
+Examples
+--------
+>>> from service.config import Settings
+>>> api = create_app(Settings(pool_size=1))
+>>> sorted(op["operationId"] for p in api.openapi()["paths"].values() for op in p.values())[:3]
+['build_regions', 'create_decision', 'create_decision_batch']
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import logging
+from collections.abc import AsyncIterator
+
+from fastapi import FastAPI
+from fastapi.routing import APIRoute
+
+from .config import Settings, get_settings
+from .errors import install_handlers
+from .middleware import BodyLimit
+from .pool import SolverPool
+from .provenance import VERSIONS
+from .routers import decisions, health, methods, regions
+
+__all__ = ["app", "create_app"]
+
+logger = logging.getLogger(__name__)
+
+_DESCRIPTION = """\
+Decisions on the communication topology of a multi-robot team: which links to delete and
+add, and the next central node, from position-estimate regions (one per node).
+
+Every solving request is validated at the edge (422 naming the field), bounded in size
+(413), queued for a bounded pool of solver processes (503 with Retry-After when full) and
+answered within a hard deadline.
+"""
+
+
+def _operation_id(route: APIRoute) -> str:
+    # The endpoint function's name (create_decision, ...): clean client method names.
+    return route.name
+
+
+@contextlib.asynccontextmanager
+async def _lifespan(api: FastAPI) -> AsyncIterator[None]:
+    pool: SolverPool = api.state.pool
+    starting = asyncio.create_task(pool.start())
+
+    def _report(task: asyncio.Task[None]) -> None:
+        if not task.cancelled() and task.exception() is not None:
+            logger.error("the solver pool did not start: %s", task.exception())
+
+    starting.add_done_callback(_report)
+    try:
+        yield
+    finally:
+        if not starting.done():
+            starting.cancel()
+            with contextlib.suppress(BaseException):
+                await starting
+        await pool.stop()
+
+
+def create_app(settings: Settings | None = None) -> FastAPI:
+    """The service for ``settings`` (default: :func:`~service.config.get_settings`)."""
+    settings = settings or get_settings()
+    api = FastAPI(
+        title="topoctl",
+        version=VERSIONS["topoctl"],
+        description=_DESCRIPTION,
+        lifespan=_lifespan,
+        generate_unique_id_function=_operation_id,
+    )
+    api.state.settings = settings
+    api.state.pool = SolverPool(settings.pool_size, settings.max_queue)
+    api.state.methods = methods.methods_listing(settings)
+    for module in (decisions, regions, methods, health):
+        api.include_router(module.router, prefix="/v1")
+    install_handlers(api, settings.retry_after)
+    api.add_middleware(BodyLimit, max_body_bytes=settings.max_body_bytes)
+    return api
+
+
+app = create_app()

@@ -1,0 +1,80 @@
+"""A pure-ASGI guard that answers 413 for a request body over the configured size.
+
+A ``Content-Length`` over the limit is refused before anything is read. Otherwise the
+body is read here, counting the bytes of every chunk (so chunked uploads without a
+``Content-Length`` are caught too), and replayed to the application once complete.
+Reading the whole body first costs nothing extra: the endpoints parse the whole body anyway.
+
+Examples
+--------
+>>> async def app(scope, receive, send): ...
+>>> BodyLimit(app, max_body_bytes=10).max_body_bytes
+10
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+from starlette.types import ASGIApp, Message, Receive, Scope, Send
+
+__all__ = ["BodyLimit"]
+
+
+class BodyLimit:
+    """Refuse HTTP request bodies larger than ``max_body_bytes`` with 413 (JSON body)."""
+
+    def __init__(self, app: ASGIApp, max_body_bytes: int) -> None:
+        self.app = app
+        self.max_body_bytes = max_body_bytes
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        limit = self.max_body_bytes
+        for name, value in scope["headers"]:
+            if name == b"content-length":
+                try:
+                    declared = int(value)
+                except ValueError:
+                    declared = -1
+                if declared > limit:
+                    await self._too_large(send)
+                    return
+                break
+        messages: list[Message] = []
+        total = 0
+        while True:
+            message = await receive()
+            messages.append(message)
+            if message["type"] != "http.request":
+                break  # the client went away; let the application see it
+            total += len(message.get("body", b""))
+            if total > limit:
+                await self._too_large(send)
+                return
+            if not message.get("more_body", False):
+                break
+        if len(messages) > 1 and all(m["type"] == "http.request" for m in messages):
+            body = b"".join(m.get("body", b"") for m in messages)
+            messages = [{"type": "http.request", "body": body, "more_body": False}]
+        pending = iter(messages)
+
+        async def replay() -> Message:
+            return next(pending, None) or await receive()
+
+        await self.app(scope, replay, send)
+
+    async def _too_large(self, send: Send) -> None:
+        body = json.dumps(
+            {"detail": f"the request body exceeds the limit of {self.max_body_bytes} bytes"}
+        ).encode()
+        headers: list[Any] = [
+            (b"content-type", b"application/json"),
+            (b"content-length", str(len(body)).encode()),
+            (b"connection", b"close"),
+        ]
+        await send({"type": "http.response.start", "status": 413, "headers": headers})
+        await send({"type": "http.response.body", "body": body})

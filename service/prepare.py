@@ -1,0 +1,179 @@
+"""Validation at the edge: a parsed request becomes the core's input, or a 413/422 error.
+
+Runs in the server process before anything is queued (pydantic has checked the types):
+the node count against ``max_nodes``, the method's options against the registry, the time
+limit capped and the hard deadline chosen, then the problem rebuilt by the core and
+validated once. The workers rebuild it from the same dict without validating again.
+
+Examples
+--------
+>>> from service.config import Settings
+>>> from service.schemas import DecisionRequest
+>>> from service.schemas.examples import DECISION_REQUEST
+>>> p = prepare_decision(DecisionRequest.model_validate(DECISION_REQUEST), Settings())
+>>> p.method, p.deadline, len(p.digest)
+('greedy', 30.0, 64)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from solvers import COMMON_OPTIONS, InvalidProblemError, method_options
+from solvers.decide import resolve_options
+from solvers.errors import UnknownOptionError
+from solvers.interchange import problem_from_dict
+
+from .config import Settings
+from .errors import EdgeError, Loc, field_loc
+from .provenance import input_hash, provenance
+from .schemas import DecisionRequest, EvaluateRequest, Problem, ScoringOptions, to_core
+from .schemas.options import HIDDEN_OPTIONS
+
+__all__ = [
+    "PreparedDecision",
+    "PreparedEvaluation",
+    "check_size",
+    "core_problem",
+    "deadline_decision",
+    "finish_decision",
+    "prepare_decision",
+    "prepare_evaluation",
+]
+
+
+@dataclass(frozen=True, slots=True)
+class PreparedDecision:
+    """A decision request ready for a worker."""
+
+    problem: dict[str, Any]
+    method: str
+    options: dict[str, Any]
+    deadline: float
+    digest: str
+    central_node: Any
+
+
+@dataclass(frozen=True, slots=True)
+class PreparedEvaluation:
+    """An evaluation request ready for a worker."""
+
+    problem: dict[str, Any]
+    deleted_links: list[list[Any]]
+    added_links: list[list[Any]]
+    options: dict[str, Any]
+    digest: str
+
+
+def check_size(n_nodes: int, settings: Settings) -> None:
+    """413 when a problem has more nodes than ``max_nodes``."""
+    if n_nodes > settings.max_nodes:
+        raise EdgeError(
+            413, f"the problem has {n_nodes} nodes; this server takes at most {settings.max_nodes}"
+        )
+
+
+def core_problem(problem: Problem, loc: Loc) -> dict[str, Any]:
+    """The core's dict form of ``problem``, validated by the core (errors under ``loc``)."""
+    data = to_core(problem)
+    try:
+        problem_from_dict(data).validate()
+    except InvalidProblemError as exc:
+        raise EdgeError.invalid(
+            [*loc, *field_loc(exc.field)], str(exc), "invalid_problem"
+        ) from None
+    return data
+
+
+def _options(method: str, given: dict[str, Any], loc: Loc) -> dict[str, Any]:
+    specs = method_options(method)
+    for name in given:
+        if name not in specs:
+            takes = ", ".join(n for n in specs if n not in HIDDEN_OPTIONS)
+            raise EdgeError.invalid(
+                [*loc, name],
+                f"method {method!r} does not take option {name!r}; it takes: {takes}",
+                "unknown_option",
+            )
+    try:
+        options = resolve_options(method, given)
+    except UnknownOptionError as exc:
+        raise EdgeError.invalid([*loc, exc.option], str(exc), "unknown_option") from None
+    for name in HIDDEN_OPTIONS:
+        options.pop(name, None)
+    return options
+
+
+def prepare_decision(
+    request: DecisionRequest, settings: Settings, loc: Loc = ("body",)
+) -> PreparedDecision:
+    """Check a decision request and choose its time limit and hard deadline."""
+    check_size(len(request.problem.nodes), settings)
+    method = request.method
+    given = request.options.model_dump(exclude_none=True)
+    options = _options(method, given, (*loc, "options"))
+    if "time_limit" in options:
+        limit = min(given.get("time_limit", settings.default_time_limit), settings.max_time_limit)
+        options["time_limit"] = float(limit)
+        deadline = limit + settings.deadline_margin
+    else:
+        deadline = settings.default_deadline
+    problem = core_problem(request.problem, (*loc, "problem"))
+    digest = input_hash({"problem": problem, "method": method, "options": options})
+    return PreparedDecision(
+        problem, method, options, deadline, digest, request.problem.central_node
+    )
+
+
+def prepare_evaluation(request: EvaluateRequest, settings: Settings) -> PreparedEvaluation:
+    """Check an evaluation request (the proposed links are checked by the worker)."""
+    check_size(len(request.problem.nodes), settings)
+    given = request.options.model_dump(exclude_none=True)
+    options = {
+        name: given.get(name, COMMON_OPTIONS[name].default) for name in ScoringOptions.model_fields
+    }
+    problem = core_problem(request.problem, ("body", "problem"))
+    deleted, added = request.deleted_links, request.added_links
+    digest = input_hash(
+        {"problem": problem, "deleted_links": deleted, "added_links": added, "options": options}
+    )
+    return PreparedEvaluation(problem, deleted, added, options, digest)
+
+
+def finish_decision(prepared: PreparedDecision, result: dict[str, Any], wall: float) -> dict:
+    """A worker's decision with the server's wall time and the provenance block."""
+    result["timings"]["wall"] = wall
+    result["provenance"] = provenance(
+        prepared.digest, result["options"].get("seed"), result["method"]
+    )
+    return result
+
+
+def deadline_decision(prepared: PreparedDecision, wall: float) -> dict[str, Any]:
+    """The answer when the hard deadline passed: no change, nothing known, status TIME."""
+    central = prepared.central_node
+    return {
+        "deleted_links": [],
+        "added_links": [],
+        "central_node": central,
+        "fallback_central_node": central,
+        "cost_before": None,
+        "cost_after_deletion": None,
+        "cost_after": None,
+        "diameter_before": None,
+        "diameter_after_deletion": None,
+        "diameter_after": None,
+        "budget_met": None,
+        "method": prepared.method,
+        "status": "NO_SOLUTION_FOUND",
+        "limit": "TIME",
+        "message": f"the hard deadline of {prepared.deadline:g} s passed; the solver was "
+        "stopped and replaced, and the topology is left unchanged",
+        "objective": None,
+        "bound": None,
+        "gap": None,
+        "timings": {"scoring": 0.0, "build": 0.0, "solve": 0.0, "total": wall, "wall": wall},
+        "options": prepared.options,
+        "provenance": provenance(prepared.digest, prepared.options.get("seed"), prepared.method),
+    }

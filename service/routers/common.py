@@ -1,0 +1,40 @@
+"""What the routers share: the declared error answers and the mapping of worker errors."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ..errors import EdgeError, Loc, field_loc
+from ..schemas import ErrorMessage, Problem
+
+__all__ = ["ERRORS", "worker_error"]
+
+_RETRY_AFTER = {
+    "Retry-After": {
+        "description": "Seconds to wait before retrying.",
+        "schema": {"type": "integer"},
+    }
+}
+
+#: Error answers every solving endpoint declares (422 is added by FastAPI).
+ERRORS: dict[int | str, dict[str, Any]] = {
+    413: {"model": ErrorMessage, "description": "Body too large, or too many nodes or items."},
+    500: {"model": ErrorMessage, "description": "A solver worker crashed (it was replaced)."},
+    503: {
+        "model": ErrorMessage,
+        "description": "Every solver slot is busy (or the pool is starting): retry later.",
+        "headers": _RETRY_AFTER,
+    },
+}
+
+# Fields of a worker's error that belong to the request itself, not to its problem.
+_REQUEST_FIELDS = frozenset({"options", "method", "deleted_links", "added_links"})
+
+
+def worker_error(error: dict[str, Any], loc: Loc = ("body",)) -> EdgeError:
+    """A 422 for the core error a worker reported (``error`` from :mod:`service.tasks`)."""
+    parts = field_loc(error["field"])
+    if not parts or parts[0] not in _REQUEST_FIELDS:
+        # A name of the core's own (a derived quantity) points at the problem as a whole.
+        parts = ["problem", *parts] if parts and parts[0] in Problem.model_fields else ["problem"]
+    return EdgeError.invalid([*loc, *parts], error["message"], error["kind"])

@@ -1,0 +1,160 @@
+"""``POST /v1/decisions``, ``/v1/decisions/batch`` and ``/v1/decisions/evaluate``."""
+
+from __future__ import annotations
+
+import asyncio
+import time
+from typing import Any
+
+from fastapi import APIRouter
+
+from .. import tasks
+from ..config import Settings
+from ..deps import PoolDep, SettingsDep
+from ..errors import EdgeError, pydantic_errors
+from ..pool import DeadlineExceeded, PoolError, SolverPool, WorkerCrashed
+from ..prepare import (
+    PreparedDecision,
+    deadline_decision,
+    finish_decision,
+    prepare_decision,
+    prepare_evaluation,
+)
+from ..provenance import provenance
+from ..schemas import (
+    Decision,
+    DecisionBatchRequest,
+    DecisionBatchResponse,
+    DecisionRequest,
+    ErrorMessage,
+    EvaluateRequest,
+    Evaluation,
+)
+from ..schemas.decisions import InvalidItem
+from .common import ERRORS, worker_error
+
+__all__ = ["router"]
+
+router = APIRouter(tags=["decisions"])
+
+
+async def _decide(prepared: PreparedDecision, pool: SolverPool, loc: tuple[str | int, ...]) -> Any:
+    start = time.perf_counter()
+    try:
+        out = await pool.run(
+            tasks.solve,
+            prepared.problem,
+            prepared.method,
+            prepared.options,
+            deadline=prepared.deadline,
+        )
+    except DeadlineExceeded:
+        return deadline_decision(prepared, time.perf_counter() - start)
+    if not out["ok"]:
+        raise worker_error(out["error"], loc)
+    return finish_decision(prepared, out["result"], time.perf_counter() - start)
+
+
+@router.post(
+    "/decisions",
+    response_model=Decision,
+    responses=ERRORS,
+    summary="Decide which links to delete and add, and the next central node",
+)
+async def create_decision(body: DecisionRequest, settings: SettingsDep, pool: PoolDep) -> Any:
+    """Solve one decision period with the chosen method.
+
+    A method's time limit (``options.time_limit``, capped by the server) is a status:
+    FEASIBLE or NO_SOLUTION_FOUND with ``limit`` TIME. The server also enforces a hard
+    deadline; when it passes, the answer is NO_SOLUTION_FOUND / TIME with nothing changed.
+    """
+    return await _decide(prepare_decision(body, settings), pool, ("body",))
+
+
+async def _batch_item(
+    index: int,
+    item: DecisionRequest | InvalidItem,
+    settings: Settings,
+    pool: SolverPool,
+    gate: asyncio.Semaphore,
+) -> dict[str, Any]:
+    loc = ("body", "items", index)
+    answer: dict[str, Any] = {"index": index, "status_code": 200, "decision": None, "detail": None}
+    if isinstance(item, InvalidItem):
+        answer.update(status_code=422, detail=pydantic_errors(item.errors, loc))
+        return answer
+    try:
+        prepared = prepare_decision(item, settings, loc)
+        async with gate:
+            answer["decision"] = await _decide(prepared, pool, loc)
+    except EdgeError as exc:
+        answer.update(status_code=exc.status_code, detail=exc.detail)
+    except WorkerCrashed as exc:
+        answer.update(status_code=500, detail=f"the solver worker crashed ({exc})")
+    except PoolError as exc:
+        answer.update(status_code=503, detail=f"no solver slot is available: {exc}")
+    return answer
+
+
+@router.post(
+    "/decisions/batch",
+    response_model=DecisionBatchResponse,
+    responses=ERRORS,
+    summary="Decide many problems in one call, each answered with its own status",
+)
+async def create_decision_batch(
+    body: DecisionBatchRequest, settings: SettingsDep, pool: PoolDep
+) -> Any:
+    """Validate and solve every item on its own; a bad item does not sink the others.
+
+    Each result carries the status code the item would have had alone (200, 413, 422,
+    500 or 503) and either its decision or its error detail. At most ``pool_size`` items
+    of one batch are solved at a time, so that one batch does not fill the waiting line.
+    More than ``max_batch`` items is a 413 for the whole request.
+    """
+    if len(body.items) > settings.max_batch:
+        raise EdgeError(
+            413,
+            f"the batch has {len(body.items)} items; this server takes at most "
+            f"{settings.max_batch}",
+        )
+    gate = asyncio.Semaphore(pool.size)
+    items = await asyncio.gather(
+        *(_batch_item(k, item, settings, pool, gate) for k, item in enumerate(body.items))
+    )
+    return {"items": items}
+
+
+@router.post(
+    "/decisions/evaluate",
+    response_model=Evaluation,
+    responses={
+        **ERRORS,
+        504: {"model": ErrorMessage, "description": "The evaluation overran the hard deadline."},
+    },
+    summary="Score a decision the caller proposes",
+)
+async def evaluate_decision(body: EvaluateRequest, settings: SettingsDep, pool: PoolDep) -> Any:
+    """Costs, connectivity, diameters, central node and constraints of a proposed (E_d, E_f).
+
+    E_d must be base links and E_f candidate links, each given once (either orientation).
+    """
+    prepared = prepare_evaluation(body, settings)
+    try:
+        out = await pool.run(
+            tasks.evaluate,
+            prepared.problem,
+            prepared.deleted_links,
+            prepared.added_links,
+            prepared.options,
+            deadline=settings.default_deadline,
+        )
+    except DeadlineExceeded:
+        raise EdgeError(
+            504, f"the evaluation overran the hard deadline of {settings.default_deadline:g} s"
+        ) from None
+    if not out["ok"]:
+        raise worker_error(out["error"])
+    result: dict[str, Any] = out["result"]
+    result["provenance"] = provenance(prepared.digest, prepared.options["seed"], "evaluate")
+    return result

@@ -1,0 +1,47 @@
+"""``GET /v1/health/live``, ``/v1/health/ready`` and ``/v1/version``."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from fastapi import APIRouter, Response
+
+from ..deps import PoolDep
+from ..provenance import VERSIONS
+from ..schemas import Liveness, Readiness, VersionInfo
+
+__all__ = ["router"]
+
+router = APIRouter()
+
+
+@router.get("/health/live", response_model=Liveness, tags=["health"], summary="Liveness")
+async def health_live() -> Any:
+    """200 while the process runs."""
+    return {"status": "alive"}
+
+
+@router.get(
+    "/health/ready",
+    response_model=Readiness,
+    tags=["health"],
+    responses={503: {"model": Readiness, "description": "The solver pool is not warm."}},
+    summary="Readiness",
+)
+async def health_ready(pool: PoolDep, response: Response) -> Any:
+    """200 when every solver worker is warm, 503 otherwise (starting, or replacing workers)."""
+    ready = pool.ready
+    if not ready:
+        response.status_code = 503
+    return {
+        "status": "ready" if ready else "starting",
+        "pool_size": pool.size,
+        "busy": pool.busy,
+        "waiting": pool.waiting,
+    }
+
+
+@router.get("/version", response_model=VersionInfo, tags=["meta"], summary="Versions")
+async def get_version() -> Any:
+    """Versions of the API, topoctl, Python and the libraries."""
+    return {"api": "v1", "versions": VERSIONS}

@@ -1,0 +1,74 @@
+"""``GET /v1/methods``: the registered methods and their options."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from fastapi import APIRouter, Request
+
+from solvers import METHODS, method_options
+from solvers.methods.base import OptionSpec
+
+from ..config import Settings
+from ..schemas import MethodsResponse
+from ..schemas.options import HIDDEN_OPTIONS, MAX_SCORE_SAMPLES
+
+__all__ = ["methods_listing", "router"]
+
+router = APIRouter(tags=["methods"])
+
+_JSON_TYPES = {str: "string", int: "integer", float: "number", bool: "boolean"}
+# The service's own caps and defaults, where they differ from the core's.
+_MAXIMUM = {"score_samples": float(MAX_SCORE_SAMPLES)}
+
+
+def _option(name: str, spec: OptionSpec, settings: Settings) -> dict[str, Any]:
+    kinds = spec.kind if isinstance(spec.kind, tuple) else (spec.kind,)
+    concrete = [k for k in kinds if k is not type(None)]
+    default = spec.default
+    maximum = _MAXIMUM.get(name)
+    if name == "time_limit":
+        default, maximum = settings.default_time_limit, settings.max_time_limit
+    return {
+        "name": name,
+        "type": _JSON_TYPES[concrete[0]],
+        "nullable": len(concrete) < len(kinds),
+        "default": default,
+        "choices": None if spec.choices is None else list(spec.choices),
+        "minimum": spec.minimum,
+        "maximum": maximum,
+        "description": spec.doc,
+    }
+
+
+def methods_listing(settings: Settings) -> dict[str, Any]:
+    """The body of ``GET /v1/methods`` for these settings (built once per app).
+
+    Examples
+    --------
+    >>> listing = methods_listing(Settings())
+    >>> [m["name"] for m in listing["methods"]][:2]
+    ['greedy', 'mst']
+    """
+    methods = []
+    for name, spec in METHODS.items():
+        options = method_options(name)
+        methods.append(
+            {
+                "name": name,
+                "summary": spec.summary,
+                "time_limit": "time_limit" in options,
+                "options": [
+                    _option(opt, s, settings)
+                    for opt, s in options.items()
+                    if opt not in HIDDEN_OPTIONS
+                ],
+            }
+        )
+    return {"methods": methods}
+
+
+@router.get("/methods", response_model=MethodsResponse, summary="List the available methods")
+async def list_methods(request: Request) -> Any:
+    """Every registered method with its options: type, default, choices, bounds, meaning."""
+    return request.app.state.methods

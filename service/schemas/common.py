@@ -1,0 +1,121 @@
+"""Building blocks shared by every schema: strict models, node ids, links, points, regions.
+
+Every model forbids unknown fields and non-finite numbers, and is strict (no "1" for 1), so
+that a request either means exactly one thing or is rejected with the field named.
+
+Examples
+--------
+>>> Point.model_validate({"x": 1, "y": 2}).z is None
+True
+>>> REGION.validate_python({"kind": "ball", "centre": {"x": 0, "y": 0}, "radius": 1}).kind
+'ball'
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, StrictInt, StrictStr, TypeAdapter
+
+__all__ = [
+    "REGION",
+    "Ball",
+    "BallIntersectionRegion",
+    "BallRegion",
+    "Link",
+    "NodeId",
+    "Point",
+    "Region",
+    "StrictModel",
+]
+
+
+class StrictModel(BaseModel):
+    """Base of every request and response model."""
+
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)
+
+
+#: A node label: an integer or a string (robot ids), the same in every part of a request.
+NodeId = Annotated[
+    StrictInt | Annotated[StrictStr, Field(max_length=256)],
+    Field(description="A node label: an integer or a string.", examples=[3, "uav-7"]),
+]
+
+#: A link ``[u, v]`` between two nodes (unordered).
+Link = Annotated[
+    list[NodeId],
+    Field(
+        min_length=2,
+        max_length=2,
+        description="A link between two distinct nodes, [u, v] (unordered).",
+        examples=[["a", "b"]],
+    ),
+]
+
+
+class Point(StrictModel):
+    """A position; ``z`` omitted for a planar team (a team is 3-D when any point has ``z``)."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [{"x": 0.5, "y": 0.0, "z": 1.2}]})
+
+    x: float
+    y: float
+    z: float | None = Field(
+        default=None,
+        description="Omitted (or null) for planar teams.",
+        exclude_if=lambda z: z is None,  # answers omit it too
+    )
+
+
+class Ball(StrictModel):
+    """A closed ball: ``centre`` and ``radius >= 0``."""
+
+    model_config = ConfigDict(
+        json_schema_extra={"examples": [{"centre": {"x": 0.0, "y": 0.0}, "radius": 0.1}]}
+    )
+
+    centre: Point
+    radius: float = Field(ge=0.0, description="Radius, >= 0 (0 for an exactly known point).")
+
+
+class BallRegion(StrictModel):
+    """A position region that is one closed ball."""
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [{"kind": "ball", "centre": {"x": 0.5, "y": 0.0}, "radius": 0.05}]
+        }
+    )
+
+    kind: Literal["ball"] = Field(description="Tag of the region type.")
+    centre: Point
+    radius: float = Field(ge=0.0, description="Radius, >= 0 (0 for an exactly known point).")
+
+
+class BallIntersectionRegion(StrictModel):
+    """A position region that is the intersection of closed balls (it must not be empty)."""
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {
+                    "kind": "ball_intersection",
+                    "balls": [
+                        {"centre": {"x": 0.0, "y": 0.0}, "radius": 1.0},
+                        {"centre": {"x": 1.2, "y": 0.0}, "radius": 0.5},
+                    ],
+                }
+            ]
+        }
+    )
+
+    kind: Literal["ball_intersection"] = Field(description="Tag of the region type.")
+    balls: list[Ball] = Field(min_length=1, description="The balls; their intersection.")
+
+
+#: One node's position region, a tagged union on ``kind``.
+Region = Annotated[BallRegion | BallIntersectionRegion, Field(discriminator="kind")]
+
+#: Validates one region on its own (the batch and regions code paths use it).
+REGION: TypeAdapter[Any] = TypeAdapter(Region)

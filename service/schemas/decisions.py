@@ -1,0 +1,207 @@
+"""Requests and responses of ``/v1/decisions``, its batch form and ``/v1/decisions/evaluate``.
+
+Examples
+--------
+>>> from service.schemas.examples import DECISION, DECISION_REQUEST
+>>> DecisionRequest.model_validate(DECISION_REQUEST).method
+'greedy'
+>>> Decision.model_validate(DECISION).status.value
+'FEASIBLE'
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any
+
+from pydantic import (
+    AfterValidator,
+    ConfigDict,
+    Field,
+    ValidationError,
+    ValidatorFunctionWrapHandler,
+    WrapValidator,
+)
+from pydantic_core import PydanticCustomError
+
+from solvers import METHODS, Limit, Status
+
+from .common import Link, NodeId, StrictModel
+from .examples import (
+    BATCH_REQUEST,
+    BATCH_RESPONSE,
+    DECISION,
+    DECISION_REQUEST,
+    EVALUATE_REQUEST,
+    EVALUATION,
+)
+from .meta import FieldError, OptionValue, Provenance, ResponseModel
+from .options import Options, ScoringOptions
+from .problem import Problem
+
+__all__ = [
+    "BatchItemResult",
+    "Decision",
+    "DecisionBatchRequest",
+    "DecisionBatchResponse",
+    "DecisionRequest",
+    "EvaluateRequest",
+    "Evaluation",
+    "InvalidItem",
+    "MethodName",
+    "Timings",
+]
+
+
+def _known_method(name: str) -> str:
+    if name not in METHODS:
+        raise PydanticCustomError(
+            "unknown_method",
+            "unknown method '{method}'; available: {available}",
+            {"method": name, "available": ", ".join(METHODS)},
+        )
+    return name
+
+
+#: A registered method's name (the enum is the registry at start-up).
+MethodName = Annotated[
+    str,
+    AfterValidator(_known_method),
+    Field(json_schema_extra={"enum": list(METHODS)}, description="A registered method."),
+]
+
+
+class DecisionRequest(StrictModel):
+    """A problem, a method and its options."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [DECISION_REQUEST]})
+
+    problem: Problem
+    method: MethodName = "greedy"
+    options: Options = Field(default_factory=Options)
+
+
+class Timings(ResponseModel):
+    """Seconds spent scoring, building, solving and in total (the core's clock), and the
+    server's wall clock for the request (queueing and transfer to the worker included)."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [DECISION["timings"]]})
+
+    scoring: float
+    build: float
+    solve: float
+    total: float
+    wall: float
+
+
+class Decision(ResponseModel):
+    """What to delete (E_d) and add (E_f), the next central node and the evidence.
+
+    Costs and diameters are null when unknown (a hard deadline passed) and diameters are
+    null for a disconnected graph.
+    """
+
+    model_config = ConfigDict(json_schema_extra={"examples": [DECISION]})
+
+    deleted_links: list[Link] = Field(description="E_d, a subset of the base links.")
+    added_links: list[Link] = Field(description="E_f, candidate links to add.")
+    central_node: NodeId = Field(description="Central node of (E - E_d) + E_f.")
+    fallback_central_node: NodeId = Field(description="Central node of E - E_d.")
+    cost_before: float | None
+    cost_after_deletion: float | None
+    cost_after: float | None
+    diameter_before: int | None
+    diameter_after_deletion: int | None
+    diameter_after: int | None
+    budget_met: bool | None = Field(description="cost_after_deletion <= budget - margin.")
+    method: str
+    status: Status
+    limit: Limit
+    message: str
+    objective: float | None
+    bound: float | None = Field(description="Best known lower bound of the objective.")
+    gap: float | None = Field(description="Relative gap between objective and bound.")
+    timings: Timings
+    options: dict[str, OptionValue] = Field(
+        description="Every option in effect, defaults filled in (they depend on the method)."
+    )
+    provenance: Provenance
+
+
+class InvalidItem:
+    """A batch item that failed validation, with pydantic's errors (relative to the item)."""
+
+    __slots__ = ("errors",)
+
+    def __init__(self, errors: list[Any]) -> None:
+        self.errors = errors
+
+
+def _keep_errors(value: Any, handler: ValidatorFunctionWrapHandler) -> Any:
+    try:
+        return handler(value)
+    except ValidationError as exc:
+        return InvalidItem(exc.errors(include_url=False))
+
+
+class DecisionBatchRequest(StrictModel):
+    """Many decision requests; each item is validated and answered on its own."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [BATCH_REQUEST]})
+
+    # A bad item becomes an InvalidItem instead of failing the whole request; the
+    # document still shows the plain DecisionRequest schema for the items.
+    items: list[Annotated[DecisionRequest, WrapValidator(_keep_errors)]] = Field(min_length=1)
+
+
+class BatchItemResult(ResponseModel):
+    """The answer to one batch item: the status code it would get alone, and its body."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [BATCH_RESPONSE["items"][1]]})
+
+    index: int = Field(description="Position of the item in the request.")
+    status_code: int = Field(description="200, or the error status (413, 422, 500, 503).")
+    decision: Decision | None = None
+    detail: list[FieldError] | str | None = Field(
+        default=None, description="Validation errors (422) or an error message (other codes)."
+    )
+
+
+class DecisionBatchResponse(ResponseModel):
+    """One result per item, in order."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [BATCH_RESPONSE]})
+
+    items: list[BatchItemResult]
+
+
+class EvaluateRequest(StrictModel):
+    """A problem and a proposed decision (E_d, E_f) to score."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [EVALUATE_REQUEST]})
+
+    problem: Problem
+    deleted_links: list[Link] = Field(default_factory=list, description="E_d (base links).")
+    added_links: list[Link] = Field(default_factory=list, description="E_f (candidate links).")
+    options: ScoringOptions = Field(default_factory=ScoringOptions)
+
+
+class Evaluation(ResponseModel):
+    """What the proposed decision does: costs, connectivity, diameters, central node."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [EVALUATION]})
+
+    cost_before: float | None = Field(description="Estimated cost of E (null if not finite).")
+    cost_after_deletion: float | None
+    cost_after: float | None
+    connected_after_deletion: bool
+    connected_after: bool
+    diameter_before: int | None
+    diameter_after_deletion: int | None
+    diameter_after: int | None
+    central_node: NodeId
+    fallback_central_node: NodeId
+    budget_met: bool
+    diameter_met: bool
+    feasible: bool
+    violations: list[str]
+    provenance: Provenance

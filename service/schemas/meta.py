@@ -1,0 +1,183 @@
+"""Response models that are not decisions: provenance, errors, methods, health, version.
+
+Examples
+--------
+>>> from service.schemas.examples import VERSIONS
+>>> Versions.model_validate(VERSIONS).topoctl
+'0.1.0'
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from .examples import PROVENANCE, VERSIONS
+
+__all__ = [
+    "ErrorMessage",
+    "FieldError",
+    "Liveness",
+    "MethodInfo",
+    "MethodsResponse",
+    "OptionInfo",
+    "OptionValue",
+    "Provenance",
+    "Readiness",
+    "ResponseModel",
+    "VersionInfo",
+    "Versions",
+]
+
+#: A JSON scalar an option can take.
+OptionValue = str | bool | int | float | None
+
+
+class ResponseModel(BaseModel):
+    """Base of the response models: no unknown fields, lax types (they come from the core)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+
+class Versions(ResponseModel):
+    """Versions of topoctl, Python and the libraries an answer depends on."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [VERSIONS]})
+
+    topoctl: str
+    python: str
+    numpy: str
+    scipy: str
+    networkx: str
+    cvxpy: str
+    highspy: str
+    clarabel: str
+    fastapi: str
+    pydantic: str
+
+
+class Provenance(ResponseModel):
+    """What produced an answer, so that it can be reproduced."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [PROVENANCE]})
+
+    input_hash: str = Field(
+        description="sha256 of the canonical JSON of the input (problem, method, every "
+        "option with defaults filled in)."
+    )
+    seed: int | None = Field(description="Seed of the random choices (null when none).")
+    method: str = Field(description="The method, or 'evaluate' / 'regions'.")
+    versions: Versions
+
+
+class ErrorMessage(ResponseModel):
+    """A plain error: body too large, too many nodes, solver pool busy, internal error."""
+
+    model_config = ConfigDict(
+        json_schema_extra={"examples": [{"detail": "all solver slots are busy; retry later"}]}
+    )
+
+    detail: str
+
+
+class FieldError(ResponseModel):
+    """One validation error, in the shape of FastAPI's 422 answers."""
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [
+                {"loc": ["body", "problem", "links", 3], "msg": "self-loop at node 'a'",
+                 "type": "invalid_problem"}
+            ]
+        }
+    )  # fmt: skip
+
+    loc: list[str | int] = Field(description="Path of the offending field.")
+    msg: str
+    type: str
+
+
+_OPTION: dict[str, Any] = {
+    "name": "seed",
+    "type": "integer",
+    "nullable": False,
+    "default": 0,
+    "choices": None,
+    "minimum": None,
+    "maximum": None,
+    "description": "Seed of every random choice; same input and seed, same answer.",
+}
+
+_METHOD: dict[str, Any] = {
+    "name": "mst",
+    "summary": "Method B: minimum spanning tree of the estimated costs.",
+    "time_limit": False,
+    "options": [_OPTION],
+}
+
+
+class OptionInfo(ResponseModel):
+    """One option of a method, from the registry."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [_OPTION]})
+
+    name: str
+    type: Literal["string", "integer", "number", "boolean"]
+    nullable: bool = Field(description="Whether null is a meaningful value.")
+    default: OptionValue
+    choices: list[OptionValue] | None = None
+    minimum: float | None = None
+    maximum: float | None = Field(default=None, description="The service's cap, when it has one.")
+    description: str
+
+
+class MethodInfo(ResponseModel):
+    """A registered method and its options (common ones first)."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [_METHOD]})
+
+    name: str
+    summary: str
+    time_limit: bool = Field(description="Whether the method takes a time limit.")
+    options: list[OptionInfo]
+
+
+class MethodsResponse(ResponseModel):
+    """Every registered method."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [{"methods": [_METHOD]}]})
+
+    methods: list[MethodInfo]
+
+
+class Liveness(ResponseModel):
+    """The process answers."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [{"status": "alive"}]})
+
+    status: Literal["alive"]
+
+
+class Readiness(ResponseModel):
+    """Whether the solver pool is warm, and how loaded it is."""
+
+    model_config = ConfigDict(
+        json_schema_extra={
+            "examples": [{"status": "ready", "pool_size": 2, "busy": 0, "waiting": 0}]
+        }
+    )
+
+    status: Literal["ready", "starting"]
+    pool_size: int
+    busy: int
+    waiting: int
+
+
+class VersionInfo(ResponseModel):
+    """The API version and the versions of everything the service runs on."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [{"api": "v1", "versions": VERSIONS}]})
+
+    api: Literal["v1"]
+    versions: Versions

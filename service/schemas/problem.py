@@ -1,0 +1,117 @@
+"""The decision problem as a request part: the core's dict form, checked field by field.
+
+:class:`Problem` mirrors :func:`solvers.interchange.problem_to_dict`, so the dict the core
+writes (serialised with Python's ``json``) is a valid ``problem``. :func:`to_core` turns a
+validated model back into that dict form for :func:`solvers.interchange.problem_from_dict`.
+
+Examples
+--------
+>>> from service.schemas.examples import PROBLEM
+>>> core = to_core(Problem.model_validate(PROBLEM))
+>>> core["nodes"], "budget" in core["parameters"]
+(['a', 'b', 'c', 'd'], True)
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from pydantic import ConfigDict, Field, field_validator
+
+from solvers import Parameters as CoreParameters
+
+from .common import Link, NodeId, Region, StrictModel
+from .examples import PARAMETERS, PROBLEM
+
+__all__ = ["Parameters", "Problem", "to_core"]
+
+_DEFAULT = CoreParameters()
+
+
+class Parameters(StrictModel):
+    """Thresholds of the decision (the paper's symbols in brackets); all optional."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [PARAMETERS]})
+
+    communication_radius: float = Field(
+        default=_DEFAULT.communication_radius, gt=0.0, description="Communication radius [R], > 0."
+    )
+    rho_m: float = Field(
+        default=_DEFAULT.rho_m,
+        gt=0.0,
+        lt=1.0,
+        description="Fraction of R above which a link costs.",
+    )
+    c_max: float = Field(
+        default=_DEFAULT.c_max, gt=0.0, description="Cost slope of a stretched link."
+    )
+    alpha: float = Field(
+        default=_DEFAULT.alpha, gt=0.0, lt=1.0, description="Threshold of the risk score P>(alpha)."
+    )
+    p: float = Field(
+        default=_DEFAULT.p,
+        ge=0.0,
+        le=1.0,
+        description="A candidate link is added when its confidence score is >= 1 - p.",
+    )
+    diameter_bound: int = Field(
+        default=_DEFAULT.diameter_bound,
+        ge=1,
+        description="Largest admissible hop diameter after deletion [tau_D].",
+    )
+    cost_threshold: float = Field(
+        default=_DEFAULT.cost_threshold,
+        ge=0.0,
+        description="Links costing at least this are deletion candidates [c_bar].",
+    )
+    budget_margin: float = Field(
+        default=_DEFAULT.budget_margin,
+        ge=0.0,
+        description="Safety margin subtracted from the budget.",
+    )
+    budget: float | None = Field(
+        default=None,
+        ge=0.0,
+        allow_inf_nan=True,
+        description="Total cost budget [C], >= 0; null (or +Infinity) for no budget.",
+    )
+
+    @field_validator("budget")
+    @classmethod
+    def _no_budget(cls, value: float | None) -> float | None:
+        # +inf is the core's "no budget"; keep one spelling so hashes agree.
+        return None if value is not None and math.isinf(value) else value
+
+
+class Problem(StrictModel):
+    """One decision period: nodes, base and candidate links, central node, regions."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [PROBLEM]})
+
+    nodes: list[NodeId] = Field(min_length=1, description="Node labels, each once.")
+    links: list[Link] = Field(description="Base links E; the graph they form must be connected.")
+    candidate_links: list[Link] = Field(
+        default_factory=list, description="Links the central node may add (E_f is chosen here)."
+    )
+    central_node: NodeId = Field(description="The current central node.")
+    regions: list[Region] = Field(
+        description="One position region per node, in the order of ``nodes``."
+    )
+    parameters: Parameters = Field(default_factory=Parameters)
+
+
+def to_core(problem: Problem) -> dict[str, Any]:
+    """The core's dict form of a validated problem (planar points get no ``z``).
+
+    A team is 3-D as soon as one point has ``z``; the others then get ``z = 0``, since
+    the core reads the dimension from the first region.
+    """
+    data = problem.model_dump(exclude_none=True)
+    regions = data["regions"]
+    centres = [ball["centre"] for r in regions for ball in (r["balls"] if "balls" in r else (r,))]
+    with_z = sum("z" in c for c in centres)
+    if 0 < with_z < len(centres):
+        for c in centres:
+            c.setdefault("z", 0.0)
+    return data

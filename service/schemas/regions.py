@@ -1,0 +1,87 @@
+"""Request and response of ``/v1/regions``: position regions from timestamped reports.
+
+The central node knows its own position exactly and holds, for every other node, the
+latest report ``(position, timestamp)`` of its table. From the report ages, the hop delays
+along the base links and the estimator constants, the core builds one region per node
+(:func:`solvers.regions.estimate_regions`). The answer lists the regions in the order of
+``nodes`` and in the shape ``problem.regions`` takes, so it can be sent on unchanged.
+
+Examples
+--------
+>>> from service.schemas.examples import REGIONS_REQUEST
+>>> RegionsRequest.model_validate(REGIONS_REQUEST).estimator.gain
+1.0
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import ConfigDict, Field
+
+from .common import Link, NodeId, Point, Region, StrictModel
+from .examples import REGIONS_REQUEST, REGIONS_RESPONSE
+from .meta import Provenance, ResponseModel
+
+__all__ = ["EstimatorConstants", "RegionsRequest", "RegionsResponse", "Report"]
+
+_Delay = Annotated[float, Field(ge=0.0)]
+
+
+class Report(StrictModel):
+    """Where a node was (``position``) at ``timestamp``, as the central node's table holds it."""
+
+    model_config = ConfigDict(
+        json_schema_extra={"examples": [{"position": {"x": 2.0, "y": 0.0}, "timestamp": 9.5}]}
+    )
+
+    position: Point
+    timestamp: float = Field(description="Time of the report; not after ``now``.")
+
+
+class EstimatorConstants(StrictModel):
+    """Constants of the estimator (Assumption 1, the medium and the radius)."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [REGIONS_REQUEST["estimator"]]})
+
+    gain: float = Field(gt=0.5, description="Feedback gain lambda of Assumption 1, > 1/2.")
+    disturbance_bound: float = Field(ge=0.0, description="Disturbance bound d_M, >= 0.")
+    signal_speed: float = Field(gt=0.0, description="Speed v of the communication medium, > 0.")
+    communication_radius: float = Field(gt=0.0, description="Communication radius R, > 0.")
+
+
+class RegionsRequest(StrictModel):
+    """The central node's view: its position, the report table, the base links, the delays."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [REGIONS_REQUEST]})
+
+    nodes: list[NodeId] = Field(min_length=1, description="Node labels, each once.")
+    central_node: NodeId
+    central_position: Point = Field(description="Exact position of the central node now.")
+    now: float = Field(description="Current time, in the clock of the timestamps.")
+    reports: dict[str, Report] = Field(
+        description="Latest report of every node but the central node, keyed by the node "
+        "label as a string (JSON object keys are strings)."
+    )
+    links: list[Link] = Field(description="Base links (the paths the reports travel).")
+    hop_delay: _Delay | list[_Delay] = Field(
+        description="One-hop delay (s) of every link, or one per link in the order of ``links``."
+    )
+    estimator: EstimatorConstants
+    shrink: bool = Field(default=False, description="Shrink regions using the kept links' radius.")
+    shrink_rounds: int = Field(default=1, ge=1, le=16, description="Rounds of shrinking.")
+    on_inconsistent: Literal["fallback", "raise"] = Field(
+        default="fallback",
+        description="When reports contradict the premises (an empty region): keep the "
+        "Theorem 1 ball ('fallback') or reject the request ('raise').",
+    )
+
+
+class RegionsResponse(ResponseModel):
+    """One region per node, in the order of ``nodes``."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [REGIONS_RESPONSE]})
+
+    nodes: list[NodeId]
+    regions: list[Region]
+    provenance: Provenance

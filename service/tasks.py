@@ -1,0 +1,118 @@
+"""The functions the solver workers run: plain dicts in, plain dicts out.
+
+Nothing here sees a pydantic object: the server validates a request, turns it into the
+core's dict form and sends that across the process boundary; the worker rebuilds the
+problem without validating it again. Every function returns ``{"ok": True, "result": ...}``
+or, for input the core rejects, ``{"ok": False, "error": {"kind", "field", "message"}}``,
+so that no exception has to cross the pipe.
+
+Examples
+--------
+>>> from service.schemas.examples import PROBLEM
+>>> out = solve(PROBLEM, "greedy", {"seed": 0})
+>>> out["ok"], out["result"]["status"], out["result"]["deleted_links"]
+(True, 'FEASIBLE', [['a', 'c'], ['b', 'd']])
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from solvers import InvalidProblemError, TopoctlError, UnknownMethodError, UnknownOptionError
+from solvers import decide as _decide
+from solvers import evaluate as _evaluate
+from solvers.graph import UNREACHABLE
+from solvers.interchange import decision_to_dict, problem_from_dict, region_to_dict
+from solvers.regions import estimate_regions
+from solvers.reports import EstimatorParameters, Report
+
+__all__ = ["error_of", "evaluate", "regions", "solve"]
+
+_DIAMETERS = ("diameter_before", "diameter_after_deletion", "diameter_after")
+_NUMBERS = ("cost_before", "cost_after_deletion", "cost_after", "objective", "bound", "gap")
+
+
+def error_of(exc: TopoctlError) -> dict[str, Any]:
+    """The JSON-able description of a core error: its kind, the field path, the message."""
+    if isinstance(exc, InvalidProblemError):
+        return {"kind": "invalid_problem", "field": exc.field, "message": str(exc)}
+    if isinstance(exc, UnknownOptionError):
+        return {"kind": "unknown_option", "field": f"options.{exc.option}", "message": str(exc)}
+    if isinstance(exc, UnknownMethodError):
+        return {"kind": "unknown_method", "field": "method", "message": str(exc)}
+    return {"kind": "invalid_input", "field": "", "message": str(exc)}
+
+
+def _finite_or_none(value: Any) -> Any:
+    return None if isinstance(value, float) and not math.isfinite(value) else value
+
+
+def solve(problem: Mapping[str, Any], method: str, options: Mapping[str, Any]) -> dict[str, Any]:
+    """Decide a problem (already validated by the server) with ``method`` and ``options``."""
+    try:
+        decision = _decide(problem_from_dict(problem), method, **options, validate=False)
+    except TopoctlError as exc:
+        return {"ok": False, "error": error_of(exc)}
+    out = decision_to_dict(decision)
+    for key in _DIAMETERS:
+        if out[key] >= UNREACHABLE:
+            out[key] = None
+    for key in _NUMBERS:
+        out[key] = _finite_or_none(out[key])
+    return {"ok": True, "result": out}
+
+
+def evaluate(
+    problem: Mapping[str, Any],
+    deleted_links: Sequence[Sequence[Any]],
+    added_links: Sequence[Sequence[Any]],
+    options: Mapping[str, Any],
+) -> dict[str, Any]:
+    """Score the proposed decision (E_d, E_f); proposed links are checked here."""
+    try:
+        ev = _evaluate(
+            problem_from_dict(problem),
+            [(e[0], e[1]) for e in deleted_links],
+            [(e[0], e[1]) for e in added_links],
+            **options,
+        )
+    except TopoctlError as exc:
+        return {"ok": False, "error": error_of(exc)}
+    out = dataclasses.asdict(ev)
+    out["violations"] = list(ev.violations)
+    for key in _NUMBERS[:3]:
+        out[key] = _finite_or_none(out[key])
+    return {"ok": True, "result": out}
+
+
+def regions(payload: Mapping[str, Any]) -> dict[str, Any]:
+    """Build every node's region from the central node's report table.
+
+    ``payload`` uses node indices: ``central_node``, ``central_position`` (a coordinate
+    list), ``now``, ``reports`` ``{index: [coordinates, timestamp]}``, ``links`` (index
+    pairs), ``hop_delay`` (a number or one per link), ``estimator`` (the four constants),
+    ``shrink``, ``shrink_rounds``, ``on_inconsistent`` and ``n_nodes``.
+    """
+    try:
+        table = {int(i): Report(pos, ts) for i, (pos, ts) in payload["reports"].items()}
+        found = estimate_regions(
+            payload["central_node"],
+            payload["central_position"],
+            table,
+            np.asarray(payload["links"], dtype=np.int64).reshape(-1, 2),
+            payload["now"],
+            EstimatorParameters(**payload["estimator"]),
+            payload["hop_delay"],
+            shrink=payload["shrink"],
+            n_nodes=payload["n_nodes"],
+            shrink_rounds=payload["shrink_rounds"],
+            on_inconsistent=payload["on_inconsistent"],
+        )
+    except TopoctlError as exc:
+        return {"ok": False, "error": error_of(exc)}
+    return {"ok": True, "result": [region_to_dict(r) for r in found]}

@@ -1,0 +1,312 @@
+"""Every endpoint of the HTTP service against the real server (uvicorn on loopback).
+
+References are the decision core called in-process with the same input: the service must
+hand back exactly what the core decides, estimates and evaluates.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import time
+from importlib import metadata
+from typing import Any
+
+import httpx
+import pytest
+
+from service.schemas.examples import DECISION_REQUEST, EVALUATE_REQUEST, PROBLEM, REGIONS_REQUEST
+from solvers import METHODS, decide, evaluate, method_options
+from solvers.examples import example_problem, random_problem
+from solvers.interchange import problem_from_dict, problem_to_dict, region_to_dict
+from solvers.regions import EstimatorParameters, ReportTable, estimate_regions
+
+JSON = {"content-type": "application/json"}
+
+
+def post(url: str, path: str, payload: Any, timeout: float = 30.0) -> httpx.Response:
+    """POST ``payload`` serialised by Python's json (which writes inf/NaN as literals)."""
+    return httpx.post(f"{url}{path}", content=json.dumps(payload), headers=JSON, timeout=timeout)
+
+
+def without_timings(body: dict[str, Any]) -> dict[str, Any]:
+    out = copy.deepcopy(body)
+    out.pop("timings")
+    return out
+
+
+# --- decisions -------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("method", ["greedy", "mst", "mst_diameter"])
+def test_decision_matches_the_core(live_server: str, method: str) -> None:
+    problem = example_problem()
+    r = post(live_server, "/v1/decisions", {"problem": problem_to_dict(problem), "method": method})
+    assert r.status_code == 200, r.text
+    body = r.json()
+    ref = decide(problem, method)
+    assert body["status"] == ref.status.value
+    assert [tuple(e) for e in body["deleted_links"]] == list(ref.deleted_links)
+    assert [tuple(e) for e in body["added_links"]] == list(ref.added_links)
+    assert body["central_node"] == ref.central_node
+    assert body["fallback_central_node"] == ref.fallback_central_node
+    assert body["cost_after_deletion"] == pytest.approx(ref.cost_after_deletion, rel=1e-12)
+    assert body["diameter_after_deletion"] == ref.diameter_after_deletion
+    assert body["options"] == {k: v for k, v in ref.options.items()}
+    assert body["provenance"]["method"] == method
+    assert body["provenance"]["seed"] == 0
+    assert body["timings"]["wall"] >= body["timings"]["total"] > 0
+
+
+def test_decision_example_and_string_labels(live_server: str) -> None:
+    r = post(live_server, "/v1/decisions", DECISION_REQUEST)
+    assert r.status_code == 200, r.text
+    body = r.json()
+    ref = decide(problem_from_dict(PROBLEM), "greedy", seed=0, candidate_order="cost")
+    assert [tuple(e) for e in body["deleted_links"]] == list(ref.deleted_links)
+    assert body["central_node"] == ref.central_node == "b"
+
+
+def test_core_dict_with_infinite_budget_is_a_valid_body(live_server: str) -> None:
+    # problem_to_dict writes budget=inf, which Python's json sends as the literal Infinity.
+    data = problem_to_dict(example_problem())
+    assert data["parameters"]["budget"] == float("inf")
+    r = post(live_server, "/v1/decisions", {"problem": data})
+    assert r.status_code == 200, r.text
+    assert r.json()["budget_met"] is True
+
+
+def test_same_input_and_seed_same_answer(live_server: str) -> None:
+    options = {"score_method": "montecarlo", "score_samples": 64, "seed": 11}
+    request: dict[str, Any] = {
+        "problem": problem_to_dict(random_problem(25, seed=4)[0]),
+        "method": "greedy",
+        "options": options,
+    }
+    first, second = (post(live_server, "/v1/decisions", request).json() for _ in range(2))
+    assert without_timings(first) == without_timings(second)
+    other = post(live_server, "/v1/decisions", {**request, "options": {**options, "seed": 12}})
+    assert other.status_code == 200
+    assert other.json()["provenance"]["input_hash"] != first["provenance"]["input_hash"]
+    # Defaults written out explicitly describe the same computation, hence the same hash.
+    plain = post(live_server, "/v1/decisions", {"problem": request["problem"]}).json()
+    explicit = post(
+        live_server,
+        "/v1/decisions",
+        {"problem": request["problem"], "method": "greedy", "options": {"seed": 0}},
+    ).json()
+    assert plain["provenance"]["input_hash"] == explicit["provenance"]["input_hash"]
+
+
+def test_milp_time_limit_is_a_status(live_server: str) -> None:
+    problem, _ = random_problem(150, seed=3)
+    start = time.perf_counter()
+    r = post(
+        live_server,
+        "/v1/decisions",
+        {"problem": problem_to_dict(problem), "method": "milp", "options": {"time_limit": 1.0}},
+    )
+    elapsed = time.perf_counter() - start
+    assert r.status_code == 200, r.text
+    body = r.json()
+    assert body["status"] in ("OPTIMAL", "FEASIBLE", "NO_SOLUTION_FOUND")
+    if body["status"] != "OPTIMAL":
+        assert body["limit"] == "TIME"
+    assert body["options"]["time_limit"] == 1.0
+    assert elapsed < 2.0  # the issue's requirement: a 1 s limit answers within 2 s
+
+
+def test_time_limit_is_capped_by_the_server(live_server: str) -> None:
+    r = post(
+        live_server,
+        "/v1/decisions",
+        {"problem": PROBLEM, "method": "milp", "options": {"time_limit": 1e6}},
+    )
+    assert r.status_code == 200, r.text
+    assert r.json()["options"]["time_limit"] == 120.0  # max_time_limit
+
+
+# --- batch -----------------------------------------------------------------------------------
+
+
+def test_batch_one_bad_item_does_not_sink_the_others(live_server: str) -> None:
+    bad = copy.deepcopy(DECISION_REQUEST)
+    bad["problem"]["links"].append(["a", "zz"])
+    mst = {**DECISION_REQUEST, "method": "mst", "options": {}}
+    items = [DECISION_REQUEST, bad, mst, {"problem": 5}]
+    r = post(live_server, "/v1/decisions/batch", {"items": items})
+    assert r.status_code == 200, r.text
+    results = r.json()["items"]
+    assert [x["index"] for x in results] == [0, 1, 2, 3]
+    assert [x["status_code"] for x in results] == [200, 422, 200, 422]
+    alone = post(live_server, "/v1/decisions", DECISION_REQUEST).json()
+    assert without_timings(results[0]["decision"]) == without_timings(alone)
+    assert results[2]["decision"]["method"] == "mst"
+    assert results[1]["decision"] is None
+    assert results[1]["detail"][0]["loc"] == ["body", "items", 1, "problem", "links", 5]
+    assert "zz" in results[1]["detail"][0]["msg"]
+    assert results[3]["detail"][0]["loc"][:4] == ["body", "items", 3, "problem"]
+
+
+# --- evaluate --------------------------------------------------------------------------------
+
+
+def test_evaluate_matches_the_core(live_server: str) -> None:
+    r = post(live_server, "/v1/decisions/evaluate", EVALUATE_REQUEST)
+    assert r.status_code == 200, r.text
+    body = r.json()
+    ref = evaluate(problem_from_dict(PROBLEM), [("a", "c")], [], seed=0)
+    for key in ("cost_before", "cost_after_deletion", "cost_after"):
+        assert body[key] == pytest.approx(getattr(ref, key), rel=1e-12)
+    for key in ("diameter_after_deletion", "central_node", "budget_met", "feasible"):
+        assert body[key] == getattr(ref, key)
+    assert body["provenance"]["method"] == "evaluate"
+
+
+def test_evaluate_confirms_the_service_decision(live_server: str) -> None:
+    problem = problem_to_dict(example_problem())
+    decision = post(live_server, "/v1/decisions", {"problem": problem}).json()
+    r = post(
+        live_server,
+        "/v1/decisions/evaluate",
+        {
+            "problem": problem,
+            "deleted_links": decision["deleted_links"],
+            "added_links": decision["added_links"],
+        },
+    )
+    assert r.status_code == 200, r.text
+    ev = r.json()
+    assert ev["feasible"] is True and ev["violations"] == []
+    assert ev["cost_after_deletion"] == pytest.approx(decision["cost_after_deletion"], rel=1e-12)
+    assert ev["cost_after"] == pytest.approx(decision["cost_after"], rel=1e-12)
+    assert ev["diameter_after"] == decision["diameter_after"]
+    assert ev["central_node"] == decision["central_node"]
+
+
+def test_evaluate_names_a_bad_proposed_link(live_server: str) -> None:
+    request = {**EVALUATE_REQUEST, "deleted_links": [["a", "b"], ["a", "d"]]}
+    r = post(live_server, "/v1/decisions/evaluate", request)
+    assert r.status_code == 422
+    detail = r.json()["detail"][0]
+    assert detail["loc"] == ["body", "deleted_links", 1]  # a-d is a candidate, not a base link
+    assert "base link" in detail["msg"]
+
+
+# --- regions ---------------------------------------------------------------------------------
+
+
+def test_regions_match_the_estimator_and_chain_into_a_decision(live_server: str) -> None:
+    r = post(live_server, "/v1/regions", REGIONS_REQUEST)
+    assert r.status_code == 200, r.text
+    body = r.json()
+    table = ReportTable(0)
+    table.record(1, [2.0, 0.0], 9.5)
+    table.record(2, [4.0, 0.0], 9.0)
+    ref = estimate_regions(
+        0, [0.0, 0.0], table, [[0, 1], [1, 2]], 10.0, EstimatorParameters(1.0, 0.1, 4.0, 3.0), 0.5
+    )
+    assert body["nodes"] == ["c", "r1", "r2"]
+    assert body["regions"] == [region_to_dict(x) for x in ref]
+    assert "z" not in body["regions"][0]["centre"]  # planar team, planar answer
+    problem = {
+        "nodes": body["nodes"],
+        "links": REGIONS_REQUEST["links"],
+        "central_node": "c",
+        "regions": body["regions"],
+        "parameters": {"communication_radius": 3.0},
+    }
+    decision = post(live_server, "/v1/decisions", {"problem": problem})
+    assert decision.status_code == 200, decision.text
+    assert decision.json()["status"] == "FEASIBLE"
+
+
+def test_regions_in_3d_with_per_link_delays_and_shrink(live_server: str) -> None:
+    request = copy.deepcopy(REGIONS_REQUEST)
+    request["central_position"]["z"] = 1.0
+    request["hop_delay"] = [0.5, 0.25]
+    request["shrink"] = True
+    r = post(live_server, "/v1/regions", request)
+    assert r.status_code == 200, r.text
+    table = ReportTable(0)
+    table.record(1, [2.0, 0.0, 0.0], 9.5)
+    table.record(2, [4.0, 0.0, 0.0], 9.0)
+    ref = estimate_regions(
+        0,
+        [0.0, 0.0, 1.0],
+        table,
+        [[0, 1], [1, 2]],
+        10.0,
+        EstimatorParameters(1.0, 0.1, 4.0, 3.0),
+        [0.5, 0.25],
+        shrink=True,
+    )
+    assert r.json()["regions"] == [region_to_dict(x) for x in ref]
+
+
+def test_regions_name_a_report_from_the_future(live_server: str) -> None:
+    request = copy.deepcopy(REGIONS_REQUEST)
+    request["reports"]["r2"]["timestamp"] = 11.0
+    r = post(live_server, "/v1/regions", request)
+    assert r.status_code == 422
+    assert r.json()["detail"][0]["loc"] == ["body", "reports", "r2", "timestamp"]
+    request = copy.deepcopy(REGIONS_REQUEST)
+    del request["reports"]["r1"]
+    r = post(live_server, "/v1/regions", request)
+    assert r.status_code == 422
+    assert r.json()["detail"][0]["loc"] == ["body", "reports"]
+    assert "'r1'" in r.json()["detail"][0]["msg"]
+
+
+# --- methods, health, version ----------------------------------------------------------------
+
+
+def test_methods_list_the_registry(live_server: str) -> None:
+    r = httpx.get(f"{live_server}/v1/methods")
+    assert r.status_code == 200
+    methods = {m["name"]: m for m in r.json()["methods"]}
+    assert list(methods) == list(METHODS)
+    for name, info in methods.items():
+        specs = method_options(name)
+        assert [o["name"] for o in info["options"]] == [n for n in specs if n != "validate"]
+        assert info["time_limit"] == ("time_limit" in specs)
+        for option in info["options"]:
+            spec = specs[option["name"]]
+            assert option["choices"] == (None if spec.choices is None else list(spec.choices))
+            assert option["minimum"] == spec.minimum
+            if option["name"] != "time_limit":
+                assert option["default"] == spec.default
+    milp = {o["name"]: o for o in methods["milp"]["options"]}
+    assert milp["time_limit"]["default"] == 10.0 and milp["time_limit"]["maximum"] == 120.0
+    assert milp["tree"]["type"] == "boolean"
+
+
+def test_health_and_version(live_server: str) -> None:
+    live = httpx.get(f"{live_server}/v1/health/live")
+    assert live.status_code == 200 and live.json() == {"status": "alive"}
+    ready = httpx.get(f"{live_server}/v1/health/ready")
+    assert ready.status_code == 200
+    assert ready.json()["status"] == "ready" and ready.json()["pool_size"] == 2
+    version = httpx.get(f"{live_server}/v1/version").json()
+    assert version["api"] == "v1"
+    for package in ("numpy", "scipy", "fastapi", "pydantic", "cvxpy"):
+        assert version["versions"][package] == metadata.version(package)
+
+
+def test_operation_ids_are_clean(live_server: str) -> None:
+    doc = httpx.get(f"{live_server}/openapi.json").json()
+    ids = {op["operationId"] for path in doc["paths"].values() for op in path.values()}
+    assert ids == {
+        "create_decision",
+        "create_decision_batch",
+        "evaluate_decision",
+        "build_regions",
+        "list_methods",
+        "health_live",
+        "health_ready",
+        "get_version",
+    }
+    batch = doc["components"]["schemas"]["DecisionBatchRequest"]["properties"]["items"]
+    assert batch["items"] == {"$ref": "#/components/schemas/DecisionRequest"}
+    for code in ("413", "422", "503"):
+        assert code in doc["paths"]["/v1/decisions"]["post"]["responses"]

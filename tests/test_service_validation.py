@@ -1,0 +1,356 @@
+"""Validation at the edge, size limits, saturation and the hard deadline, on real servers.
+
+Every bad input must be a 422 in FastAPI's shape naming the field in ``loc``; sizes over
+the limits are 413; a full pool is 503 with Retry-After; a solve that overruns its hard
+deadline is a 200 with NO_SOLUTION_FOUND / TIME, and the server keeps serving.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import threading
+import time
+from collections.abc import Callable, Iterator
+from typing import Any
+
+import httpx
+import pytest
+
+from service.schemas.examples import DECISION_REQUEST, PROBLEM, REGIONS_REQUEST
+from solvers.examples import random_problem
+from solvers.interchange import problem_to_dict
+from tests.live_server import running_server
+
+JSON = {"content-type": "application/json"}
+BODY = ["body"]
+PB = ["body", "problem"]
+
+TIGHT = {
+    "TOPOCTL_POOL_SIZE": "1",
+    "TOPOCTL_MAX_QUEUE": "0",
+    "TOPOCTL_MAX_BODY_BYTES": "1000000",
+    "TOPOCTL_MAX_NODES": "200",
+    "TOPOCTL_MAX_BATCH": "3",
+    "TOPOCTL_DEADLINE_MARGIN": "0.001",
+    "TOPOCTL_RETRY_AFTER": "2",
+}
+
+
+@pytest.fixture(scope="module")
+def tight_server() -> Iterator[str]:
+    """One solver slot, no waiting line, small limits and a tiny deadline margin."""
+    with running_server(TIGHT) as url:
+        yield url
+
+
+def post(url: str, path: str, payload: Any, timeout: float = 30.0) -> httpx.Response:
+    return httpx.post(f"{url}{path}", content=json.dumps(payload), headers=JSON, timeout=timeout)
+
+
+def request_with(edit: Callable[[dict[str, Any]], None]) -> dict[str, Any]:
+    request = copy.deepcopy(DECISION_REQUEST)
+    edit(request)
+    return request
+
+
+def assert_422(response: httpx.Response, loc: list[Any], fragment: str = "") -> dict[str, Any]:
+    """A 422 in FastAPI's shape whose first error is at ``loc`` and mentions ``fragment``."""
+    assert response.status_code == 422, response.text
+    detail = response.json()["detail"]
+    assert isinstance(detail, list) and detail
+    assert all({"loc", "msg", "type"} <= set(d) for d in detail)
+    first: dict[str, Any] = detail[0]
+    assert first["loc"] == loc, detail
+    assert fragment.lower() in first["msg"].lower(), first["msg"]
+    return first
+
+
+def _disjoint_balls(r: dict[str, Any]) -> None:
+    r["problem"]["regions"][3] = {
+        "kind": "ball_intersection",
+        "balls": [
+            {"centre": {"x": 0.5, "y": 0.6}, "radius": 0.1},
+            {"centre": {"x": 5.0, "y": 0.6}, "radius": 0.1},
+        ],
+    }
+
+
+def _isolated_node(r: dict[str, Any]) -> None:
+    r["problem"]["nodes"].append("e")
+    r["problem"]["regions"].append({"kind": "ball", "centre": {"x": 3, "y": 3}, "radius": 0.1})
+
+
+CASES: dict[str, tuple[Callable[[dict[str, Any]], None], list[Any], str]] = {
+    "unknown node in a link": (
+        lambda r: r["problem"]["links"].append(["a", "q"]),
+        [*PB, "links", 5],
+        "unknown node 'q'",
+    ),
+    "self-loop": (lambda r: r["problem"]["links"].append(["c", "c"]), [*PB, "links", 5], "self"),
+    "duplicate link": (
+        lambda r: r["problem"]["links"].append(["b", "a"]),
+        [*PB, "links", 5],
+        "duplicate",
+    ),
+    "duplicate candidate link": (
+        lambda r: r["problem"]["candidate_links"].append(["d", "a"]),
+        [*PB, "candidate_links", 1],
+        "duplicate",
+    ),
+    "NaN coordinate": (
+        lambda r: r["problem"]["regions"][2]["centre"].update(x=float("nan")),
+        [*PB, "regions", 2, "ball", "centre", "x"],
+        "finite",
+    ),
+    "infinite parameter": (
+        lambda r: r["problem"]["parameters"].update(c_max=float("inf")),
+        [*PB, "parameters", "c_max"],
+        "finite",
+    ),
+    "negative radius": (
+        lambda r: r["problem"]["regions"][1].update(radius=-0.1),
+        [*PB, "regions", 1, "ball", "radius"],
+        "greater than or equal",
+    ),
+    "empty region": (_disjoint_balls, [*PB, "regions", 3], "empty"),
+    "disconnected base graph": (_isolated_node, [*PB, "links"], "not connected"),
+    "parameter out of range": (
+        lambda r: r["problem"]["parameters"].update(rho_m=1.5),
+        [*PB, "parameters", "rho_m"],
+        "less than 1",
+    ),
+    "diameter bound zero": (
+        lambda r: r["problem"]["parameters"].update(diameter_bound=0),
+        [*PB, "parameters", "diameter_bound"],
+        "greater than or equal to 1",
+    ),
+    "unknown method": (lambda r: r.update(method="simplex"), [*BODY, "method"], "'simplex'"),
+    "unknown option": (
+        lambda r: r["options"].update(colour="red"),
+        [*BODY, "options", "colour"],
+        "extra",
+    ),
+    "option not for this method": (
+        lambda r: r["options"].update(time_limit=1.0),
+        [*BODY, "options", "time_limit"],
+        "'greedy' does not take option 'time_limit'",
+    ),
+    "option value out of range": (
+        lambda r: r["options"].update(score_samples=0),
+        [*BODY, "options", "score_samples"],
+        "greater than or equal to 1",
+    ),
+    "option not among the choices": (
+        lambda r: r["options"].update(candidate_order="random"),
+        [*BODY, "options", "candidate_order"],
+        "'cost' or 'paper'",
+    ),
+    "extra field in the problem": (
+        lambda r: r["problem"].update(colour="red"),
+        [*PB, "colour"],
+        "extra",
+    ),
+    "extra field in the request": (lambda r: r.update(priority=1), [*BODY, "priority"], "extra"),
+    "extra coordinate": (
+        lambda r: r["problem"]["regions"][0]["centre"].update(w=1.0),
+        [*PB, "regions", 0, "ball", "centre", "w"],
+        "extra",
+    ),
+    "unknown region kind": (
+        lambda r: r["problem"]["regions"][0].update(kind="box"),
+        [*PB, "regions", 0],
+        "'ball', 'ball_intersection'",
+    ),
+    "region count differs from node count": (
+        lambda r: r["problem"]["regions"].pop(),
+        [*PB, "regions"],
+        "one region per node",
+    ),
+    "duplicate node": (
+        lambda r: r["problem"]["nodes"].__setitem__(3, "a"),
+        [*PB, "nodes", 3],
+        "dup",
+    ),
+    "unknown central node": (
+        lambda r: r["problem"].update(central_node="z"),
+        [*PB, "central_node"],
+        "unknown node",
+    ),
+    "number given as a string": (
+        lambda r: r["problem"]["regions"][0].update(radius="0.1"),
+        [*PB, "regions", 0, "ball", "radius"],
+        "valid number",
+    ),
+    "link with three ends": (
+        lambda r: r["problem"]["links"][0].append("c"),
+        [*PB, "links", 0],
+        "at most 2",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_bad_decision_request_is_422_naming_the_field(live_server: str, case: str) -> None:
+    edit, loc, fragment = CASES[case]
+    assert_422(post(live_server, "/v1/decisions", request_with(edit)), loc, fragment)
+
+
+def test_nan_sent_as_the_raw_literal(live_server: str) -> None:
+    text = json.dumps(DECISION_REQUEST).replace('"radius": 0.05', '"radius": NaN', 1)
+    assert "NaN" in text
+    r = httpx.post(f"{live_server}/v1/decisions", content=text, headers=JSON)
+    assert_422(r, [*PB, "regions", 0, "ball", "radius"], "finite")
+    text = json.dumps(DECISION_REQUEST).replace('"rho_m": 0.6', '"rho_m": -Infinity')
+    r = httpx.post(f"{live_server}/v1/decisions", content=text, headers=JSON)
+    assert_422(r, [*PB, "parameters", "rho_m"], "finite")
+
+
+def test_malformed_json_is_422(live_server: str) -> None:
+    r = httpx.post(f"{live_server}/v1/decisions", content=b'{"problem": ', headers=JSON)
+    assert r.status_code == 422
+    assert r.json()["detail"][0]["type"] == "json_invalid"
+
+
+def test_evaluate_and_regions_validate_too(live_server: str) -> None:
+    bad = {"problem": request_with(lambda r: r["problem"]["links"].append(["a", "a"]))["problem"]}
+    assert_422(post(live_server, "/v1/decisions/evaluate", bad), [*PB, "links", 5], "self")
+    opts = {"problem": PROBLEM, "options": {"candidate_order": "cost"}}
+    assert_422(
+        post(live_server, "/v1/decisions/evaluate", opts), [*BODY, "options", "candidate_order"]
+    )
+    regions = copy.deepcopy(REGIONS_REQUEST)
+    regions["estimator"]["gain"] = 0.5
+    assert_422(
+        post(live_server, "/v1/regions", regions), [*BODY, "estimator", "gain"], "greater than 0.5"
+    )
+    regions = copy.deepcopy(REGIONS_REQUEST)
+    regions["links"].append(["r1", "ghost"])
+    assert_422(post(live_server, "/v1/regions", regions), [*BODY, "links", 2], "'ghost'")
+    regions = copy.deepcopy(REGIONS_REQUEST)
+    regions["hop_delay"] = [0.5]
+    assert_422(post(live_server, "/v1/regions", regions), [*BODY, "hop_delay"], "1 delays for 2")
+
+
+def test_mixed_planar_and_3d_points_make_a_3d_team(live_server: str) -> None:
+    mixed = request_with(lambda r: r["problem"]["regions"][2]["centre"].update(z=0.5))
+
+    def all_3d(r: dict[str, Any]) -> None:
+        for region in r["problem"]["regions"]:
+            region["centre"].setdefault("z", 0.0)
+
+    explicit = copy.deepcopy(mixed)
+    all_3d(explicit)
+    a, b = (post(live_server, "/v1/decisions", x) for x in (mixed, explicit))
+    assert a.status_code == b.status_code == 200, a.text
+    # Points without z sit at z = 0 of a 3-D team (3-D balls score unlike planar discs).
+    assert a.json()["provenance"]["input_hash"] == b.json()["provenance"]["input_hash"]
+    assert a.json()["cost_before"] == b.json()["cost_before"]
+    planar = post(live_server, "/v1/decisions", DECISION_REQUEST).json()
+    assert a.json()["cost_before"] != planar["cost_before"]
+
+
+# --- sizes -----------------------------------------------------------------------------------
+
+
+def test_body_over_the_limit_is_413(tight_server: str) -> None:
+    big = json.dumps({"problem": {"nodes": list(range(200_000))}}).encode()
+    assert len(big) > 1_000_000
+    r = httpx.post(f"{tight_server}/v1/decisions", content=big, headers=JSON)
+    assert r.status_code == 413 and "1000000 bytes" in r.json()["detail"]
+
+    def chunks() -> Iterator[bytes]:  # no Content-Length: chunked transfer encoding
+        for k in range(0, len(big), 65536):
+            yield big[k : k + 65536]
+
+    r = httpx.post(f"{tight_server}/v1/decisions/batch", content=chunks(), headers=JSON)
+    assert r.request.headers.get("transfer-encoding") == "chunked"
+    assert r.status_code == 413
+    small = json.dumps(DECISION_REQUEST).encode()
+    r = httpx.post(
+        f"{tight_server}/v1/decisions", content=iter([small[:100], small[100:]]), headers=JSON
+    )
+    assert r.status_code == 200, r.text  # a small chunked body goes through whole
+
+
+def test_too_many_nodes_or_items_is_413(tight_server: str) -> None:
+    problem = problem_to_dict(random_problem(201, seed=1)[0])
+    r = post(tight_server, "/v1/decisions", {"problem": problem})
+    assert r.status_code == 413 and "201 nodes" in r.json()["detail"]
+    regions = {**REGIONS_REQUEST, "nodes": list(range(201))}
+    assert post(tight_server, "/v1/regions", regions).status_code == 413
+    r = post(tight_server, "/v1/decisions/batch", {"items": [DECISION_REQUEST] * 4})
+    assert r.status_code == 413 and "at most 3" in r.json()["detail"]
+    r = post(
+        tight_server, "/v1/decisions/batch", {"items": [DECISION_REQUEST, {"problem": problem}]}
+    )
+    assert r.status_code == 200
+    assert [x["status_code"] for x in r.json()["items"]] == [200, 413]
+
+
+# --- saturation and the hard deadline ----------------------------------------------------------
+
+
+def post_when_free(url: str, path: str, payload: Any) -> httpx.Response:
+    """POST, retrying while the single solver slot is busy or being replaced (503)."""
+    deadline = time.monotonic() + 30.0
+    while True:
+        r = post(url, path, payload)
+        if r.status_code != 503 or time.monotonic() > deadline:
+            return r
+        time.sleep(0.05)
+
+
+def _wait_until(predicate: Callable[[], bool], timeout: float = 30.0) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(0.02)
+    return False
+
+
+def test_full_pool_is_503_with_retry_after(tight_server: str) -> None:
+    slow = {
+        "problem": problem_to_dict(random_problem(150, seed=3)[0]),
+        "method": "milp",
+        "options": {"time_limit": 1.5},
+    }
+    answers: list[httpx.Response] = []
+    worker = threading.Thread(
+        target=lambda: answers.append(post_when_free(tight_server, "/v1/decisions", slow))
+    )
+    worker.start()
+    try:
+        busy = _wait_until(lambda: httpx.get(f"{tight_server}/v1/health/ready").json()["busy"] == 1)
+        assert busy
+        r = post(tight_server, "/v1/decisions", DECISION_REQUEST)
+        assert r.status_code == 503
+        assert r.headers["retry-after"] == "2"
+        assert "busy" in r.json()["detail"]
+        batch = post(tight_server, "/v1/decisions/batch", {"items": [DECISION_REQUEST]})
+        assert batch.status_code == 200 and batch.json()["items"][0]["status_code"] == 503
+    finally:
+        worker.join()
+    assert answers[0].status_code == 200
+    assert answers[0].json()["status"] in ("OPTIMAL", "FEASIBLE", "NO_SOLUTION_FOUND")
+
+
+def test_hard_deadline_answers_no_solution_and_the_server_keeps_serving(
+    tight_server: str,
+) -> None:
+    problem = problem_to_dict(random_problem(150, seed=3)[0])
+    # Deadline = time_limit + margin = 2 ms: far less than scoring 150 nodes takes.
+    request = {"problem": problem, "method": "milp", "options": {"time_limit": 0.001}}
+    r = post_when_free(tight_server, "/v1/decisions", request)
+    assert r.status_code == 200, r.text
+    body = r.json()
+    assert (body["status"], body["limit"]) == ("NO_SOLUTION_FOUND", "TIME")
+    assert "deadline" in body["message"]
+    assert body["deleted_links"] == [] and body["added_links"] == []
+    assert body["central_node"] == body["fallback_central_node"] == problem["central_node"]
+    assert body["cost_before"] is None and body["diameter_after"] is None
+    assert body["provenance"]["method"] == "milp"
+    # The overrunning worker was replaced: the next request is served (503 until then).
+    assert post_when_free(tight_server, "/v1/decisions", DECISION_REQUEST).status_code == 200
+    assert httpx.get(f"{tight_server}/v1/health/ready").status_code == 200
