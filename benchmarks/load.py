@@ -17,7 +17,9 @@ The server's memory (RSS and PSS of the uvicorn process and all its descendants,
 solver workers) is sampled every 0.5 s; its start/peak/end and its growth and slope after
 the warm-up are reported, and "flat" is judged on RSS (see ``run_load``). The
 clients share the machine's cores with the server, so their own CPU use is reported too,
-and the whole machine's (machine - client - server = other processes' load during the run).
+and the whole machine's ("other" = machine - client - server: other processes' load during
+the run, which makes it noisy). CPU is also given in milliseconds per request: the clients,
+the server process (HTTP, validation, dispatch) and its children (the solver workers).
 """
 
 from __future__ import annotations
@@ -43,7 +45,15 @@ from urllib.parse import urlsplit
 
 import httpx
 
-__all__ = ["MemorySampler", "PhaseResult", "build_bodies", "main", "run_load", "server_pid"]
+__all__ = [
+    "MemorySampler",
+    "PhaseResult",
+    "build_bodies",
+    "main",
+    "process_tree",
+    "run_load",
+    "server_pid",
+]
 
 TARGETS = {"p50_ms": 5.0, "throughput_rps": 300.0}
 _ACCEPTED = ("OPTIMAL", "FEASIBLE")
@@ -123,10 +133,11 @@ def process_tree(pid: int) -> list[int]:
     return tree
 
 
-def _tree_usage(pid: int) -> tuple[float, float, float]:
-    """(RSS MiB, PSS MiB, CPU seconds) summed over the process tree of ``pid``."""
+def _tree_usage(pid: int) -> tuple[float, float, float, float]:
+    """(RSS MiB, PSS MiB, CPU seconds) summed over the process tree of ``pid``, and the CPU
+    seconds of ``pid`` alone."""
     rss_kib = pss_kib = 0
-    ticks = 0
+    ticks = own = 0
     for member in process_tree(pid):
         with contextlib.suppress(OSError, ValueError, IndexError):
             for line in Path(f"/proc/{member}/status").read_text().splitlines():
@@ -136,8 +147,11 @@ def _tree_usage(pid: int) -> tuple[float, float, float]:
                 if line.startswith("Pss:"):
                     pss_kib += int(line.split()[1])
             stat = Path(f"/proc/{member}/stat").read_text().rsplit(")", 1)[1].split()
-            ticks += int(stat[11]) + int(stat[12])  # utime, stime
-    return rss_kib / 1024, pss_kib / 1024, ticks / os.sysconf("SC_CLK_TCK")
+            used = int(stat[11]) + int(stat[12])  # utime, stime
+            ticks += used
+            own += used if member == pid else 0
+    tck = os.sysconf("SC_CLK_TCK")
+    return rss_kib / 1024, pss_kib / 1024, ticks / tck, own / tck
 
 
 class MemorySampler:
@@ -151,13 +165,15 @@ class MemorySampler:
         self._thread = threading.Thread(target=self._loop, name="memory", daemon=True)
         self._t0 = time.monotonic()
 
-    def cpu_seconds(self) -> float:
-        """CPU seconds used so far by the live processes of the server tree."""
-        return _tree_usage(self.pid)[2]
+    def cpu_seconds(self) -> tuple[float, float]:
+        """CPU seconds used so far by the live processes of the server tree, and by the
+        server process alone (the rest is the solver workers and multiprocessing's
+        helpers)."""
+        return _tree_usage(self.pid)[2:]
 
     def _loop(self) -> None:
         while not self._stop.is_set():
-            rss, pss, _ = _tree_usage(self.pid)
+            rss, pss, _, _ = _tree_usage(self.pid)
             self.samples.append((time.monotonic() - self._t0, rss, pss))
             self._stop.wait(self.interval)
 
@@ -217,6 +233,10 @@ class PhaseResult:
     client_cpu_pct: float = 0.0  # of one core
     server_cpu_pct: float | None = None  # of one core, all server processes together
     machine_cpu_pct: float = 0.0  # of one core, every process on the machine
+    other_cpu_pct: float | None = None  # machine - client - server: a noisy run shows here
+    client_ms_per_request: float = 0.0  # CPU
+    server_main_ms_per_request: float | None = None  # CPU of the uvicorn process
+    server_workers_ms_per_request: float | None = None  # CPU of its children (solvers)
     target_rate_rps: float | None = None
 
 
@@ -323,7 +343,8 @@ def _phase(
     sampler: MemorySampler | None,
 ) -> PhaseResult:
     """Run every client until ``limits`` = (requests, seconds, rate or None) is reached."""
-    cpu0, server0 = time.process_time(), sampler.cpu_seconds() if sampler else 0.0
+    cpu0 = time.process_time()
+    tree0, main0 = sampler.cpu_seconds() if sampler else (0.0, 0.0)
     machine0 = _machine_busy()
     tally = _Tally(*limits, answers)
     async_clients = [c for c in clients if isinstance(c, httpx.AsyncClient)]
@@ -346,8 +367,10 @@ def _phase(
     wall = time.perf_counter() - tally.t0
     cpu = time.process_time() - cpu0
     machine = _machine_busy() - machine0
-    server = sampler.cpu_seconds() - server0 if sampler else 0.0
+    tree1, main1 = sampler.cpu_seconds() if sampler else (0.0, 0.0)
+    server, main = tree1 - tree0, main1 - main0
     ms = sorted(1000 * x for x in tally.latencies)
+    per_request = 1000 / max(tally.sent, 1)  # seconds in total -> ms per request
     result = PhaseResult(
         name=name,
         requests=tally.sent,
@@ -357,6 +380,10 @@ def _phase(
         client_cpu_pct=100 * cpu / wall,
         server_cpu_pct=100 * server / wall if sampler else None,
         machine_cpu_pct=100 * machine / wall,
+        other_cpu_pct=100 * (machine - cpu - server) / wall if sampler else None,
+        client_ms_per_request=cpu * per_request,
+        server_main_ms_per_request=main * per_request if sampler else None,
+        server_workers_ms_per_request=(server - main) * per_request if sampler else None,
         target_rate_rps=limits[2],
     )
     if ms:
@@ -434,14 +461,20 @@ def run_load(url: str, args: argparse.Namespace, pid: int | None) -> dict[str, A
 def print_report(report: dict[str, Any]) -> None:
     """The phases as a table, then memory and the targets."""
     cols = ("phase", "requests", "wall s", "req/s", "p50 ms", "p99 ms", "max ms", "errors",
-            "client CPU %", "server CPU %", "machine CPU %")  # fmt: skip
+            "client CPU %", "server CPU %", "machine CPU %", "other CPU %",
+            "CPU ms/req client", "server main", "workers")  # fmt: skip
     print(" | ".join(cols))
+
+    def num(value: float | None, digits: int = 0) -> str:
+        return "-" if value is None else f"{value:.{digits}f}"
+
     for p in report["phases"]:
-        server = "-" if p["server_cpu_pct"] is None else f"{p['server_cpu_pct']:.0f}"
         row = (p["name"], p["requests"], f"{p['wall_s']:.2f}", f"{p['rate_rps']:.0f}",
                f"{p['p50_ms']:.2f}", f"{p['p99_ms']:.2f}", f"{p['max_ms']:.2f}",
-               sum(p["errors"].values()), f"{p['client_cpu_pct']:.0f}", server,
-               f"{p['machine_cpu_pct']:.0f}")  # fmt: skip
+               sum(p["errors"].values()), num(p["client_cpu_pct"]), num(p["server_cpu_pct"]),
+               num(p["machine_cpu_pct"]), num(p["other_cpu_pct"]),
+               num(p["client_ms_per_request"], 2), num(p["server_main_ms_per_request"], 2),
+               num(p["server_workers_ms_per_request"], 2))  # fmt: skip
         print(" | ".join(str(x) for x in row))
         for kind, count in p["errors"].items():
             print(f"    {count} x {kind}")

@@ -6,8 +6,9 @@
   ``["body", "problem", "regions", 2, "balls", 0, "radius"]``).
 - :class:`EdgeError` carries any other status the edge decides (413 for too many nodes).
 - :class:`~service.pool.PoolBusy` (and a pool that is not running yet) becomes 503 with
-  ``Retry-After``; :class:`~service.pool.WorkerCrashed` and unexpected errors become 500
-  with a JSON body.
+  ``Retry-After``; :class:`~service.pool.WorkerCrashed` (evaluate, regions: a decision
+  turns it into the status NUMERICAL_ERROR) and unexpected errors become 500 with a JSON
+  body.
 
 Examples
 --------

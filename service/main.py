@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import gc
 import logging
 from collections.abc import AsyncIterator
 
@@ -58,6 +59,11 @@ async def _lifespan(api: FastAPI) -> AsyncIterator[None]:
             logger.error("the solver pool did not start: %s", task.exception())
 
     starting.add_done_callback(_report)
+    # Everything imported so far (FastAPI, pydantic, numpy, scipy, the core) lives as long
+    # as the process: exempt it from the garbage collector, whose full collections over
+    # those few hundred thousand objects take ~60 ms each, a latency spike under load.
+    gc.collect()
+    gc.freeze()
     try:
         yield
     finally:

@@ -13,43 +13,51 @@ workers reach about 30 000 calls/s.
 The deadline covers the whole call, waiting included. When it passes, a queued call is
 dropped; a running one has its worker terminated (SIGTERM, SIGKILL after a grace second)
 and replaced in the background, as is a worker that dies by itself (the pipe reports EOF).
-Workers start from multiprocessing's fork server, which imports ``solvers`` and ``cvxpy``
-once, so a replacement is a fork plus the warm-up: about 0.3 s from the crash until the
-slot serves again, against 1.1-1.2 s with "spawn" (a new interpreter re-imports numpy,
-scipy, numba, cvxpy). Most of the remaining time is numba loading its cached kernels on the
-first decision, which happens after the fork: the fork server stays a plain importer, never
-a process that has run a solver. The first start costs the same (about 1.2 s) either way.
+Workers start from multiprocessing's fork server, which imports the ``preload`` modules
+(``solvers``, ``cvxpy``, ``service.tasks``) once, so a replacement is a fork plus the
+warm-up: about 0.3 s from the crash until the slot serves again, against 1.1-1.2 s with
+"spawn". Most of that is numba loading its cached kernels on the first decision, after the
+fork: the fork server stays a plain importer, never a process that has run a solver.
 
-Workers ignore SIGINT (the server owns Ctrl-C and stops the pool), exempt the libraries'
-objects from the garbage collector after warm-up (a full collection over them costs
-~50 ms), and exit by themselves when the server process ends, even mid-solve (a pidfd
-watched by a thread). As with any "spawn"/"forkserver" program, a script that starts a
-pool must guard its entry point with ``if __name__ == "__main__":``.
+The worker loop, the reply protocol and the exceptions live in :mod:`service.pool_worker`
+(re-exported here), the process handles in :mod:`service.pool_process`. As with any
+"spawn"/"forkserver" program, a script that starts a pool must guard its entry point with
+``if __name__ == "__main__":``.
 """
 
 from __future__ import annotations
 
 import asyncio
 import contextlib
-import gc
 import logging
 import math
 import multiprocessing
-import multiprocessing.forkserver as mp_forkserver
-import multiprocessing.resource_tracker as mp_tracker
-import os
 import pickle
-import select
-import signal
-import threading
-import time
-import traceback
 from collections import deque
 from collections.abc import Callable, Sequence
-from multiprocessing.connection import Connection
 from multiprocessing.context import ForkServerContext, SpawnContext
-from multiprocessing.process import BaseProcess
 from typing import Any, TypeVar
+
+from .pool_process import (
+    Job,
+    RemoteTraceback,
+    Worker,
+    own_helpers,
+    reap,
+    start_process,
+    stop_helpers,
+)
+from .pool_worker import (
+    ERROR,
+    OK,
+    READY,
+    DeadlineExceeded,
+    PoolBusy,
+    PoolError,
+    Reply,
+    WorkerCrashed,
+    warm_up,
+)
 
 __all__ = [
     "DeadlineExceeded",
@@ -63,169 +71,7 @@ __all__ = [
 T = TypeVar("T")
 logger = logging.getLogger(__name__)
 
-_OK, _ERROR, _READY = 0, 1, 2
-_KILL_GRACE = 1.0  # seconds between SIGTERM and SIGKILL
 _RESPAWN_DELAYS = (0.1, 0.5, 1.0, 2.0, 5.0)  # back-off while replacements keep failing
-_Reply = tuple[int, Any, str]
-
-
-class PoolError(RuntimeError):
-    """The pool could not run the call (base class of the pool's own errors)."""
-
-
-class PoolBusy(PoolError):
-    """Every solver slot is busy and the waiting line is full: retry later."""
-
-
-class DeadlineExceeded(PoolError):
-    """No result within the hard deadline; the worker running the call was replaced."""
-
-
-class WorkerCrashed(PoolError):
-    """The worker process died while running the call; it was replaced."""
-
-
-class _RemoteTraceback(Exception):
-    """Carries the worker-side traceback as the ``__cause__`` of a re-raised exception."""
-
-    def __init__(self, text: str) -> None:
-        super().__init__(text)
-        self.text = text
-
-    def __str__(self) -> str:
-        return "\n" + self.text
-
-
-def warm_up() -> None:
-    """Import the decision core and run one tiny greedy decision.
-
-    Loads the cached numba kernels and cvxpy in the worker so that the first real request
-    is as fast as the others.
-
-    Examples
-    --------
-    >>> warm_up()
-    """
-    import cvxpy  # noqa: F401
-
-    import solvers
-    from solvers.examples import random_problem
-
-    solvers.decide(random_problem(8, seed=0)[0], "greedy")
-
-
-# ----------------------------------------------------------------------------- worker side
-
-
-def _exit_with_parent(parent_pid: int) -> None:
-    """Exit at once when ``parent_pid`` ends, even while the main thread is solving."""
-    try:
-        fd = os.pidfd_open(parent_pid)
-    except ProcessLookupError:
-        os._exit(0)
-    except OSError:  # no pidfd (old kernel or filtered syscall): poll the pid instead
-        fd = -1
-
-    def watch() -> None:
-        if fd >= 0:
-            select.select([fd], [], [])
-        else:
-            # Not os.getppid(): under the fork server the parent is the fork server, which
-            # itself lives as long as any worker does.
-            with contextlib.suppress(ProcessLookupError):
-                while True:
-                    os.kill(parent_pid, 0)
-                    time.sleep(0.5)
-        os._exit(0)
-
-    threading.Thread(target=watch, name="parent-watch", daemon=True).start()
-
-
-def _portable(exc: BaseException) -> BaseException:
-    """``exc`` if it survives a pickle round trip, else a PoolError describing it."""
-    try:
-        pickle.loads(pickle.dumps(exc))
-    except Exception:
-        return PoolError(f"{type(exc).__name__}: {exc} (the exception could not be pickled)")
-    return exc
-
-
-def _worker_main(conn: Connection, parent_pid: int, warmup: Callable[[], object] | None) -> None:
-    """Body of a worker process: warm up, then answer ``(fn, args)`` requests until told."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    _exit_with_parent(parent_pid)
-    try:
-        if warmup is not None:
-            warmup()
-    except BaseException as exc:
-        conn.send((_ERROR, _portable(exc), traceback.format_exc()))
-        return
-    # The imported libraries hold a few hundred thousand long-lived objects; a full
-    # collection that scans them takes ~50 ms, a latency spike. Exempt them from the GC.
-    gc.collect()
-    gc.freeze()
-    conn.send((_READY, os.getpid(), ""))
-    while True:
-        try:
-            request = conn.recv()
-        except (EOFError, OSError):
-            return  # the server closed its end
-        except BaseException as exc:  # the request arrived whole but did not unpickle here
-            conn.send((_ERROR, _portable(exc), traceback.format_exc()))
-            continue
-        if request is None:
-            return
-        fn, args = request
-        try:
-            reply: _Reply = (_OK, fn(*args), "")
-        except BaseException as exc:
-            reply = (_ERROR, _portable(exc), traceback.format_exc())
-        try:
-            conn.send(reply)
-        except OSError:
-            return  # the server is gone
-        except Exception as exc:  # pickling fails before anything is written
-            error = PoolError(f"the result of {fn!r} could not be pickled: {exc!r}")
-            conn.send((_ERROR, error, traceback.format_exc()))
-
-
-# ----------------------------------------------------------------------------- server side
-
-
-class _Job:
-    """One call: its pickled request, the future of its reply, the worker running it."""
-
-    __slots__ = ("future", "payload", "worker")
-
-    def __init__(self, payload: bytes, future: asyncio.Future[_Reply]) -> None:
-        self.payload = payload
-        self.future = future
-        self.worker: _Worker | None = None
-
-
-class _Worker:
-    """One worker process, its end of the pipe and the job it runs (or its warm-up)."""
-
-    __slots__ = ("conn", "fd", "gone", "job", "pid", "proc")
-
-    def __init__(self, proc: BaseProcess, conn: Connection, job: _Job) -> None:
-        self.proc = proc
-        self.conn = conn
-        self.fd = conn.fileno()
-        self.pid = proc.pid or 0
-        self.job: _Job | None = job
-        self.gone = False
-
-
-def _reap(proc: BaseProcess) -> None:
-    """Terminate ``proc`` (SIGKILL after the grace period) and wait for it (blocking)."""
-    if proc.is_alive():
-        proc.terminate()
-        proc.join(_KILL_GRACE)
-    if proc.is_alive():
-        proc.kill()
-    proc.join()
-    proc.close()
 
 
 class SolverPool:
@@ -269,7 +115,7 @@ class SolverPool:
         max_queue: int,
         *,
         start_method: str = "forkserver",
-        preload: Sequence[str] = ("solvers", "cvxpy"),
+        preload: Sequence[str] = ("solvers", "cvxpy", "service.tasks"),
         warmup: Callable[[], object] | None = warm_up,
         warmup_timeout: float = 120.0,
     ) -> None:
@@ -290,9 +136,9 @@ class SolverPool:
         self._warmup = warmup
         self._warmup_timeout = warmup_timeout
         self._loop: asyncio.AbstractEventLoop | None = None
-        self._workers: set[_Worker] = set()  # alive and warm
-        self._free: deque[_Worker] = deque()
-        self._queue: deque[_Job] = deque()
+        self._workers: set[Worker] = set()  # alive and warm
+        self._free: deque[Worker] = deque()
+        self._queue: deque[Job] = deque()
         self._tasks: set[asyncio.Future[Any]] = set()  # replacements and reaping
         self._failing = 0  # replacements that failed at least once and have not recovered
         self._running = False
@@ -338,16 +184,8 @@ class SolverPool:
         if self._running:
             raise PoolError("the solver pool is already running")
         self._loop = asyncio.get_running_loop()
-        # multiprocessing keeps one fork server and one resource tracker per process; note
-        # whether we launch them, so that stop() leaves no child process behind.
-        server = getattr(mp_forkserver, "_forkserver", None)
-        tracker = getattr(mp_tracker, "_resource_tracker", None)
-        forkserver = isinstance(self._ctx, ForkServerContext)
-        self._own_helpers = (
-            forkserver and getattr(server, "_forkserver_pid", 0) is None,
-            getattr(tracker, "_fd", 0) is None,
-        )
-        if forkserver:
+        self._own_helpers = own_helpers(self._ctx)
+        if isinstance(self._ctx, ForkServerContext):
             self._ctx.set_forkserver_preload(self._preload)
         self._running = True
         results = await asyncio.gather(
@@ -358,7 +196,7 @@ class SolverPool:
             await self.stop()
             raise PoolError(f"{len(errors)} of {self._size} solver workers failed") from errors[0]
         for worker in results:
-            assert isinstance(worker, _Worker)
+            assert isinstance(worker, Worker)
             self._release(worker)
         self._warm = True
 
@@ -383,19 +221,8 @@ class SolverPool:
         while self._tasks:
             await asyncio.gather(*self._tasks, return_exceptions=True)
         self._free.clear()
-        own_server, own_tracker = self._own_helpers
-        self._own_helpers = (False, False)
-        for own, helper in (
-            (own_server, getattr(mp_forkserver, "_forkserver", None)),
-            (own_tracker, getattr(mp_tracker, "_resource_tracker", None)),
-        ):
-            stop_helper = getattr(helper, "_stop", None)
-            if own and stop_helper is not None:
-                # Each waits for its process, which ends once every worker has exited.
-                try:
-                    await asyncio.wait_for(asyncio.to_thread(stop_helper), timeout=10.0)
-                except TimeoutError:
-                    logger.warning("a multiprocessing helper process did not stop in 10 s")
+        own, self._own_helpers = self._own_helpers, (False, False)
+        await stop_helpers(own)
 
     # -- calls ---------------------------------------------------------------------------
 
@@ -435,7 +262,7 @@ class SolverPool:
         if not self._running or self._loop is None:
             raise PoolError("the solver pool is not running")
         end = self._loop.time() + deadline
-        job = _Job(pickle.dumps((fn, args), pickle.HIGHEST_PROTOCOL), self._loop.create_future())
+        job = Job(pickle.dumps((fn, args), pickle.HIGHEST_PROTOCOL), self._loop.create_future())
         if self._free:
             self._send(self._free.popleft(), job)
         elif len(self._queue) >= self._max_queue:
@@ -451,20 +278,20 @@ class SolverPool:
         except asyncio.CancelledError:
             self._abandon(job, "its caller was cancelled")
             raise
-        if kind == _OK:
+        if kind == OK:
             return payload
         if remote_tb:
-            payload.__cause__ = _RemoteTraceback(remote_tb)
+            payload.__cause__ = RemoteTraceback(remote_tb)
         raise payload
 
-    def _send(self, worker: _Worker, job: _Job) -> None:
+    def _send(self, worker: Worker, job: Job) -> None:
         job.worker, worker.job = worker, job
         try:
             worker.conn.send_bytes(job.payload)
         except OSError:  # the worker is gone and its EOF not yet seen
             self._lost(worker)
 
-    def _abandon(self, job: _Job, why: str) -> None:
+    def _abandon(self, job: Job, why: str) -> None:
         """Give up ``job``: drop it from the line, or kill the worker still running it."""
         if job.worker is None:
             with contextlib.suppress(ValueError):
@@ -475,7 +302,7 @@ class SolverPool:
 
     # -- worker management ---------------------------------------------------------------
 
-    def _on_readable(self, worker: _Worker) -> None:
+    def _on_readable(self, worker: Worker) -> None:
         """Called by the event loop when a reply (or EOF) is in ``worker``'s pipe."""
         try:
             data = worker.conn.recv_bytes()
@@ -483,16 +310,16 @@ class SolverPool:
             self._lost(worker)
             return
         try:
-            reply: _Reply = pickle.loads(data)
+            reply: Reply = pickle.loads(data)
         except Exception as exc:  # the whole message was read, so the pipe stays in step
-            reply = (_ERROR, PoolError(f"the worker's reply could not be read: {exc!r}"), "")
+            reply = (ERROR, PoolError(f"the worker's reply could not be read: {exc!r}"), "")
         job, worker.job = worker.job, None
         if job is not None and not job.future.done():
             job.future.set_result(reply)
         if worker in self._workers:  # else it is still warming up: _spawn takes over
             self._release(worker)
 
-    def _release(self, worker: _Worker) -> None:
+    def _release(self, worker: Worker) -> None:
         """Give ``worker`` the first waiting call at once (no task switch), or mark it free."""
         while self._queue and not worker.gone:
             job = self._queue.popleft()
@@ -502,7 +329,7 @@ class SolverPool:
         if not worker.gone:
             self._free.append(worker)
 
-    def _lost(self, worker: _Worker) -> None:
+    def _lost(self, worker: Worker) -> None:
         job, worker.job = worker.job, None
         if job is not None and not job.future.done():
             code = worker.proc.exitcode
@@ -513,7 +340,7 @@ class SolverPool:
             logger.warning("solver worker %d died; replacing it", worker.pid)
         self._discard(worker)
 
-    def _discard(self, worker: _Worker, replace: bool = True) -> None:
+    def _discard(self, worker: Worker, replace: bool = True) -> None:
         """Forget ``worker``, kill and reap it in the background, start a replacement."""
         if worker.gone:
             return
@@ -526,8 +353,8 @@ class SolverPool:
         member = worker in self._workers
         self._workers.discard(worker)
         with contextlib.suppress(ValueError):  # ValueError: the process object is closed
-            worker.proc.terminate()  # free the core now; _reap escalates to SIGKILL
-        self._background(asyncio.to_thread(_reap, worker.proc))
+            worker.proc.terminate()  # free the core now; reap escalates to SIGKILL
+        self._background(asyncio.to_thread(reap, worker.proc))
         if replace and member and self._running:
             self._background(self._replace())
 
@@ -558,33 +385,12 @@ class SolverPool:
             if failed:
                 self._failing -= 1
 
-    async def _spawn(self) -> _Worker:
+    async def _spawn(self) -> Worker:
         """Start one worker and wait for its warm-up; raise PoolError if it fails."""
         loop = asyncio.get_running_loop()
-        conn, child_conn = self._ctx.Pipe(duplex=True)
-        proc = self._ctx.Process(
-            target=_worker_main,
-            args=(child_conn, os.getpid(), self._warmup),
-            name="topoctl-solver",
-            daemon=True,
-        )
-        # Process.start blocks (the fork server's first start imports the preload list).
-        started = loop.run_in_executor(None, proc.start)
-        try:
-            await asyncio.shield(started)
-        except BaseException as exc:
-            if isinstance(exc, asyncio.CancelledError):
-                with contextlib.suppress(BaseException):
-                    await started  # it cannot be cancelled; let it finish, then undo it
-                    await asyncio.to_thread(_reap, proc)
-            child_conn.close()
-            conn.close()
-            if isinstance(exc, Exception):
-                raise PoolError(f"could not start a solver worker: {exc!r}") from exc
-            raise
-        child_conn.close()
-        warm = _Job(b"", loop.create_future())
-        worker = _Worker(proc, conn, warm)
+        proc, conn = await start_process(self._ctx, self._warmup)
+        warm = Job(b"", loop.create_future())
+        worker = Worker(proc, conn, warm)
         loop.add_reader(worker.fd, self._on_readable, worker)
         try:
             async with asyncio.timeout(self._warmup_timeout):
@@ -594,9 +400,9 @@ class SolverPool:
             if isinstance(exc, TimeoutError | PoolError):
                 raise PoolError(f"solver worker {worker.pid} did not warm up: {exc}") from exc
             raise
-        if kind != _READY or not self._running:
+        if kind != READY or not self._running:
             self._discard(worker, replace=False)
-            why = f"failed its warm-up: {payload!r}\n{remote_tb}" if kind != _READY else "stopped"
+            why = f"failed its warm-up: {payload!r}\n{remote_tb}" if kind != READY else "stopped"
             raise PoolError(f"solver worker {worker.pid} {why}")
         self._workers.add(worker)
         return worker

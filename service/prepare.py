@@ -2,8 +2,12 @@
 
 Runs in the server process before anything is queued (pydantic has checked the types):
 the node count against ``max_nodes``, the method's options against the registry, the time
-limit capped and the hard deadline chosen, then the problem rebuilt by the core and
-validated once. The workers rebuild it from the same dict without validating again.
+limit capped and the hard deadline chosen, then the core's problem built from the dict
+form (:func:`service.core_io.problem_of`, which skips the per-point checks pydantic has
+done) and validated by the core's ``validate`` once: node and region counts, unknown nodes,
+self-loops and duplicate links, non-empty intersections, the central node, connectivity.
+The workers rebuild it from the same dict without validating again. When no solver result
+comes back the answer is built here (:func:`deadline_decision`, :func:`crashed_decision`).
 
 Examples
 --------
@@ -23,9 +27,9 @@ from typing import Any
 from solvers import COMMON_OPTIONS, InvalidProblemError, method_options
 from solvers.decide import resolve_options
 from solvers.errors import UnknownOptionError
-from solvers.interchange import problem_from_dict
 
 from .config import Settings
+from .core_io import problem_of
 from .errors import EdgeError, Loc, field_loc
 from .provenance import input_hash, provenance
 from .schemas import DecisionRequest, EvaluateRequest, Problem, ScoringOptions, to_core
@@ -36,10 +40,12 @@ __all__ = [
     "PreparedEvaluation",
     "check_size",
     "core_problem",
+    "crashed_decision",
     "deadline_decision",
     "finish_decision",
     "prepare_decision",
     "prepare_evaluation",
+    "unchanged_decision",
 ]
 
 
@@ -78,7 +84,7 @@ def core_problem(problem: Problem, loc: Loc) -> dict[str, Any]:
     """The core's dict form of ``problem``, validated by the core (errors under ``loc``)."""
     data = to_core(problem)
     try:
-        problem_from_dict(data).validate()
+        problem_of(data).validate()
     except InvalidProblemError as exc:
         raise EdgeError.invalid(
             [*loc, *field_loc(exc.field)], str(exc), "invalid_problem"
@@ -150,8 +156,11 @@ def finish_decision(prepared: PreparedDecision, result: dict[str, Any], wall: fl
     return result
 
 
-def deadline_decision(prepared: PreparedDecision, wall: float) -> dict[str, Any]:
-    """The answer when the hard deadline passed: no change, nothing known, status TIME."""
+def unchanged_decision(
+    prepared: PreparedDecision, wall: float, status: str, limit: str, message: str
+) -> dict[str, Any]:
+    """The answer when no solver result came back: nothing deleted or added, the central
+    node kept, costs and diameters unknown (null)."""
     central = prepared.central_node
     return {
         "deleted_links": [],
@@ -166,10 +175,9 @@ def deadline_decision(prepared: PreparedDecision, wall: float) -> dict[str, Any]
         "diameter_after": None,
         "budget_met": None,
         "method": prepared.method,
-        "status": "NO_SOLUTION_FOUND",
-        "limit": "TIME",
-        "message": f"the hard deadline of {prepared.deadline:g} s passed; the solver was "
-        "stopped and replaced, and the topology is left unchanged",
+        "status": status,
+        "limit": limit,
+        "message": message,
         "objective": None,
         "bound": None,
         "gap": None,
@@ -177,3 +185,24 @@ def deadline_decision(prepared: PreparedDecision, wall: float) -> dict[str, Any]
         "options": prepared.options,
         "provenance": provenance(prepared.digest, prepared.options.get("seed"), prepared.method),
     }
+
+
+def deadline_decision(prepared: PreparedDecision, wall: float) -> dict[str, Any]:
+    """The answer when the hard deadline passed: NO_SOLUTION_FOUND with limit TIME."""
+    message = (
+        f"the hard deadline of {prepared.deadline:g} s passed; the solver was stopped and "
+        "replaced, and the topology is left unchanged"
+    )
+    return unchanged_decision(prepared, wall, "NO_SOLUTION_FOUND", "TIME", message)
+
+
+def crashed_decision(prepared: PreparedDecision, wall: float, why: str) -> dict[str, Any]:
+    """The answer when the solver worker died mid-solve: NUMERICAL_ERROR, limit NONE.
+
+    ``why`` is the pool's account of the crash (the worker's pid and exit code).
+    """
+    message = (
+        f"the solver failed: its worker process died during the solve ({why}) and was "
+        "replaced; the topology is left unchanged"
+    )
+    return unchanged_decision(prepared, wall, "NUMERICAL_ERROR", "NONE", message)

@@ -49,8 +49,15 @@ VERSIONS: dict[str, str] = {
 
 def input_hash(payload: Any) -> str:
     """sha256 (hex) of the canonical JSON of ``payload``: sorted keys, no spaces, UTF-8."""
+    # check_circular=False: the payloads are trees built from validated requests, and the
+    # check costs ~15 % of the encoding on the request path.
     text = json.dumps(
-        payload, sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False
+        payload,
+        sort_keys=True,
+        separators=(",", ":"),
+        ensure_ascii=False,
+        allow_nan=False,
+        check_circular=False,
     )
     return hashlib.sha256(text.encode()).hexdigest()
 

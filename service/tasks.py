@@ -26,15 +26,15 @@ import numpy as np
 from solvers import InvalidProblemError, TopoctlError, UnknownMethodError, UnknownOptionError
 from solvers import decide as _decide
 from solvers import evaluate as _evaluate
-from solvers.graph import UNREACHABLE
-from solvers.interchange import decision_to_dict, problem_from_dict, region_to_dict
+from solvers.interchange import region_to_dict
 from solvers.regions import estimate_regions
 from solvers.reports import EstimatorParameters, Report
 
+from .core_io import decision_of, problem_of
+
 __all__ = ["error_of", "evaluate", "regions", "solve"]
 
-_DIAMETERS = ("diameter_before", "diameter_after_deletion", "diameter_after")
-_NUMBERS = ("cost_before", "cost_after_deletion", "cost_after", "objective", "bound", "gap")
+_COSTS = ("cost_before", "cost_after_deletion", "cost_after")
 
 
 def error_of(exc: TopoctlError) -> dict[str, Any]:
@@ -55,16 +55,10 @@ def _finite_or_none(value: Any) -> Any:
 def solve(problem: Mapping[str, Any], method: str, options: Mapping[str, Any]) -> dict[str, Any]:
     """Decide a problem (already validated by the server) with ``method`` and ``options``."""
     try:
-        decision = _decide(problem_from_dict(problem), method, **options, validate=False)
+        decision = _decide(problem_of(problem), method, **options, validate=False)
     except TopoctlError as exc:
         return {"ok": False, "error": error_of(exc)}
-    out = decision_to_dict(decision)
-    for key in _DIAMETERS:
-        if out[key] >= UNREACHABLE:
-            out[key] = None
-    for key in _NUMBERS:
-        out[key] = _finite_or_none(out[key])
-    return {"ok": True, "result": out}
+    return {"ok": True, "result": decision_of(decision)}
 
 
 def evaluate(
@@ -76,7 +70,7 @@ def evaluate(
     """Score the proposed decision (E_d, E_f); proposed links are checked here."""
     try:
         ev = _evaluate(
-            problem_from_dict(problem),
+            problem_of(problem),
             [(e[0], e[1]) for e in deleted_links],
             [(e[0], e[1]) for e in added_links],
             **options,
@@ -85,7 +79,7 @@ def evaluate(
         return {"ok": False, "error": error_of(exc)}
     out = dataclasses.asdict(ev)
     out["violations"] = list(ev.violations)
-    for key in _NUMBERS[:3]:
+    for key in _COSTS:
         out[key] = _finite_or_none(out[key])
     return {"ok": True, "result": out}
 

@@ -2,21 +2,26 @@
 
 Every bad input must be a 422 in FastAPI's shape naming the field in ``loc``; sizes over
 the limits are 413; a full pool is 503 with Retry-After; a solve that overruns its hard
-deadline is a 200 with NO_SOLUTION_FOUND / TIME, and the server keeps serving.
+deadline is a 200 with NO_SOLUTION_FOUND / TIME, a solver worker killed mid-solve a 200
+with NUMERICAL_ERROR, and the server keeps serving.
 """
 
 from __future__ import annotations
 
 import copy
 import json
+import os
+import signal
 import threading
 import time
 from collections.abc import Callable, Iterator
+from pathlib import Path
 from typing import Any
 
 import httpx
 import pytest
 
+from benchmarks.load import server_pid
 from service.schemas.examples import DECISION_REQUEST, PROBLEM, REGIONS_REQUEST
 from solvers.examples import random_problem
 from solvers.interchange import problem_to_dict
@@ -354,3 +359,66 @@ def test_hard_deadline_answers_no_solution_and_the_server_keeps_serving(
     # The overrunning worker was replaced: the next request is served (503 until then).
     assert post_when_free(tight_server, "/v1/decisions", DECISION_REQUEST).status_code == 200
     assert httpx.get(f"{tight_server}/v1/health/ready").status_code == 200
+
+
+def _children(pid: int) -> list[int]:
+    out: list[int] = []
+    for task in Path(f"/proc/{pid}/task").iterdir():
+        out += [int(c) for c in (task / "children").read_text().split()]
+    return out
+
+
+def solver_workers(url: str) -> list[int]:
+    """Pids of the server's live solver workers: the children of its children (uvicorn ->
+    multiprocessing's fork server -> workers; the resource tracker has no children)."""
+    pid = server_pid(int(url.rsplit(":", 1)[1]))
+    assert pid is not None
+    workers = []
+    for child in _children(pid):
+        for grandchild in _children(child):
+            stat = Path(f"/proc/{grandchild}/stat").read_text().rsplit(")", 1)[1].split()
+            if stat[0] not in ("Z", "X"):
+                workers.append(grandchild)
+    return workers
+
+
+@pytest.mark.parametrize("path", ["/v1/decisions", "/v1/decisions/batch"])
+def test_killed_worker_is_a_numerical_error_and_is_replaced(tight_server: str, path: str) -> None:
+    problem = problem_to_dict(random_problem(150, seed=3)[0])
+    slow = {"problem": problem, "method": "milp", "options": {"time_limit": 20.0}}
+    payload = slow if path == "/v1/decisions" else {"items": [slow]}
+    answers: list[httpx.Response] = []
+    caller = threading.Thread(
+        target=lambda: answers.append(post_when_free(tight_server, path, payload))
+    )
+    caller.start()
+    try:
+        busy = _wait_until(lambda: httpx.get(f"{tight_server}/v1/health/ready").json()["busy"] == 1)
+        assert busy
+        # One slot, and it is busy: no replacement is warming up, so every live worker is
+        # the one running the slow request (or one already being reaped).
+        workers = solver_workers(tight_server)
+        assert workers
+        for pid in workers:
+            os.kill(pid, signal.SIGKILL)
+    finally:
+        caller.join()
+    r = answers[0]
+    assert r.status_code == 200, r.text
+    if path == "/v1/decisions":
+        body = r.json()
+    else:
+        (item,) = r.json()["items"]
+        assert item["status_code"] == 200 and item["detail"] is None
+        body = item["decision"]
+    assert (body["status"], body["limit"]) == ("NUMERICAL_ERROR", "NONE")
+    assert "died" in body["message"] and "replaced" in body["message"]
+    assert body["deleted_links"] == [] and body["added_links"] == []
+    assert body["central_node"] == body["fallback_central_node"] == problem["central_node"]
+    assert body["cost_before"] is None and body["cost_after"] is None
+    assert body["diameter_after"] is None and body["budget_met"] is None
+    assert body["provenance"]["method"] == "milp"
+    assert body["options"]["time_limit"] == 20.0
+    assert post_when_free(tight_server, "/v1/decisions", DECISION_REQUEST).status_code == 200
+    assert _wait_until(lambda: httpx.get(f"{tight_server}/v1/health/ready").status_code == 200)
+    assert all(pid not in solver_workers(tight_server) for pid in workers)

@@ -7,7 +7,7 @@ from typing import Any
 from ..errors import EdgeError, Loc, field_loc
 from ..schemas import ErrorMessage, Problem
 
-__all__ = ["ERRORS", "worker_error"]
+__all__ = ["ERRORS", "WORKER_ERRORS", "worker_error"]
 
 _RETRY_AFTER = {
     "Retry-After": {
@@ -16,14 +16,26 @@ _RETRY_AFTER = {
     }
 }
 
-#: Error answers every solving endpoint declares (422 is added by FastAPI).
+#: Error answers every solving endpoint declares (422 is added by FastAPI). A crashed
+#: solver worker is no 500 for a decision: the answer is 200 with status NUMERICAL_ERROR.
 ERRORS: dict[int | str, dict[str, Any]] = {
     413: {"model": ErrorMessage, "description": "Body too large, or too many nodes or items."},
-    500: {"model": ErrorMessage, "description": "A solver worker crashed (it was replaced)."},
+    500: {"model": ErrorMessage, "description": "An unexpected internal error."},
     503: {
         "model": ErrorMessage,
         "description": "Every solver slot is busy (or the pool is starting): retry later.",
         "headers": _RETRY_AFTER,
+    },
+}
+
+#: The error answers of the endpoints that are not decisions (evaluate, regions): for
+#: them a crashed solver worker is a 500.
+WORKER_ERRORS: dict[int | str, dict[str, Any]] = {
+    **ERRORS,
+    500: {
+        "model": ErrorMessage,
+        "description": "A solver worker crashed (it was replaced), or an unexpected "
+        "internal error.",
     },
 }
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+import logging
 import time
 from typing import Any
 
@@ -15,6 +16,7 @@ from ..errors import EdgeError, pydantic_errors
 from ..pool import DeadlineExceeded, PoolError, SolverPool, WorkerCrashed
 from ..prepare import (
     PreparedDecision,
+    crashed_decision,
     deadline_decision,
     finish_decision,
     prepare_decision,
@@ -31,11 +33,12 @@ from ..schemas import (
     Evaluation,
 )
 from ..schemas.decisions import InvalidItem
-from .common import ERRORS, worker_error
+from .common import ERRORS, WORKER_ERRORS, worker_error
 
 __all__ = ["router"]
 
 router = APIRouter(tags=["decisions"])
+logger = logging.getLogger(__name__)
 
 
 async def _decide(prepared: PreparedDecision, pool: SolverPool, loc: tuple[str | int, ...]) -> Any:
@@ -50,6 +53,11 @@ async def _decide(prepared: PreparedDecision, pool: SolverPool, loc: tuple[str |
         )
     except DeadlineExceeded:
         return deadline_decision(prepared, time.perf_counter() - start)
+    except WorkerCrashed as exc:
+        # A solver failure is a status of the answer, not a server error (the pool has
+        # already started a replacement worker).
+        logger.error("solver worker crashed during a %s decision: %s", prepared.method, exc)
+        return crashed_decision(prepared, time.perf_counter() - start, str(exc))
     if not out["ok"]:
         raise worker_error(out["error"], loc)
     return finish_decision(prepared, out["result"], time.perf_counter() - start)
@@ -89,8 +97,6 @@ async def _batch_item(
             answer["decision"] = await _decide(prepared, pool, loc)
     except EdgeError as exc:
         answer.update(status_code=exc.status_code, detail=exc.detail)
-    except WorkerCrashed as exc:
-        answer.update(status_code=500, detail=f"the solver worker crashed ({exc})")
     except PoolError as exc:
         answer.update(status_code=503, detail=f"no solver slot is available: {exc}")
     return answer
@@ -107,8 +113,9 @@ async def create_decision_batch(
 ) -> Any:
     """Validate and solve every item on its own; a bad item does not sink the others.
 
-    Each result carries the status code the item would have had alone (200, 413, 422,
-    500 or 503) and either its decision or its error detail. At most ``pool_size`` items
+    Each result carries the status code the item would have had alone (200, 413, 422 or
+    503) and either its decision or its error detail; a solver that crashed on an item is
+    a decision with status NUMERICAL_ERROR, like a lone request. At most ``pool_size`` items
     of one batch are solved at a time, so that one batch does not fill the waiting line.
     More than ``max_batch`` items is a 413 for the whole request.
     """
@@ -129,7 +136,7 @@ async def create_decision_batch(
     "/decisions/evaluate",
     response_model=Evaluation,
     responses={
-        **ERRORS,
+        **WORKER_ERRORS,
         504: {"model": ErrorMessage, "description": "The evaluation overran the hard deadline."},
     },
     summary="Score a decision the caller proposes",

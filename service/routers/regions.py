@@ -19,7 +19,7 @@ from ..pool import DeadlineExceeded
 from ..prepare import check_size
 from ..provenance import input_hash, provenance
 from ..schemas import ErrorMessage, Point, RegionsRequest, RegionsResponse
-from .common import ERRORS
+from .common import WORKER_ERRORS
 
 __all__ = ["regions_payload", "router"]
 
@@ -126,7 +126,7 @@ def _error_loc(field: str, nodes: list[Any]) -> list[str | int]:
     "/regions",
     response_model=RegionsResponse,
     responses={
-        **ERRORS,
+        **WORKER_ERRORS,
         504: {"model": ErrorMessage, "description": "The estimator overran the hard deadline."},
     },
     summary="Build the position regions from the central node's reports",

@@ -96,8 +96,13 @@ class Timings(ResponseModel):
 class Decision(ResponseModel):
     """What to delete (E_d) and add (E_f), the next central node and the evidence.
 
-    Costs and diameters are null when unknown (a hard deadline passed) and diameters are
-    null for a disconnected graph.
+    Costs and diameters are null when unknown and diameters are null for a disconnected
+    graph. When no solver result comes back the answer is still 200, with nothing deleted
+    or added, the central node unchanged and costs, diameters and bounds null: status
+    NO_SOLUTION_FOUND with limit TIME when the server's hard deadline passed (the solver
+    was stopped; more time may help), and status NUMERICAL_ERROR with limit NONE when the
+    solver's worker process died (the solver failed rather than ran out of a limit, which
+    is what NUMERICAL_ERROR reports; the worker was replaced). ``message`` says which.
     """
 
     model_config = ConfigDict(json_schema_extra={"examples": [DECISION]})
@@ -159,7 +164,7 @@ class BatchItemResult(ResponseModel):
     model_config = ConfigDict(json_schema_extra={"examples": [BATCH_RESPONSE["items"][1]]})
 
     index: int = Field(description="Position of the item in the request.")
-    status_code: int = Field(description="200, or the error status (413, 422, 500, 503).")
+    status_code: int = Field(description="200, or the error status (413, 422, 503).")
     decision: Decision | None = None
     detail: list[FieldError] | str | None = Field(
         default=None, description="Validation errors (422) or an error message (other codes)."
