@@ -4,8 +4,10 @@
     python scripts/generate_client.py --check   # exit 1 if either differs from the app
 
 The client is made by openapi-python-client (the version pinned in pyproject.toml) from the
-committed document, with scripts/client-config.yaml. ``--check`` regenerates into a temporary
-folder and compares file by file, so it never touches the tree.
+committed document, with scripts/client-config.yaml, as the bare package
+client/topoctl_client (no packaging metadata: it runs on the project's own httpx and
+attrs). ``--check`` regenerates into a temporary folder and compares file by file, so it
+never touches the tree.
 """
 
 from __future__ import annotations
@@ -20,10 +22,10 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCUMENT = ROOT / "openapi" / "openapi.json"
-CLIENT = ROOT / "client"
+CLIENT = ROOT / "client" / "topoctl_client"
 CONFIG = ROOT / "scripts" / "client-config.yaml"
-# Files of client/ the generator does not make (kept across regeneration).
-OWN_FILES = {".gitignore"}
+# Files beside the package the generator does not make (kept across regeneration).
+OWN_FILES: set[str] = set()
 
 
 def generate(document: Path, out: Path) -> None:
@@ -31,7 +33,7 @@ def generate(document: Path, out: Path) -> None:
     cmd = [
         sys.executable, "-m", "openapi_python_client", "generate",
         "--path", str(document), "--output-path", str(out), "--config", str(CONFIG),
-        "--meta", "setup", "--overwrite", "--fail-on-warning",
+        "--meta", "none", "--overwrite", "--fail-on-warning",
     ]  # fmt: skip
     subprocess.run(cmd, check=True, cwd=out.parent, capture_output=True, text=True)
 
@@ -63,24 +65,23 @@ def main() -> int:
     if args.check:
         stale = DOCUMENT.read_text(encoding="utf-8") != text if DOCUMENT.exists() else True
         with tempfile.TemporaryDirectory() as tmp:
-            generated = Path(tmp) / "client"
+            generated = Path(tmp) / CLIENT.name
             generate(DOCUMENT, generated)
             diff = differences(generated, CLIENT)
         if stale:
             print(f"{DOCUMENT.relative_to(ROOT)} differs from the app's document")
         for path in diff:
-            print(f"client/{path} differs from the generated client")
+            print(f"{CLIENT.relative_to(ROOT)}/{path} differs from the generated client")
         return 1 if stale or diff else 0
     DOCUMENT.parent.mkdir(parents=True, exist_ok=True)
     DOCUMENT.write_text(text, encoding="utf-8")
     with tempfile.TemporaryDirectory() as tmp:
-        generated = Path(tmp) / "client"
+        generated = Path(tmp) / CLIENT.name
         generate(DOCUMENT, generated)
-        for child in CLIENT.iterdir() if CLIENT.exists() else []:
-            if child.name not in OWN_FILES:
-                shutil.rmtree(child) if child.is_dir() else child.unlink()
-        shutil.copytree(generated, CLIENT, dirs_exist_ok=True)
-    print(f"wrote {DOCUMENT.relative_to(ROOT)} and client/")
+        if CLIENT.exists():
+            shutil.rmtree(CLIENT)
+        shutil.copytree(generated, CLIENT)
+    print(f"wrote {DOCUMENT.relative_to(ROOT)} and {CLIENT.relative_to(ROOT)}/")
     return 0
 
 

@@ -1,0 +1,510 @@
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any, Self, TypeVar, cast
+
+from attrs import define as _attrs_define
+
+from ..models.options_budget_rule_type_0 import OptionsBudgetRuleType0
+from ..models.options_candidate_order_type_0 import OptionsCandidateOrderType0
+from ..models.options_central_node_rule_type_0 import OptionsCentralNodeRuleType0
+from ..models.options_formulation_type_0 import OptionsFormulationType0
+from ..models.options_lp_sources_type_0 import OptionsLpSourcesType0
+from ..models.options_objective_type_0 import OptionsObjectiveType0
+from ..models.options_reading_type_0 import OptionsReadingType0
+from ..models.options_score_method_type_0 import OptionsScoreMethodType0
+from ..types import UNSET, Unset
+
+T = TypeVar("T", bound="Options")
+
+
+@_attrs_define
+class Options:
+    """Every option of every method; give only those the chosen method takes.
+
+    Attributes:
+        aggregated (bool | None | Unset): Aggregated linking rows (strong); False gives the plain hop-indexed LP.
+            Methods: relaxation (default True).
+        budget_rule (None | OptionsBudgetRuleType0 | Unset): 'final': delete while the diameter bound holds and report
+            whether the final graph meets the budget; 'paper': accept a deletion only if the remaining estimated cost is
+            within budget - budget_margin (the listing's literal test). Methods: greedy (default 'final').
+        candidate_order (None | OptionsCandidateOrderType0 | Unset): Order of Part A's deletion candidates: 'cost'
+            (descending estimated cost, ties by link order) or 'paper' (the listing's index order). Methods: greedy (default
+            'cost').
+        central_node_rule (None | OptionsCentralNodeRuleType0 | Unset): 'reelect' the central node after the decision
+            (Method A) or keep it 'fixed' (Method D). All methods; default 'reelect'.
+        formulation (None | OptionsFormulationType0 | Unset): 'auto' (center in tree mode, else covering then the
+            optimal tree as incumbent), 'covering' (covering cuts and an arborescence, row generation), 'center' (tree mode
+            only: centre-based compact model), 'layered' (hop-indexed, aggregated linking rows) or 'layered_plain' (hop-
+            indexed, plain rows). Methods: milp (default 'auto').
+        lp_sources (None | OptionsLpSourcesType0 | Unset): 'all' nodes as sources, 'generate' them from violations, or
+            'auto': all when the LP fits in max_lp_size variables. Methods: relaxation (default 'auto').
+        lp_tolerance (float | None | Unset): Clarabel's gap and feasibility tolerance; null: 1e-6 with all sources, 1e-3
+            under source generation (the bound stays valid either way, only weaker when loose). Methods: relaxation (default
+            None).
+        max_lp_size (int | None | Unset): Most layered LP variables (all sources under 'auto', and the cap of source
+            generation, which always keeps one source). Methods: relaxation (default 16000).
+        max_swaps (int | None | Unset): Most diameter-path swaps Method C tries before falling back. Methods:
+            mst_diameter (default 1000).
+        mip_rel_gap (float | None | Unset): Relative optimality gap at which HiGHS may stop. Methods: milp (default
+            1e-06).
+        objective (None | OptionsObjectiveType0 | Unset): 'cost': minimise the estimated cost kept; 'keep_most': delete
+            the fewest links within the budget. Methods: milp (default 'cost'), relaxation (default 'cost').
+        reading (None | OptionsReadingType0 | Unset): Reading of the score measure: 'uniform' or 'interval'. All
+            methods; default 'uniform'.
+        score_method (None | OptionsScoreMethodType0 | Unset): 'exact' closed forms / smoothed QMC, or the paper's
+            'montecarlo'. All methods; default 'exact'.
+        score_samples (int | None | Unset): Samples per region (exact, intersections) or per link (montecarlo). All
+            methods; default 512.
+        seed (int | None | Unset): Seed of every random choice; same input and seed, same answer. All methods; default
+            0.
+        strict (bool | None | Unset): Exact-layer rows (stronger) instead of cumulative ones. Methods: relaxation
+            (default True).
+        time_limit (float | None | Unset): Wall-clock limit in seconds over all solver rounds. Methods: milp (default
+            10.0), relaxation (default 10.0).
+        tree (bool | None | Unset): Keep exactly n - 1 links: the diameter-constrained minimum spanning tree. Methods:
+            milp (default False).
+    """
+
+    aggregated: bool | None | Unset = UNSET
+    budget_rule: None | OptionsBudgetRuleType0 | Unset = UNSET
+    candidate_order: None | OptionsCandidateOrderType0 | Unset = UNSET
+    central_node_rule: None | OptionsCentralNodeRuleType0 | Unset = UNSET
+    formulation: None | OptionsFormulationType0 | Unset = UNSET
+    lp_sources: None | OptionsLpSourcesType0 | Unset = UNSET
+    lp_tolerance: float | None | Unset = UNSET
+    max_lp_size: int | None | Unset = UNSET
+    max_swaps: int | None | Unset = UNSET
+    mip_rel_gap: float | None | Unset = UNSET
+    objective: None | OptionsObjectiveType0 | Unset = UNSET
+    reading: None | OptionsReadingType0 | Unset = UNSET
+    score_method: None | OptionsScoreMethodType0 | Unset = UNSET
+    score_samples: int | None | Unset = UNSET
+    seed: int | None | Unset = UNSET
+    strict: bool | None | Unset = UNSET
+    time_limit: float | None | Unset = UNSET
+    tree: bool | None | Unset = UNSET
+
+    def to_dict(self) -> dict[str, Any]:
+        aggregated: bool | None | Unset
+        if isinstance(self.aggregated, Unset):
+            aggregated = UNSET
+        else:
+            aggregated = self.aggregated
+
+        budget_rule: None | str | Unset
+        if isinstance(self.budget_rule, Unset):
+            budget_rule = UNSET
+        elif isinstance(self.budget_rule, OptionsBudgetRuleType0):
+            budget_rule = self.budget_rule.value
+        else:
+            budget_rule = self.budget_rule
+
+        candidate_order: None | str | Unset
+        if isinstance(self.candidate_order, Unset):
+            candidate_order = UNSET
+        elif isinstance(self.candidate_order, OptionsCandidateOrderType0):
+            candidate_order = self.candidate_order.value
+        else:
+            candidate_order = self.candidate_order
+
+        central_node_rule: None | str | Unset
+        if isinstance(self.central_node_rule, Unset):
+            central_node_rule = UNSET
+        elif isinstance(self.central_node_rule, OptionsCentralNodeRuleType0):
+            central_node_rule = self.central_node_rule.value
+        else:
+            central_node_rule = self.central_node_rule
+
+        formulation: None | str | Unset
+        if isinstance(self.formulation, Unset):
+            formulation = UNSET
+        elif isinstance(self.formulation, OptionsFormulationType0):
+            formulation = self.formulation.value
+        else:
+            formulation = self.formulation
+
+        lp_sources: None | str | Unset
+        if isinstance(self.lp_sources, Unset):
+            lp_sources = UNSET
+        elif isinstance(self.lp_sources, OptionsLpSourcesType0):
+            lp_sources = self.lp_sources.value
+        else:
+            lp_sources = self.lp_sources
+
+        lp_tolerance: float | None | Unset
+        if isinstance(self.lp_tolerance, Unset):
+            lp_tolerance = UNSET
+        else:
+            lp_tolerance = self.lp_tolerance
+
+        max_lp_size: int | None | Unset
+        if isinstance(self.max_lp_size, Unset):
+            max_lp_size = UNSET
+        else:
+            max_lp_size = self.max_lp_size
+
+        max_swaps: int | None | Unset
+        if isinstance(self.max_swaps, Unset):
+            max_swaps = UNSET
+        else:
+            max_swaps = self.max_swaps
+
+        mip_rel_gap: float | None | Unset
+        if isinstance(self.mip_rel_gap, Unset):
+            mip_rel_gap = UNSET
+        else:
+            mip_rel_gap = self.mip_rel_gap
+
+        objective: None | str | Unset
+        if isinstance(self.objective, Unset):
+            objective = UNSET
+        elif isinstance(self.objective, OptionsObjectiveType0):
+            objective = self.objective.value
+        else:
+            objective = self.objective
+
+        reading: None | str | Unset
+        if isinstance(self.reading, Unset):
+            reading = UNSET
+        elif isinstance(self.reading, OptionsReadingType0):
+            reading = self.reading.value
+        else:
+            reading = self.reading
+
+        score_method: None | str | Unset
+        if isinstance(self.score_method, Unset):
+            score_method = UNSET
+        elif isinstance(self.score_method, OptionsScoreMethodType0):
+            score_method = self.score_method.value
+        else:
+            score_method = self.score_method
+
+        score_samples: int | None | Unset
+        if isinstance(self.score_samples, Unset):
+            score_samples = UNSET
+        else:
+            score_samples = self.score_samples
+
+        seed: int | None | Unset
+        if isinstance(self.seed, Unset):
+            seed = UNSET
+        else:
+            seed = self.seed
+
+        strict: bool | None | Unset
+        if isinstance(self.strict, Unset):
+            strict = UNSET
+        else:
+            strict = self.strict
+
+        time_limit: float | None | Unset
+        if isinstance(self.time_limit, Unset):
+            time_limit = UNSET
+        else:
+            time_limit = self.time_limit
+
+        tree: bool | None | Unset
+        if isinstance(self.tree, Unset):
+            tree = UNSET
+        else:
+            tree = self.tree
+
+        field_dict: dict[str, Any] = {}
+
+        field_dict.update({})
+        if aggregated is not UNSET:
+            field_dict["aggregated"] = aggregated
+        if budget_rule is not UNSET:
+            field_dict["budget_rule"] = budget_rule
+        if candidate_order is not UNSET:
+            field_dict["candidate_order"] = candidate_order
+        if central_node_rule is not UNSET:
+            field_dict["central_node_rule"] = central_node_rule
+        if formulation is not UNSET:
+            field_dict["formulation"] = formulation
+        if lp_sources is not UNSET:
+            field_dict["lp_sources"] = lp_sources
+        if lp_tolerance is not UNSET:
+            field_dict["lp_tolerance"] = lp_tolerance
+        if max_lp_size is not UNSET:
+            field_dict["max_lp_size"] = max_lp_size
+        if max_swaps is not UNSET:
+            field_dict["max_swaps"] = max_swaps
+        if mip_rel_gap is not UNSET:
+            field_dict["mip_rel_gap"] = mip_rel_gap
+        if objective is not UNSET:
+            field_dict["objective"] = objective
+        if reading is not UNSET:
+            field_dict["reading"] = reading
+        if score_method is not UNSET:
+            field_dict["score_method"] = score_method
+        if score_samples is not UNSET:
+            field_dict["score_samples"] = score_samples
+        if seed is not UNSET:
+            field_dict["seed"] = seed
+        if strict is not UNSET:
+            field_dict["strict"] = strict
+        if time_limit is not UNSET:
+            field_dict["time_limit"] = time_limit
+        if tree is not UNSET:
+            field_dict["tree"] = tree
+
+        return field_dict
+
+    @classmethod
+    def from_dict(cls, src_dict: Mapping[str, Any]) -> Self:
+        d = dict(src_dict)
+
+        def _parse_aggregated(data: object) -> bool | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(bool | None | Unset, data)
+
+        aggregated = _parse_aggregated(d.pop("aggregated", UNSET))
+
+        def _parse_budget_rule(data: object) -> None | OptionsBudgetRuleType0 | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, str):
+                    raise TypeError()
+                budget_rule_type_0 = OptionsBudgetRuleType0(data)
+
+                return budget_rule_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | OptionsBudgetRuleType0 | Unset, data)
+
+        budget_rule = _parse_budget_rule(d.pop("budget_rule", UNSET))
+
+        def _parse_candidate_order(
+            data: object,
+        ) -> None | OptionsCandidateOrderType0 | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, str):
+                    raise TypeError()
+                candidate_order_type_0 = OptionsCandidateOrderType0(data)
+
+                return candidate_order_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | OptionsCandidateOrderType0 | Unset, data)
+
+        candidate_order = _parse_candidate_order(d.pop("candidate_order", UNSET))
+
+        def _parse_central_node_rule(
+            data: object,
+        ) -> None | OptionsCentralNodeRuleType0 | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, str):
+                    raise TypeError()
+                central_node_rule_type_0 = OptionsCentralNodeRuleType0(data)
+
+                return central_node_rule_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | OptionsCentralNodeRuleType0 | Unset, data)
+
+        central_node_rule = _parse_central_node_rule(d.pop("central_node_rule", UNSET))
+
+        def _parse_formulation(data: object) -> None | OptionsFormulationType0 | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, str):
+                    raise TypeError()
+                formulation_type_0 = OptionsFormulationType0(data)
+
+                return formulation_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | OptionsFormulationType0 | Unset, data)
+
+        formulation = _parse_formulation(d.pop("formulation", UNSET))
+
+        def _parse_lp_sources(data: object) -> None | OptionsLpSourcesType0 | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, str):
+                    raise TypeError()
+                lp_sources_type_0 = OptionsLpSourcesType0(data)
+
+                return lp_sources_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | OptionsLpSourcesType0 | Unset, data)
+
+        lp_sources = _parse_lp_sources(d.pop("lp_sources", UNSET))
+
+        def _parse_lp_tolerance(data: object) -> float | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(float | None | Unset, data)
+
+        lp_tolerance = _parse_lp_tolerance(d.pop("lp_tolerance", UNSET))
+
+        def _parse_max_lp_size(data: object) -> int | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(int | None | Unset, data)
+
+        max_lp_size = _parse_max_lp_size(d.pop("max_lp_size", UNSET))
+
+        def _parse_max_swaps(data: object) -> int | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(int | None | Unset, data)
+
+        max_swaps = _parse_max_swaps(d.pop("max_swaps", UNSET))
+
+        def _parse_mip_rel_gap(data: object) -> float | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(float | None | Unset, data)
+
+        mip_rel_gap = _parse_mip_rel_gap(d.pop("mip_rel_gap", UNSET))
+
+        def _parse_objective(data: object) -> None | OptionsObjectiveType0 | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, str):
+                    raise TypeError()
+                objective_type_0 = OptionsObjectiveType0(data)
+
+                return objective_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | OptionsObjectiveType0 | Unset, data)
+
+        objective = _parse_objective(d.pop("objective", UNSET))
+
+        def _parse_reading(data: object) -> None | OptionsReadingType0 | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, str):
+                    raise TypeError()
+                reading_type_0 = OptionsReadingType0(data)
+
+                return reading_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | OptionsReadingType0 | Unset, data)
+
+        reading = _parse_reading(d.pop("reading", UNSET))
+
+        def _parse_score_method(data: object) -> None | OptionsScoreMethodType0 | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, str):
+                    raise TypeError()
+                score_method_type_0 = OptionsScoreMethodType0(data)
+
+                return score_method_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | OptionsScoreMethodType0 | Unset, data)
+
+        score_method = _parse_score_method(d.pop("score_method", UNSET))
+
+        def _parse_score_samples(data: object) -> int | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(int | None | Unset, data)
+
+        score_samples = _parse_score_samples(d.pop("score_samples", UNSET))
+
+        def _parse_seed(data: object) -> int | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(int | None | Unset, data)
+
+        seed = _parse_seed(d.pop("seed", UNSET))
+
+        def _parse_strict(data: object) -> bool | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(bool | None | Unset, data)
+
+        strict = _parse_strict(d.pop("strict", UNSET))
+
+        def _parse_time_limit(data: object) -> float | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(float | None | Unset, data)
+
+        time_limit = _parse_time_limit(d.pop("time_limit", UNSET))
+
+        def _parse_tree(data: object) -> bool | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(bool | None | Unset, data)
+
+        tree = _parse_tree(d.pop("tree", UNSET))
+
+        options = cls(
+            aggregated=aggregated,
+            budget_rule=budget_rule,
+            candidate_order=candidate_order,
+            central_node_rule=central_node_rule,
+            formulation=formulation,
+            lp_sources=lp_sources,
+            lp_tolerance=lp_tolerance,
+            max_lp_size=max_lp_size,
+            max_swaps=max_swaps,
+            mip_rel_gap=mip_rel_gap,
+            objective=objective,
+            reading=reading,
+            score_method=score_method,
+            score_samples=score_samples,
+            seed=seed,
+            strict=strict,
+            time_limit=time_limit,
+            tree=tree,
+        )
+
+        return options

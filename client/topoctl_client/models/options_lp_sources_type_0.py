@@ -1,0 +1,10 @@
+from enum import StrEnum
+
+
+class OptionsLpSourcesType0(StrEnum):
+    ALL = "all"
+    AUTO = "auto"
+    GENERATE = "generate"
+
+    def __str__(self) -> str:
+        return str(self.value)

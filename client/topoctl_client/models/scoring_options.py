@@ -1,0 +1,179 @@
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any, Self, TypeVar, cast
+
+from attrs import define as _attrs_define
+
+from ..models.scoring_options_central_node_rule_type_0 import (
+    ScoringOptionsCentralNodeRuleType0,
+)
+from ..models.scoring_options_reading_type_0 import ScoringOptionsReadingType0
+from ..models.scoring_options_score_method_type_0 import ScoringOptionsScoreMethodType0
+from ..types import UNSET, Unset
+
+T = TypeVar("T", bound="ScoringOptions")
+
+
+@_attrs_define
+class ScoringOptions:
+    """Options that change how links are scored, and the central node rule.
+
+    Attributes:
+        central_node_rule (None | ScoringOptionsCentralNodeRuleType0 | Unset): 'reelect' the central node after the
+            decision (Method A) or keep it 'fixed' (Method D). All methods; default 'reelect'.
+        reading (None | ScoringOptionsReadingType0 | Unset): Reading of the score measure: 'uniform' or 'interval'. All
+            methods; default 'uniform'.
+        score_method (None | ScoringOptionsScoreMethodType0 | Unset): 'exact' closed forms / smoothed QMC, or the
+            paper's 'montecarlo'. All methods; default 'exact'.
+        score_samples (int | None | Unset): Samples per region (exact, intersections) or per link (montecarlo). All
+            methods; default 512.
+        seed (int | None | Unset): Seed of every random choice; same input and seed, same answer. All methods; default
+            0.
+    """
+
+    central_node_rule: None | ScoringOptionsCentralNodeRuleType0 | Unset = UNSET
+    reading: None | ScoringOptionsReadingType0 | Unset = UNSET
+    score_method: None | ScoringOptionsScoreMethodType0 | Unset = UNSET
+    score_samples: int | None | Unset = UNSET
+    seed: int | None | Unset = UNSET
+
+    def to_dict(self) -> dict[str, Any]:
+        central_node_rule: None | str | Unset
+        if isinstance(self.central_node_rule, Unset):
+            central_node_rule = UNSET
+        elif isinstance(self.central_node_rule, ScoringOptionsCentralNodeRuleType0):
+            central_node_rule = self.central_node_rule.value
+        else:
+            central_node_rule = self.central_node_rule
+
+        reading: None | str | Unset
+        if isinstance(self.reading, Unset):
+            reading = UNSET
+        elif isinstance(self.reading, ScoringOptionsReadingType0):
+            reading = self.reading.value
+        else:
+            reading = self.reading
+
+        score_method: None | str | Unset
+        if isinstance(self.score_method, Unset):
+            score_method = UNSET
+        elif isinstance(self.score_method, ScoringOptionsScoreMethodType0):
+            score_method = self.score_method.value
+        else:
+            score_method = self.score_method
+
+        score_samples: int | None | Unset
+        if isinstance(self.score_samples, Unset):
+            score_samples = UNSET
+        else:
+            score_samples = self.score_samples
+
+        seed: int | None | Unset
+        if isinstance(self.seed, Unset):
+            seed = UNSET
+        else:
+            seed = self.seed
+
+        field_dict: dict[str, Any] = {}
+
+        field_dict.update({})
+        if central_node_rule is not UNSET:
+            field_dict["central_node_rule"] = central_node_rule
+        if reading is not UNSET:
+            field_dict["reading"] = reading
+        if score_method is not UNSET:
+            field_dict["score_method"] = score_method
+        if score_samples is not UNSET:
+            field_dict["score_samples"] = score_samples
+        if seed is not UNSET:
+            field_dict["seed"] = seed
+
+        return field_dict
+
+    @classmethod
+    def from_dict(cls, src_dict: Mapping[str, Any]) -> Self:
+        d = dict(src_dict)
+
+        def _parse_central_node_rule(
+            data: object,
+        ) -> None | ScoringOptionsCentralNodeRuleType0 | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, str):
+                    raise TypeError()
+                central_node_rule_type_0 = ScoringOptionsCentralNodeRuleType0(data)
+
+                return central_node_rule_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | ScoringOptionsCentralNodeRuleType0 | Unset, data)
+
+        central_node_rule = _parse_central_node_rule(d.pop("central_node_rule", UNSET))
+
+        def _parse_reading(data: object) -> None | ScoringOptionsReadingType0 | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, str):
+                    raise TypeError()
+                reading_type_0 = ScoringOptionsReadingType0(data)
+
+                return reading_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | ScoringOptionsReadingType0 | Unset, data)
+
+        reading = _parse_reading(d.pop("reading", UNSET))
+
+        def _parse_score_method(
+            data: object,
+        ) -> None | ScoringOptionsScoreMethodType0 | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, str):
+                    raise TypeError()
+                score_method_type_0 = ScoringOptionsScoreMethodType0(data)
+
+                return score_method_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | ScoringOptionsScoreMethodType0 | Unset, data)
+
+        score_method = _parse_score_method(d.pop("score_method", UNSET))
+
+        def _parse_score_samples(data: object) -> int | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(int | None | Unset, data)
+
+        score_samples = _parse_score_samples(d.pop("score_samples", UNSET))
+
+        def _parse_seed(data: object) -> int | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(int | None | Unset, data)
+
+        seed = _parse_seed(d.pop("seed", UNSET))
+
+        scoring_options = cls(
+            central_node_rule=central_node_rule,
+            reading=reading,
+            score_method=score_method,
+            score_samples=score_samples,
+            seed=seed,
+        )
+
+        return scoring_options

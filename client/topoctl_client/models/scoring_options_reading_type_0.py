@@ -1,0 +1,9 @@
+from enum import StrEnum
+
+
+class ScoringOptionsReadingType0(StrEnum):
+    INTERVAL = "interval"
+    UNIFORM = "uniform"
+
+    def __str__(self) -> str:
+        return str(self.value)

@@ -1,0 +1,77 @@
+"""The committed OpenAPI document and generated client match the app."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+from topoctl.service_commands import openapi_document
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCUMENT = ROOT / "openapi" / "openapi.json"
+
+OPERATIONS = {
+    ("post", "/v1/decisions"): "create_decision",
+    ("post", "/v1/decisions/batch"): "create_decision_batch",
+    ("post", "/v1/decisions/evaluate"): "evaluate_decision",
+    ("post", "/v1/regions"): "build_regions",
+    ("get", "/v1/methods"): "list_methods",
+    ("get", "/v1/health/live"): "health_live",
+    ("get", "/v1/health/ready"): "health_ready",
+    ("get", "/v1/version"): "get_version",
+}
+
+
+def document() -> dict[str, Any]:
+    return dict(json.loads(DOCUMENT.read_text(encoding="utf-8")))
+
+
+def test_committed_document_is_the_apps() -> None:
+    assert DOCUMENT.read_text(encoding="utf-8") == openapi_document(), (
+        "openapi/openapi.json is stale: run python scripts/generate_client.py"
+    )
+
+
+def test_operation_ids_are_clean_and_complete() -> None:
+    doc = document()
+    found = {
+        (method, path): op["operationId"]
+        for path, item in doc["paths"].items()
+        for method, op in item.items()
+    }
+    assert found == OPERATIONS
+
+
+def test_posts_declare_their_error_answers() -> None:
+    doc = document()
+    for (method, path), _ in OPERATIONS.items():
+        if method != "post":
+            continue
+        responses = doc["paths"][path][method]["responses"]
+        for code in ("200", "413", "422", "503"):
+            assert code in responses, f"{method} {path} does not declare {code}"
+        assert "Retry-After" in responses["503"].get("headers", {}), path
+
+
+def test_request_and_response_schemas_carry_examples() -> None:
+    doc = document()
+    schemas = doc["components"]["schemas"]
+    generated = {"HTTPValidationError", "ValidationError", "Limit", "Status"}
+    for name, schema in schemas.items():
+        if name in generated or "enum" in schema:
+            continue
+        assert schema.get("examples"), f"schema {name} has no example"
+
+
+def test_generated_client_is_current() -> None:
+    """Regenerate with the pinned openapi-python-client and compare file by file."""
+    run = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "generate_client.py"), "--check"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert run.returncode == 0, run.stdout + run.stderr
