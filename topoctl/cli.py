@@ -4,6 +4,8 @@ topoctl demo                         decide on the built-in example and print it
 topoctl example > problem.json       write the built-in example as JSON
 topoctl decide problem.json          decide on a problem file
     [--method greedy] [--option name=value ...] [--json]
+topoctl study table1|table2|table3|figure2 [--runs R] [--n 20] [--tau 8] [--methods A,B]
+    [--workers W | --scheduler tcp://HOST:PORT] [--via http://127.0.0.1:PORT] [--out DIR]
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from solvers import METHODS, Decision, decide
 from solvers.errors import TopoctlError
 from solvers.examples import example_problem
 from solvers.interchange import decision_to_dict, problem_from_dict, problem_to_dict
-from topoctl import service_commands
+from topoctl import service_commands, study
 from topoctl.compare import VARIANTS, compare, format_table, summarise, write_results
 
 __all__ = ["main"]
@@ -103,6 +105,7 @@ def build_parser() -> argparse.ArgumentParser:
     cmp.add_argument("--time-limit", type=float, default=10.0, help="seconds per exact solve")
     cmp.add_argument("--out", type=Path, default=None, help="write OUT.csv and OUT.json")
     service_commands.add_parsers(sub)
+    study.add_parser(sub)
     return parser
 
 
@@ -138,6 +141,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return 0
         if args.command == "compare":
             return _compare(args)
+        if args.command == "study":
+            return study.run(args)
         if args.command in ("serve", "openapi"):
             return service_commands.run(args)
         if args.command == "demo":

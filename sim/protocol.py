@@ -1,0 +1,232 @@
+"""The central node's side: what it knows, the problem it poses, how its orders travel.
+
+Delayed methods (A, D, milp, relaxation) decide from the central node's report table and
+its own graph; their orders travel one hop delay per hop over the real graph:
+
+- a deletion leaves the central node's graph at once and the real graph when the order has
+  reached both robots;
+- an addition is attempted when the order has reached both robots (it forms if they are
+  within ``R`` and their references within the planning radius, so that the new link can
+  be kept); its outcome
+  reaches the decision's new central node one hop delay per hop later, and only then does
+  the link enter the central node's graph;
+- the new central node takes over when the decision, which names it, reaches it.
+
+Methods B and C are the paper's idealised baselines: true positions (point regions), no
+delays, every order effective at once.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from solvers.geometry import Region
+from solvers.graph import UNREACHABLE, hop_distances
+from solvers.problem import Problem
+from solvers.regions import estimate_regions
+from solvers.reports import Report
+
+from .config import SimConfig
+from .state import CENTRAL, DIRTY, HANDOVER_AT, HANDOVER_TO, RESTRAINT_TOL, SimState
+
+__all__ = [
+    "SIM_METHODS",
+    "Decider",
+    "apply_delayed",
+    "apply_immediate",
+    "build_problem",
+    "central_regions",
+    "predicted_positions",
+    "reachable",
+    "region_excess",
+    "true_regions",
+]
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+#: ``decider(problem, method, options) -> dict`` in :func:`solvers.interchange.decision_to_dict`
+#: form.
+Decider = Callable[[Problem, str, dict[str, Any]], dict[str, Any]]
+
+#: Simulation method -> (core method, extra options, idealised: true positions and no delays).
+SIM_METHODS: dict[str, tuple[str, dict[str, Any], bool]] = {
+    "A": ("greedy", {}, False),
+    "B": ("mst", {}, True),
+    "C": ("mst_diameter", {}, True),
+    "D": ("greedy", {"central_node_rule": "fixed"}, False),
+    "milp": ("milp", {}, False),
+    "relaxation": ("relaxation", {}, False),
+}
+
+
+def _links(adj: NDArray[np.bool_]) -> IntArray:
+    return np.argwhere(np.triu(adj)).astype(np.int64)
+
+
+def predicted_positions(state: SimState, config: SimConfig, now: float) -> FloatArray:
+    """The central node's nominal predictions ``phat_i`` of every robot at ``now``.
+
+    From a report ``(p_i, r_i)`` of time ``t_i`` the nominal closed loop gives
+    ``phat_i = r_i(now) + (p_i - r_i) exp(-lambda (now - t_i))``; the references follow the
+    team's shared plan (see ``docs/simulator.md``). The central node's own entry is exact.
+    """
+    c = int(state.flags[CENTRAL])
+    age = now - state.table_time[c]
+    decay = np.exp(-config.gain * age)[:, None]
+    phat = state.ref + (state.table_pos[c] - state.table_ref[c]) * decay
+    phat[c] = state.pos[c]
+    return phat
+
+
+def central_regions(state: SimState, config: SimConfig, now: float) -> list[Region]:
+    """Regions of every robot as the central node estimates them (the core's estimator)."""
+    c = int(state.flags[CENTRAL])
+    n = config.n_robots
+    table = {
+        i: Report(state.table_pos[c, i], float(state.table_time[c, i])) for i in range(n) if i != c
+    }
+    rep_ref = state.table_ref[c]
+    ref_now = state.ref
+    lam = config.gain
+
+    def predict(i: int, position: FloatArray, t_from: float, t_to: float) -> FloatArray:
+        return ref_now[i] + (position - rep_ref[i]) * np.exp(-lam * (t_to - t_from))
+
+    return estimate_regions(
+        c,
+        state.pos[c],
+        table,
+        _links(state.central),
+        now,
+        config.estimator(),
+        config.hop_delay,
+        predict=predict,
+        n_nodes=n,
+    )
+
+
+def true_regions(state: SimState) -> list[Region]:
+    """Point regions at the true positions (the idealised baselines).
+
+    Examples
+    --------
+    >>> from sim.scenario import draw_scenario
+    >>> from sim.state import initial_state
+    >>> cfg = SimConfig(n_robots=4)
+    >>> [r.radii.tolist() for r in true_regions(initial_state(cfg, draw_scenario(cfg, 0), 0))]
+    [[0.0], [0.0], [0.0], [0.0]]
+    """
+    return [Region.ball(p, 0.0) for p in state.pos]
+
+
+def region_excess(regions: list[Region], positions: FloatArray) -> float:
+    """Largest distance by which a true position lies outside its region (<= 0: sound).
+
+    Examples
+    --------
+    >>> regions = [Region.ball([0.0, 0.0], 1.0), Region.ball([5.0, 0.0], 0.5)]
+    >>> region_excess(regions, np.array([[0.5, 0.0], [6.0, 0.0]]))
+    0.5
+    """
+    centres = np.concatenate([r.centres for r in regions])
+    radii = np.concatenate([r.radii for r in regions])
+    owner = np.repeat(np.arange(len(regions)), [r.n_balls for r in regions])
+    gaps = np.sqrt(((centres - positions[owner]) ** 2).sum(axis=1)) - radii
+    return float(gaps.max())
+
+
+def reachable(state: SimState, config: SimConfig) -> NDArray[np.bool_]:
+    """Pairs that could form a link now: within ``R`` of each other, with references within
+    the planning radius (so that the link can be kept)."""
+    limit = config.plan_radius + RESTRAINT_TOL * config.communication_radius
+    ref_gap = state.ref[:, None, :] - state.ref[None, :, :]
+    gap = state.pos[:, None, :] - state.pos[None, :, :]
+    out = np.sqrt((ref_gap * ref_gap).sum(axis=-1)) <= limit
+    out &= np.sqrt((gap * gap).sum(axis=-1)) <= config.communication_radius
+    np.fill_diagonal(out, False)
+    return out
+
+
+def build_problem(
+    state: SimState,
+    config: SimConfig,
+    regions: list[Region],
+    estimates: FloatArray,
+    idealised: bool,
+) -> Problem:
+    """The decision problem: the central node's graph, candidates within reach, regions.
+
+    Delayed methods: the links are the central node's graph; the candidates are the pairs
+    not linked in it, with no order or confirmation in flight, whose estimated positions lie
+    within ``R``. Idealised methods (B, C): the links are the whole communication graph
+    (every pair that could be kept, see :func:`reachable`, and the real links), so that the
+    spanning tree is taken over the current communication graph; no candidates.
+    """
+    if idealised:
+        graph = state.real | reachable(state, config)
+        free = np.zeros_like(graph)
+    else:
+        graph = state.central
+        diff = estimates[:, None, :] - estimates[None, :, :]
+        near = np.sqrt((diff * diff).sum(axis=-1)) <= config.communication_radius
+        free = near & ~graph & ~state.pending()
+        np.fill_diagonal(free, False)
+    links = [(int(i), int(j)) for i, j in _links(graph)]
+    candidates = [(int(i), int(j)) for i, j in _links(free)]
+    return Problem(
+        nodes=list(range(config.n_robots)),
+        links=links,
+        candidate_links=candidates,
+        central_node=int(state.flags[CENTRAL]),
+        regions=regions,
+        parameters=config.parameters(),
+    )
+
+
+def _pairs(raw: Any) -> list[tuple[int, int]]:
+    return [(min(int(a), int(b)), max(int(a), int(b))) for a, b in raw]
+
+
+def apply_delayed(state: SimState, decision: dict[str, Any], k: int, config: SimConfig) -> None:
+    """Schedule a delayed method's orders (see the module docstring)."""
+    c = int(state.flags[CENTRAL])
+    hops = hop_distances(config.n_robots, _links(state.real)).astype(np.int64)
+    hops[hops >= UNREACHABLE] = -1
+    h = config.hop_steps
+    new_central = int(decision["central_node"])
+    for i, j in _pairs(decision["deleted_links"]):
+        state.central[i, j] = state.central[j, i] = False
+        if state.real[i, j] and hops[c, i] >= 0 and hops[c, j] >= 0:
+            state.delete_at[i, j] = k + h * max(hops[c, i], hops[c, j])
+    for i, j in _pairs(decision["added_links"]):
+        if hops[c, i] < 0 or hops[c, j] < 0:
+            continue
+        back = [x for x in (hops[i, new_central], hops[j, new_central]) if x >= 0]
+        state.add_at[i, j] = k + h * max(hops[c, i], hops[c, j])
+        state.confirm_delay[i, j] = h * min(back) if back else 1 << 40
+    # This decision replaces any handover still travelling from an earlier one.
+    state.flags[HANDOVER_AT] = state.flags[HANDOVER_TO] = -1
+    if new_central != c and hops[c, new_central] >= 0:
+        state.flags[HANDOVER_AT] = k + h * hops[c, new_central]
+        state.flags[HANDOVER_TO] = new_central
+
+
+def apply_immediate(state: SimState, decision: dict[str, Any], config: SimConfig) -> None:
+    """Apply an idealised method's orders at once: the real graph becomes the posed links
+    (the communication graph) minus the deletions, plus any additions."""
+    near = reachable(state, config)
+    graph = state.real | near
+    for i, j in _pairs(decision["deleted_links"]):
+        graph[i, j] = graph[j, i] = False
+    for i, j in _pairs(decision["added_links"]):
+        graph[i, j] = graph[j, i] = bool(near[i, j])
+    state.real[:] = graph
+    state.central[:] = state.real
+    state.flags[CENTRAL] = int(decision["central_node"])
+    state.flags[HANDOVER_AT] = -1
+    state.flags[DIRTY] = 1

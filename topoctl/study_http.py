@@ -1,0 +1,152 @@
+"""Deciding through the HTTP service: the simulator as an external client.
+
+:func:`http_decider` returns the ``decider`` callable that :func:`sim.engine.simulate`
+accepts: every decision is posted to ``POST /v1/decisions`` with the client generated from
+the OpenAPI document (``client/topoctl_client``), and the answer is turned back into the
+:func:`solvers.interchange.decision_to_dict` shape the simulator reads, so that a run through
+the service and a run in process see the same decisions.
+
+Only loopback addresses are accepted: the study sends every robot's position, and it is a
+tool for a local service, not for a remote one.
+"""
+
+from __future__ import annotations
+
+import importlib
+import ipaddress
+import math
+import sys
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+from urllib.parse import urlsplit
+
+from solvers import Problem
+from solvers.errors import TopoctlError
+from solvers.graph import UNREACHABLE
+from solvers.interchange import problem_to_dict
+
+__all__ = ["Decider", "check_loopback_url", "from_service_decision", "http_decider"]
+
+#: ``(problem, method, options) -> decision dict`` (the ``decision_to_dict`` shape).
+Decider = Callable[[Problem, str, Mapping[str, Any]], dict[str, Any]]
+
+_CLIENT_DIR = Path(__file__).resolve().parents[1] / "client"
+_DIAMETERS = ("diameter_before", "diameter_after_deletion", "diameter_after")
+_COSTS = ("cost_before", "cost_after_deletion", "cost_after")
+_TIMINGS = ("scoring", "build", "solve", "total")
+
+
+class ServiceError(TopoctlError):
+    """The service refused a decision request or could not be reached."""
+
+
+def check_loopback_url(url: str) -> str:
+    """Return ``url`` without a trailing slash if its host is a loopback address.
+
+    Examples
+    --------
+    >>> check_loopback_url("http://127.0.0.1:8000/")
+    'http://127.0.0.1:8000'
+    >>> check_loopback_url("http://example.org:8000")
+    Traceback (most recent call last):
+    ...
+    ValueError: --via: 'example.org' is not a loopback address (use 127.0.0.1, ::1 or localhost)
+    """
+    parts = urlsplit(url)
+    if parts.scheme not in ("http", "https") or not parts.hostname:
+        raise ValueError(f"--via: expected http://HOST:PORT, got {url!r}")
+    host = parts.hostname
+    loopback = host == "localhost"
+    if not loopback:
+        try:
+            loopback = ipaddress.ip_address(host).is_loopback
+        except ValueError:
+            loopback = False
+    if not loopback:
+        raise ValueError(
+            f"--via: {host!r} is not a loopback address (use 127.0.0.1, ::1 or localhost)"
+        )
+    return url.rstrip("/")
+
+
+def _client_modules() -> tuple[Any, Any, Any]:
+    # The generated client is not an installed package; it lives beside the sources.
+    if str(_CLIENT_DIR) not in sys.path:
+        sys.path.insert(0, str(_CLIENT_DIR))
+    client = importlib.import_module("topoctl_client")
+    api = importlib.import_module("topoctl_client.api.decisions.create_decision")
+    models = importlib.import_module("topoctl_client.models")
+    return client.Client, api, models.DecisionRequest
+
+
+def _json_body(problem: Problem, method: str, options: Mapping[str, Any]) -> dict[str, Any]:
+    body = problem_to_dict(problem)
+    parameters = body["parameters"]
+    # Strict JSON has no Infinity; the service reads null as "no budget".
+    if isinstance(parameters.get("budget"), float) and math.isinf(parameters["budget"]):
+        parameters["budget"] = None
+    return {"problem": body, "method": method, "options": dict(options)}
+
+
+def from_service_decision(answer: Mapping[str, Any]) -> dict[str, Any]:
+    """The service's decision JSON in the core's ``decision_to_dict`` shape.
+
+    The service writes unknown costs and the diameter of a disconnected graph as null and
+    adds a provenance block and the server's wall time; the core uses ``inf`` and
+    :data:`solvers.graph.UNREACHABLE` and has neither.
+
+    Examples
+    --------
+    >>> out = from_service_decision({"cost_before": None, "diameter_after": None,
+    ...     "deleted_links": [[0, 1]], "provenance": {}, "timings": {"total": 0.1, "wall": 0.2}})
+    >>> out["cost_before"], out["deleted_links"], "provenance" in out, out["timings"]
+    (inf, [[0, 1]], False, {'total': 0.1})
+    """
+    out = {k: v for k, v in answer.items() if k != "provenance"}
+    for key in _COSTS:
+        if key in out and out[key] is None:
+            out[key] = math.inf
+    for key in _DIAMETERS:
+        if key in out and out[key] is None:
+            out[key] = UNREACHABLE
+    for key in ("deleted_links", "added_links"):
+        if key in out:
+            out[key] = [list(e) for e in out[key]]
+    if "timings" in out:
+        out["timings"] = {k: v for k, v in out["timings"].items() if k in _TIMINGS}
+    return out
+
+
+def http_decider(url: str, timeout: float = 120.0) -> Decider:
+    """A ``decider`` for :func:`sim.engine.simulate` that asks the service at ``url``.
+
+    Parameters
+    ----------
+    url : str
+        Base URL of a running ``topoctl serve`` on a loopback address.
+    timeout : float
+        Seconds to wait for one answer.
+
+    Examples
+    --------
+    >>> decide_remotely = http_decider("http://127.0.0.1:8000")  # connects on first use
+    >>> callable(decide_remotely)
+    True
+    """
+    base = check_loopback_url(url)
+    client_type, api, request_type = _client_modules()
+    client = client_type(base_url=base, timeout=timeout)
+
+    def decider(problem: Problem, method: str, options: Mapping[str, Any]) -> dict[str, Any]:
+        request = request_type.from_dict(_json_body(problem, method, options))
+        try:
+            answer = api.sync_detailed(client=client, body=request)
+        except Exception as exc:  # httpx transport errors, named in the message
+            raise ServiceError(f"--via {base}: {type(exc).__name__}: {exc}") from exc
+        if answer.status_code != 200:
+            text = answer.content.decode("utf-8", "replace")[:500]
+            raise ServiceError(f"--via {base}: HTTP {int(answer.status_code)}: {text}")
+        return from_service_decision(answer.parsed.to_dict())
+
+    return decider

@@ -1,0 +1,232 @@
+"""A study's numbers: per-group summaries, the paper's tables beside ours, and the files.
+
+Every study writes ``<name>_runs.csv`` (one row per run), ``<name>_summary.csv`` (one row
+per (N, tau_D, method)), ``<name>.json`` (the setup, the summary and every run) and
+``<name>.md`` (the paper-style table, with the paper's values where it gives them).
+
+"Time" is the time a run spends deciding (the sum of its decision times), which is what
+the paper's tables compare; the whole run's wall time (simulation included) is reported
+beside it.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import statistics
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+__all__ = [
+    "PAPER",
+    "cost_ordering",
+    "markdown_table",
+    "summarise",
+    "write_study",
+]
+
+#: The paper's Section V numbers: table1 method -> (cost, time per run [s]); table2 method
+#: -> N -> time per run [s]; table3 method -> tau_D -> (time per run [s], cost).
+PAPER: dict[str, dict[str, Any]] = {
+    "table1": {"A": (2069.3, 0.4), "B": (1572.9, 0.1), "C": (2105.5, 1.4), "D": (2082.9, 0.4)},
+    "table2": {
+        "A": {20: 0.36, 30: 0.78, 40: 1.81, 50: 4.02, 60: 8.21},
+        "B": {20: 0.06, 30: 0.09, 40: 0.14, 50: 0.21, 60: 0.32},
+    },
+    "table3": {
+        "A": {5: (5.2, 5922.9), 10: (4.2, 4107.7), 15: (3.9, 3410.9)},
+        "C": {5: (32.8, 6991.4), 10: (57.6, 4814.2), 15: (33.9, 4314.1)},
+    },
+}
+
+#: Summarised record fields: (record field, summary prefix).
+_SUMMARISED = (
+    ("cost", "cost"),
+    ("decision_seconds", "time"),
+    ("wall_seconds", "wall"),
+    ("broken_links", "broken"),
+    ("decisions", "decisions"),
+    ("final_real_links", "final_links"),
+    ("final_stressed_links", "final_stressed"),
+)
+
+
+def _finite(values: Sequence[Any]) -> list[float]:
+    return [float(v) for v in values if v is not None and math.isfinite(float(v))]
+
+
+def summarise(records: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """Mean and median of every summarised field per (N, tau_D, method), in that order.
+
+    Examples
+    --------
+    >>> rows = [{"n": 8, "tau_D": 4, "method": "A", "cost": c} for c in (1.0, 2.0, 6.0)]
+    >>> s = summarise(rows)[0]
+    >>> s["runs"], s["cost_mean"], s["cost_median"]
+    (3, 3.0, 2.0)
+    """
+    groups: dict[tuple[int, int, str], list[Mapping[str, Any]]] = {}
+    for r in records:
+        groups.setdefault((r["n"], r["tau_D"], r["method"]), []).append(r)
+    out = []
+    for (n, tau, method), items in sorted(groups.items(), key=lambda kv: kv[0]):
+        row: dict[str, Any] = {"n": n, "tau_D": tau, "method": method, "runs": len(items)}
+        for field, prefix in _SUMMARISED:
+            values = _finite([r[field] for r in items if field in r])
+            if not values:
+                continue
+            row[f"{prefix}_mean"] = statistics.fmean(values)
+            row[f"{prefix}_median"] = statistics.median(values)
+        out.append(row)
+    return out
+
+
+def cost_ordering(costs: Mapping[str, float]) -> str:
+    """Methods from cheapest to dearest, e.g. ``"B < A < D < C"``.
+
+    Examples
+    --------
+    >>> cost_ordering({m: cost for m, (cost, _) in PAPER["table1"].items()})
+    'B < A < D < C'
+    """
+    return " < ".join(sorted(costs, key=lambda m: (costs[m], m)))
+
+
+def _f(value: Any, digits: int = 1) -> str:
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "-"
+    return f"{value:.{digits}f}" if isinstance(value, float) else str(value)
+
+
+def _t(value: Any) -> str:
+    return "-" if value is None else f"{value:.3g}"
+
+
+def _lines(header: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
+    out = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
+    out += ["| " + " | ".join(r) + " |" for r in rows]
+    return out
+
+
+def _table1(summary: Sequence[Mapping[str, Any]]) -> list[str]:
+    paper = PAPER["table1"]
+    header = ["Method", "runs", "cost mean", "cost median", "paper cost", "time/run mean [s]",
+              "time/run median [s]", "paper time [s]", "wall/run [s]", "broken links"]  # fmt: skip
+    rows = []
+    for s in summary:
+        cost, time = paper.get(s["method"], (None, None))
+        rows.append([
+            s["method"], str(s["runs"]), _f(s.get("cost_mean")), _f(s.get("cost_median")),
+            _f(cost), _t(s.get("time_mean")), _t(s.get("time_median")), _t(time),
+            _t(s.get("wall_mean")), _f(s.get("broken_mean"), 2),
+        ])  # fmt: skip
+    ours = {s["method"]: s["cost_mean"] for s in summary if "cost_mean" in s}
+    papers = {m: paper[m][0] for m in ours if m in paper}
+    out = _lines(header, rows)
+    theirs = cost_ordering(papers) if papers else "-"
+    out += ["", f"Cost ordering (mean): ours {cost_ordering(ours)}; paper {theirs}"]
+    return out
+
+
+def _table2(summary: Sequence[Mapping[str, Any]]) -> list[str]:
+    sizes = sorted({s["n"] for s in summary})
+    methods = sorted({s["method"] for s in summary})
+    by = {(s["method"], s["n"]): s for s in summary}
+    header = ["Method", *[f"N = {n}" for n in sizes]]
+    rows = []
+    for m in methods:
+        cells = []
+        for n in sizes:
+            s = by.get((m, n))
+            cells.append("-" if s is None else f"{_t(s['time_mean'])} ({_t(s['time_median'])})")
+        rows.append([f"{m} (ours, mean (median) s/run)", *cells])
+        if m in PAPER["table2"]:
+            rows.append([f"{m} (paper, s/run)", *[_t(PAPER["table2"][m].get(n)) for n in sizes]])
+    return _lines(header, rows)
+
+
+def _table3(summary: Sequence[Mapping[str, Any]]) -> list[str]:
+    taus = sorted({s["tau_D"] for s in summary})
+    methods = sorted({s["method"] for s in summary})
+    by = {(s["method"], s["tau_D"]): s for s in summary}
+    header = ["Method", *[f"tau_D = {t}: {what}" for t in taus for what in ("time [s]", "cost")]]
+    rows = []
+    for m in methods:
+        cells = []
+        for t in taus:
+            s = by.get((m, t)) or {}
+            cells += [_t(s.get("time_mean")), _f(s.get("cost_mean"))]
+        rows.append([f"{m} (ours)", *cells])
+        if m in PAPER["table3"]:
+            paper = [PAPER["table3"][m].get(t, (None, None)) for t in taus]
+            cells = [c for time, cost in paper for c in (_t(time), _f(cost))]
+            rows.append([f"{m} (paper)", *cells])
+    return _lines(header, rows)
+
+
+def _generic(summary: Sequence[Mapping[str, Any]]) -> list[str]:
+    header = ["N", "tau_D", "Method", "runs", "cost", "time [s]", "wall [s]", "broken",
+              "final links", "final stressed"]  # fmt: skip
+    rows = [
+        [str(s["n"]), str(s["tau_D"]), s["method"], str(s["runs"]), _f(s.get("cost_mean")),
+         _t(s.get("time_mean")), _t(s.get("wall_mean")), _f(s.get("broken_mean"), 2),
+         _f(s.get("final_links_mean")), _f(s.get("final_stressed_mean"))]
+        for s in summary
+    ]  # fmt: skip
+    return _lines(header, rows)
+
+
+def markdown_table(study: str, summary: Sequence[Mapping[str, Any]]) -> str:
+    """The study's table in markdown, the paper's values beside ours where it gives them.
+
+    Examples
+    --------
+    >>> print(markdown_table("table1", [{"n": 20, "tau_D": 8, "method": "B", "runs": 1,
+    ...     "cost_mean": 1.0, "cost_median": 1.0}]).splitlines()[2])
+    | B | 1 | 1.0 | 1.0 | 1572.9 | - | - | 0.1 | - | - |
+    """
+    build = {"table1": _table1, "table2": _table2, "table3": _table3}.get(study, _generic)
+    return "\n".join(build(summary))
+
+
+def _csv(path: Path, rows: Sequence[Mapping[str, Any]]) -> None:
+    fields: list[str] = []
+    for r in rows:
+        fields += [k for k in r if k not in fields]
+    with path.open("w", newline="", encoding="utf-8") as fh:
+        writer = csv.DictWriter(fh, fieldnames=fields)
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, float) and not math.isfinite(value):
+        return None if math.isnan(value) else ("inf" if value > 0 else "-inf")
+    if isinstance(value, Mapping):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
+    return value
+
+
+def write_study(
+    out: Path,
+    study: str,
+    setup: Mapping[str, Any],
+    records: Sequence[Mapping[str, Any]],
+    summary: Sequence[Mapping[str, Any]],
+    table: str,
+) -> list[Path]:
+    """Write the study's CSV, JSON and markdown files into ``out``; return their paths."""
+    out.mkdir(parents=True, exist_ok=True)
+    runs_csv, summary_csv = out / f"{study}_runs.csv", out / f"{study}_summary.csv"
+    _csv(runs_csv, records)
+    _csv(summary_csv, summary)
+    doc = {"study": study, "setup": setup, "summary": summary, "runs": records}
+    json_path = out / f"{study}.json"
+    json_path.write_text(json.dumps(_jsonable(doc), indent=1, allow_nan=False) + "\n")
+    md_path = out / f"{study}.md"
+    md_path.write_text(f"# {study}\n\n{table}\n", encoding="utf-8")
+    return [runs_csv, summary_csv, json_path, md_path]
