@@ -22,20 +22,10 @@ from solvers.errors import TopoctlError
 from solvers.examples import example_problem
 from solvers.interchange import decision_to_dict, problem_from_dict, problem_to_dict
 from topoctl import service_commands, study
+from topoctl.arguments import name_value
 from topoctl.compare import VARIANTS, compare, format_table, summarise, write_results
 
 __all__ = ["main"]
-
-
-def _parse_option(text: str) -> tuple[str, Any]:
-    if "=" not in text:
-        raise argparse.ArgumentTypeError(f"expected name=value, got {text!r}")
-    name, raw = text.split("=", 1)
-    try:
-        value: Any = json.loads(raw)
-    except json.JSONDecodeError:
-        value = raw
-    return name.strip(), value
 
 
 def _format(decision: Decision) -> str:
@@ -89,7 +79,7 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument(
             "--option",
             action="append",
-            type=_parse_option,
+            type=name_value,
             metavar="NAME=VALUE",
             help="a method option, e.g. candidate_order=paper (repeatable)",
         )

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import os
 import platform
 import sys
@@ -27,6 +26,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from topoctl.arguments import name_value
 from topoctl.study_exec import RunJob, execute, run_job
 from topoctl.study_report import markdown_table, summarise, write_study
 
@@ -201,17 +201,6 @@ def _ints(text: str) -> list[int]:
     return [int(v) for v in text.split(",") if v.strip()]
 
 
-def _setting(text: str) -> tuple[str, Any]:
-    if "=" not in text:
-        raise argparse.ArgumentTypeError(f"expected name=value, got {text!r}")
-    name, raw = text.split("=", 1)
-    try:
-        value: Any = json.loads(raw)
-    except json.JSONDecodeError:
-        value = raw
-    return name.strip(), value
-
-
 def add_parser(sub: Any) -> None:
     """Add the ``study`` subcommand to an argparse subparsers object."""
     p = sub.add_parser(
@@ -235,7 +224,7 @@ def add_parser(sub: Any) -> None:
         "--via", default=None, help="decide through the service at http://127.0.0.1:PORT"
     )
     p.add_argument(
-        "--set", dest="overrides", action="append", type=_setting, metavar="NAME=VALUE",
+        "--set", dest="overrides", action="append", type=name_value, metavar="NAME=VALUE",
         help="a simulation constant of sim.config.SimConfig (repeatable)",
     )  # fmt: skip
     p.add_argument("--out", type=Path, default=None, help="folder (default study-results/NAME)")
