@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 from ..errors import EdgeError, Loc, field_loc
+from ..pool import DeadlineExceeded, SolverPool
 from ..schemas import ErrorMessage, Problem
 
 __all__ = ["ERRORS", "WORKER_ERRORS", "worker_error"]
@@ -50,3 +52,17 @@ def worker_error(error: dict[str, Any], loc: Loc = ("body",)) -> EdgeError:
         # A name of the core's own (a derived quantity) points at the problem as a whole.
         parts = ["problem", *parts] if parts and parts[0] in Problem.model_fields else ["problem"]
     return EdgeError.invalid([*loc, *parts], error["message"], error["kind"])
+
+
+async def run_or_504(
+    pool: SolverPool, what: str, deadline: float, fn: Callable[..., Any], *args: Any
+) -> dict[str, Any]:
+    """Run ``fn(*args)`` in the pool; overrunning the hard deadline is a 504 naming ``what``.
+
+    For the endpoints whose answer has no status field to carry a time limit.
+    """
+    try:
+        out: dict[str, Any] = await pool.run(fn, *args, deadline=deadline)
+    except DeadlineExceeded:
+        raise EdgeError(504, f"the {what} overran the hard deadline of {deadline:g} s") from None
+    return out

@@ -33,7 +33,7 @@ from ..schemas import (
     Evaluation,
 )
 from ..schemas.decisions import InvalidItem
-from .common import ERRORS, WORKER_ERRORS, worker_error
+from .common import ERRORS, WORKER_ERRORS, run_or_504, worker_error
 
 __all__ = ["router"]
 
@@ -147,19 +147,16 @@ async def evaluate_decision(body: EvaluateRequest, settings: SettingsDep, pool: 
     E_d must be base links and E_f candidate links, each given once (either orientation).
     """
     prepared = prepare_evaluation(body, settings)
-    try:
-        out = await pool.run(
-            tasks.evaluate,
-            prepared.problem,
-            prepared.deleted_links,
-            prepared.added_links,
-            prepared.options,
-            deadline=settings.default_deadline,
-        )
-    except DeadlineExceeded:
-        raise EdgeError(
-            504, f"the evaluation overran the hard deadline of {settings.default_deadline:g} s"
-        ) from None
+    out = await run_or_504(
+        pool,
+        "evaluation",
+        settings.default_deadline,
+        tasks.evaluate,
+        prepared.problem,
+        prepared.deleted_links,
+        prepared.added_links,
+        prepared.options,
+    )
     if not out["ok"]:
         raise worker_error(out["error"])
     result: dict[str, Any] = out["result"]

@@ -15,11 +15,10 @@ from .. import tasks
 from ..config import Settings
 from ..deps import PoolDep, SettingsDep
 from ..errors import EdgeError, field_loc
-from ..pool import DeadlineExceeded
 from ..prepare import check_size
 from ..provenance import input_hash, provenance
 from ..schemas import ErrorMessage, Point, RegionsRequest, RegionsResponse
-from .common import WORKER_ERRORS
+from .common import WORKER_ERRORS, run_or_504
 
 __all__ = ["regions_payload", "router"]
 
@@ -139,12 +138,7 @@ async def build_regions(body: RegionsRequest, settings: SettingsDep, pool: PoolD
     position now, under the estimator's premises (see :mod:`solvers.regions`).
     """
     payload = regions_payload(body, settings)
-    try:
-        out = await pool.run(tasks.regions, payload, deadline=settings.default_deadline)
-    except DeadlineExceeded:
-        raise EdgeError(
-            504, f"the estimator overran the hard deadline of {settings.default_deadline:g} s"
-        ) from None
+    out = await run_or_504(pool, "estimator", settings.default_deadline, tasks.regions, payload)
     if not out["ok"]:
         error = out["error"]
         raise EdgeError.invalid(
