@@ -363,6 +363,7 @@ def test_pairs_are_independent_in_a_batch(seed: int, dim: int) -> None:
     m = 12
     delta, a, b = rng.uniform(0, 1.5, m), rng.uniform(0, 0.6, m), rng.uniform(0, 0.6, m)
     a[rng.random(m) < 0.2] = 0.0
+    b[rng.random(m) < 0.4] = 0.0  # with a = 0 too: two points, which skip the quadrature
     delta[rng.random(m) < 0.2] = 0.0
     r = rng.uniform(0, 2.5, (m, 3))
     batch = ball_distance_cdf(delta, a, b, r, dim=dim)

@@ -326,12 +326,15 @@ def ball_distance_cdf(
     b_n = np.where(b_n > 1e-100, b_n, 0.0)  # keeps b^3 from underflowing to 0
     rho = (np.clip(r2, d_min, d_max) - dc) * inv
     d_n, rho = np.where(point, 0.0, d_n), np.where(point, 0.0, rho)  # placeholder for points
-    # Blocks of pairs keep the node arrays cache-sized (about 2^15 nodes per block).
-    f = np.empty_like(rho)
+    # Two points need no quadrature (idealised methods pose only points): integrate the
+    # other pairs only, in blocks that keep the node arrays cache-sized (~2^15 nodes).
+    f = np.zeros_like(rho)
+    balls = np.flatnonzero(~point[:, 0])
     nodes = 2 * (_X3.size if dim == 3 else _X2.size) * max(rho.shape[1], 1)
     block = max(1, _BLOCK_NODES // nodes)
-    for s in range(0, m, block):
-        f[s : s + block] = _cdf(d_n[s : s + block], b_n[s : s + block], rho[s : s + block], dim)
+    for s in range(0, balls.size, block):
+        rows = balls[s : s + block]
+        f[rows] = _cdf(d_n[rows], b_n[rows], rho[rows], dim)
     f = np.clip(f, 0.0, 1.0)
     f = np.where(r2 >= d_max, 1.0, np.where(r2 <= d_min, 0.0, f))
     f = np.where(point, (dc <= r2).astype(np.float64), f)
