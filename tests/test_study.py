@@ -22,6 +22,7 @@ from topoctl.cli import main
 from topoctl.study import run_study
 from topoctl.study_exec import TIMING_FIELDS, RunJob, run_job
 from topoctl.study_http import check_loopback_url
+from topoctl.study_report import markdown_table, paired_costs, summarise
 
 TINY: dict[str, Any] = {"runs": 2, "sizes": [8], "steps": 200, "progress": False}
 RUN_COLUMNS = {"n", "tau_D", "method", "run", "seed", "steps", "cost", "broken_links",
@@ -67,6 +68,21 @@ def test_records_are_sorted_and_paired(sequential: list[dict[str, Any]]) -> None
     job0 = RunJob(SimConfig(n_robots=8, steps=40).to_dict(), "B", run=0, seed=0)
     job1 = dataclasses.replace(job0, run=1)
     assert run_job(job0)["record"]["cost"] != run_job(job1)["record"]["cost"]
+
+
+def test_paired_costs_compare_run_by_run(sequential: list[dict[str, Any]]) -> None:
+    cost = {(r["method"], r["run"]): r["cost"] for r in sequential}
+    pairs = paired_costs(sequential, reference="A")
+    assert [p["method"] for p in pairs] == ["B", "C", "D"]
+    for p in pairs:
+        diff = [cost[(p["method"], k)] - cost[("A", k)] for k in range(2)]
+        assert p["runs"] == 2
+        assert p["diff_mean"] == pytest.approx(sum(diff) / 2)
+        assert p["diff_se"] == pytest.approx(abs(diff[0] - diff[1]) / 2)  # s.d. / sqrt(2)
+        assert p["cheaper_runs"] == sum(d < 0 for d in diff)
+    table = markdown_table("table1", summarise(sequential), sequential)
+    assert "Paired against A" in table and "| 8 | 8 | D - A | 2 |" in table
+    assert paired_costs(sequential, reference="milp") == []  # no such runs: nothing to pair
 
 
 @pytest.mark.parametrize(

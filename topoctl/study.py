@@ -177,7 +177,7 @@ def run_study(
         key=lambda r: (r["n"], r["tau_D"], order[r["method"]], r["run"]),
     )
     summary = summarise(records)
-    table = markdown_table(study, summary)
+    table = markdown_table(study, summary, records)
     files: list[Path] = []
     if out is not None:
         setup = {

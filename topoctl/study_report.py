@@ -23,6 +23,7 @@ __all__ = [
     "PAPER",
     "cost_ordering",
     "markdown_table",
+    "paired_costs",
     "summarise",
     "write_study",
 ]
@@ -94,6 +95,62 @@ def cost_ordering(costs: Mapping[str, float]) -> str:
     return " < ".join(sorted(costs, key=lambda m: (costs[m], m)))
 
 
+def paired_costs(
+    records: Sequence[Mapping[str, Any]], reference: str = "A"
+) -> list[dict[str, Any]]:
+    """Each method's cost against ``reference`` run by run (run r: the same team for both).
+
+    The runs of a study are paired (every method sees the same team, goals and currents in
+    run r), so differences per run say more than differences of means. One row per
+    (N, tau_D, method) with the reference present: the mean difference and its standard
+    error, the median relative difference and in how many runs the method was cheaper.
+
+    Examples
+    --------
+    >>> runs = {"A": (10.0, 20.0), "B": (9.0, 22.0)}
+    >>> rows = [{"n": 8, "tau_D": 4, "method": m, "run": r, "cost": c}
+    ...         for m, costs in runs.items() for r, c in enumerate(costs)]
+    >>> p = paired_costs(rows)[0]
+    >>> p["method"], p["runs"], p["diff_mean"], p["cheaper_runs"]
+    ('B', 2, 0.5, 1)
+    """
+    costs: dict[tuple[int, int, str], dict[int, float]] = {}
+    for r in records:
+        costs.setdefault((r["n"], r["tau_D"], r["method"]), {})[int(r["run"])] = float(r["cost"])
+    out = []
+    for (n, tau, method), runs in sorted(costs.items(), key=lambda kv: kv[0]):
+        base = costs.get((n, tau, reference))
+        if method == reference or base is None:
+            continue
+        common = sorted(set(runs) & set(base))
+        diff = [runs[k] - base[k] for k in common]
+        if not diff:
+            continue
+        rel = [d / base[k] for d, k in zip(diff, common, strict=True) if base[k] > 0.0]
+        se = statistics.stdev(diff) / math.sqrt(len(diff)) if len(diff) > 1 else math.nan
+        out.append({
+            "n": n, "tau_D": tau, "method": method, "reference": reference, "runs": len(diff),
+            "diff_mean": statistics.fmean(diff), "diff_se": se,
+            "rel_median": statistics.median(rel) if rel else math.nan,
+            "cheaper_runs": sum(d < 0.0 for d in diff),
+        })  # fmt: skip
+    return out
+
+
+def _paired_lines(records: Sequence[Mapping[str, Any]], reference: str) -> list[str]:
+    rows = [
+        [str(p["n"]), str(p["tau_D"]), f"{p['method']} - {reference}", str(p["runs"]),
+         f"{p['diff_mean']:+.1f} ± {p['diff_se']:.1f}", f"{100.0 * p['rel_median']:+.2f}%",
+         f"{p['cheaper_runs']}/{p['runs']}"]
+        for p in paired_costs(records, reference)
+    ]  # fmt: skip
+    if not rows:
+        return []
+    header = ["N", "tau_D", "pair", "runs", "mean cost difference ± s.e.", "median relative",
+              "method cheaper in"]  # fmt: skip
+    return ["", f"Paired against {reference} (same team in run r):", "", *_lines(header, rows)]
+
+
 def _f(value: Any, digits: int = 1) -> str:
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
         return "-"
@@ -125,9 +182,10 @@ def _table1(summary: Sequence[Mapping[str, Any]]) -> list[str]:
     ours = {s["method"]: s["cost_mean"] for s in summary if "cost_mean" in s}
     papers = {m: paper[m][0] for m in ours if m in paper}
     out = _lines(header, rows)
-    theirs = cost_ordering(papers) if papers else "-"
-    out += ["", f"Cost ordering (mean): ours {cost_ordering(ours)}; paper {theirs}"]
-    return out
+    line = f"Cost ordering (mean): ours {cost_ordering(ours)}"
+    if len(papers) > 1:
+        line += f"; paper {cost_ordering(papers)}"
+    return [*out, "", line]
 
 
 def _table2(summary: Sequence[Mapping[str, Any]]) -> list[str]:
@@ -178,8 +236,16 @@ def _generic(summary: Sequence[Mapping[str, Any]]) -> list[str]:
     return _lines(header, rows)
 
 
-def markdown_table(study: str, summary: Sequence[Mapping[str, Any]]) -> str:
+def markdown_table(
+    study: str,
+    summary: Sequence[Mapping[str, Any]],
+    records: Sequence[Mapping[str, Any]] = (),
+    reference: str = "A",
+) -> str:
     """The study's table in markdown, the paper's values beside ours where it gives them.
+
+    With the run ``records``, a table of paired cost differences against ``reference``
+    follows (:func:`paired_costs`); table2 compares times only and has none.
 
     Examples
     --------
@@ -188,7 +254,10 @@ def markdown_table(study: str, summary: Sequence[Mapping[str, Any]]) -> str:
     | B | 1 | 1.0 | 1.0 | 1572.9 | - | - | 0.1 | - | - |
     """
     build = {"table1": _table1, "table2": _table2, "table3": _table3}.get(study, _generic)
-    return "\n".join(build(summary))
+    lines = build(summary)
+    if study != "table2":
+        lines += _paired_lines(records, reference)
+    return "\n".join(lines)
 
 
 def _csv(path: Path, rows: Sequence[Mapping[str, Any]]) -> None:
