@@ -180,3 +180,17 @@ def test_cli_prints_the_table(tmp_path: Path, capsys: pytest.CaptureFixture[str]
     doc = json.loads((tmp_path / "table1.json").read_text())
     assert doc["setup"]["configs"][0]["gain"] == 1.5
     assert main(["study", "table1", "--methods", "E", "--no-progress"]) == 2
+
+
+def test_table1_of_several_setups_names_each_row() -> None:
+    summary = [
+        {"n": 20, "tau_D": tau, "method": m, "runs": 1, "cost_mean": c, "cost_median": c}
+        for tau, costs in ((5, {"A": 2.0, "C": 3.0}), (8, {"A": 2.0, "C": 1.0}))
+        for m, c in costs.items()
+    ]
+    lines = markdown_table("table1", summary).splitlines()
+    assert lines[0].startswith("| N | tau_D | Method |")
+    assert lines[2].startswith("| 20 | 5 | A | 1 | 2.0 | 2.0 | - |")  # no paper value at 5
+    assert lines[4].startswith("| 20 | 8 | A | 1 | 2.0 | 2.0 | 2069.3 |")
+    assert "at N = 20, tau_D = 5: ours A < C" in lines[7]
+    assert lines[8].endswith("tau_D = 8: ours C < A; paper A < C")

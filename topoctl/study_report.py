@@ -42,6 +42,8 @@ PAPER: dict[str, dict[str, Any]] = {
     },
 }
 
+_TABLE1_SETUP = (20, 8)
+
 #: Summarised record fields: (record field, summary prefix).
 _SUMMARISED = (
     ("cost", "cost"),
@@ -171,21 +173,35 @@ def _table1(summary: Sequence[Mapping[str, Any]]) -> list[str]:
     paper = PAPER["table1"]
     header = ["Method", "runs", "cost mean", "cost median", "paper cost", "time/run mean [s]",
               "time/run median [s]", "paper time [s]", "wall/run [s]", "broken links"]  # fmt: skip
+    groups = sorted({(s["n"], s["tau_D"]) for s in summary})
+    several = len(groups) > 1  # then every row says which setup it is
+    if several:
+        header = ["N", "tau_D", *header]
     rows = []
     for s in summary:
-        cost, time = paper.get(s["method"], (None, None))
-        rows.append([
+        # The paper's Table 1 is N = 20, tau_D = 8: no paper value beside another setup.
+        at_paper = (s["n"], s["tau_D"]) == _TABLE1_SETUP
+        cost, time = paper.get(s["method"], (None, None)) if at_paper else (None, None)
+        row = [
             s["method"], str(s["runs"]), _f(s.get("cost_mean")), _f(s.get("cost_median")),
             _f(cost), _t(s.get("time_mean")), _t(s.get("time_median")), _t(time),
             _t(s.get("wall_mean")), _f(s.get("broken_mean"), 2),
-        ])  # fmt: skip
-    ours = {s["method"]: s["cost_mean"] for s in summary if "cost_mean" in s}
-    papers = {m: paper[m][0] for m in ours if m in paper}
-    out = _lines(header, rows)
-    line = f"Cost ordering (mean): ours {cost_ordering(ours)}"
-    if len(papers) > 1:
-        line += f"; paper {cost_ordering(papers)}"
-    return [*out, "", line]
+        ]  # fmt: skip
+        rows.append([str(s["n"]), str(s["tau_D"]), *row] if several else row)
+    out = [*_lines(header, rows), ""]
+    for n, tau in groups:
+        ours = {
+            s["method"]: s["cost_mean"]
+            for s in summary
+            if (s["n"], s["tau_D"]) == (n, tau) and "cost_mean" in s
+        }
+        papers = {m: paper[m][0] for m in ours if m in paper and (n, tau) == _TABLE1_SETUP}
+        where = f" at N = {n}, tau_D = {tau}" if several else ""
+        line = f"Cost ordering (mean){where}: ours {cost_ordering(ours)}"
+        if len(papers) > 1:
+            line += f"; paper {cost_ordering(papers)}"
+        out.append(line)
+    return out
 
 
 def _table2(summary: Sequence[Mapping[str, Any]]) -> list[str]:
