@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib.util
 import itertools
+import math
 import time
 from dataclasses import replace
 
@@ -15,6 +16,7 @@ from hypothesis import strategies as st
 
 from solvers import Decision, Limit, Parameters, Problem, Status, decide
 from solvers.examples import random_problem
+from solvers.methods.covering import solve_covering
 from solvers.methods.covering_cuts import minimal_cuts, repair
 from solvers.scores import link_scores
 
@@ -127,6 +129,32 @@ def test_milp_equals_brute_force(n: int, seed: int, dim: int, slack: int) -> Non
         if mode == "tree":
             assert len(problem.links) - len(d.deleted_links) == n - 1
         assert d.bound is not None and d.bound <= d.objective + 1e-9
+
+
+@pytest.mark.parametrize(("n", "seed", "dim", "slack"), SMALL[::3])
+def test_covering_with_an_incumbent_still_finds_the_optimum(
+    n: int, seed: int, dim: int, slack: int
+) -> None:
+    # The auto formulation resumes the covering search with the optimal tree as incumbent:
+    # whatever the incumbent (the whole base graph, an optimum, one that does not certify),
+    # the answer is the brute-force optimum, proven.
+    problem, _ = random_problem(n, seed, dim, slack, base_degree=3.5)
+    links, cost = link_costs(problem)
+    tau = problem.parameters.diameter_bound
+    best = brute_force(problem)["cost"]
+    assert best is not None
+    optimum = decide(problem, "milp")
+    deleted = {frozenset(e) for e in optimum.deleted_links}
+    index = {frozenset(e): k for k, e in enumerate(problem.links)}
+    optimal_keep = np.ones(len(links), dtype=bool)
+    optimal_keep[[index[e] for e in deleted]] = False
+    fixed = np.zeros(len(links), dtype=bool)
+    for incumbent in (np.ones(len(links), bool), optimal_keep, np.zeros(len(links), bool)):
+        r = solve_covering(n, links, cost, tau, fixed, math.inf, incumbent=incumbent)
+        assert r.status is Status.OPTIMAL, r.message
+        assert r.objective == pytest.approx(best, rel=1e-6, abs=1e-9)
+        assert r.bound is not None and r.bound <= r.objective + 1e-9
+        assert r.keep is not None and cost[r.keep].sum() == pytest.approx(best, abs=1e-9)
 
 
 @pytest.mark.skipif(not HAS_LAYERED, reason="the layered formulations are not available")

@@ -100,6 +100,7 @@ def solve_covering(
     tree: bool = False,
     time_limit: float = 10.0,
     mip_rel_gap: float = 1e-6,
+    incumbent: Mask | None = None,
 ) -> FormulationResult:
     """Exact decision by row generation on the covering model, certified by BFS.
 
@@ -119,6 +120,9 @@ def solve_covering(
         Exactly ``n - 1`` kept links.
     time_limit, mip_rel_gap : float
         Wall-clock limit over all rounds, and the relative gap that proves optimality.
+    incumbent : ndarray of bool, shape (m,), optional
+        A known decision (e.g. the optimal tree); taken as the first incumbent if it
+        certifies, so that every model carries its cut-off from the start.
 
     Returns
     -------
@@ -151,6 +155,7 @@ def solve_covering(
         if search.best is None:
             search.infeasible()
     else:
+        search.offer(incumbent)
         search.lp_phase()
         if search.status is not Status.INFEASIBLE:
             search.mip_phase()
@@ -258,7 +263,10 @@ class _Search:
             prob, x, y, out = self._solve(False, self.gap)
             self.lp_rounds += 1
             if out.status is Status.INFEASIBLE:
-                self.infeasible()
+                if self.best is None:
+                    self.infeasible()
+                else:  # under the cut-off: nothing beats the incumbent by the tolerance
+                    self.raise_bound(self.best_value - self.tolerance())
                 return
             if out.status is not Status.OPTIMAL or x.value is None or y.value is None:
                 return

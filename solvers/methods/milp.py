@@ -6,8 +6,9 @@ only: the compact centre-based model of the diameter-constrained spanning tree,
 :mod:`solvers.methods.center`), and the hop-indexed models ``"layered"`` (aggregated linking
 rows) and ``"layered_plain"`` (:mod:`solvers.methods.layered`). The default ``"auto"``
 takes ``"center"`` in tree mode; otherwise ``"covering"`` with most of the time limit and,
-when that does not close the gap, the optimal tree in the time left as a further incumbent
-(every tree meeting the bound is a feasible decision, often a cheap one).
+when that does not close the gap, the optimal tree as a further incumbent (every tree
+meeting the bound is a feasible decision, often a cheap one), then ``"covering"`` again for
+whatever time is left, with that tree as its cut-off from the start.
 
 Every one returns a decision certified by BFS (connected, diameter <= tau_D, within
 budget - budget_margin); the optimisation decides only the deletions, and the additions
@@ -53,7 +54,7 @@ MILP_OPTIONS = {
     "formulation": OptionSpec(
         "auto",
         str,
-        "'auto' (center in tree mode, else covering then the optimal tree as incumbent), "
+        "'auto' (center in tree mode, else covering, the optimal tree, covering again), "
         "'covering' (covering cuts and an arborescence, row generation), 'center' (tree mode "
         "only: centre-based compact model), 'layered' (hop-indexed, aggregated linking rows) "
         "or 'layered_plain' (hop-indexed, plain rows).",
@@ -72,10 +73,12 @@ MILP_OPTIONS = {
     **MIP_OPTIONS,
 }
 
-# In "auto" general mode: the covering search's share of the time limit, and the least time
-# worth giving the tree model afterwards.
+# In "auto" general mode: the covering search's share of the time limit, the least time
+# worth giving the tree model afterwards, and the least time worth resuming the covering
+# search with the optimal tree as its incumbent (whatever the limit leaves).
 _COVERING_SHARE = 0.6
 _MIN_TREE_SECONDS = 0.05
+_MIN_RESUME_SECONDS = 0.5
 
 # Method C's swaps cost seconds at a few hundred nodes; the fallback keeps its MST and
 # BFS-tree steps only.
@@ -139,6 +142,10 @@ def milp(ctx: DecisionContext) -> MethodResult:
             res.solve_seconds += t.solve_seconds
             if t.keep is not None:
                 others.append(t.keep)
+                left = time_limit - (time.perf_counter() - t0)
+                if left > _MIN_RESUME_SECONDS:
+                    res = _resume(ctx, res, fixed, budget_limit, left, t.keep)
+                    keep, status, limit, message = res.keep, res.status, res.limit, res.message
     if status not in (Status.OPTIMAL, Status.INFEASIBLE):
         keep, status, message = _best_incumbent(ctx, res, budget_limit, others)
     if status is Status.INFEASIBLE and not message:
@@ -186,6 +193,46 @@ def _solve(
         aggregated=formulation == "layered",
         time_limit=time_limit,
         mip_rel_gap=gap,
+    )
+
+
+def _resume(
+    ctx: DecisionContext,
+    first: FormulationResult,
+    fixed: NDArray[np.bool_],
+    budget_limit: float,
+    time_limit: float,
+    incumbent: NDArray[np.bool_],
+) -> FormulationResult:
+    """The covering search again, for the time left, with ``incumbent`` as its cut-off.
+
+    The first search's bound stays valid, so the better of the two bounds is kept; times,
+    rounds and row counts add up.
+    """
+    pb, opts = ctx.problem, ctx.options
+    again = solve_covering(
+        pb.n, pb.links, ctx.link_cost, int(pb.parameters.diameter_bound), fixed, budget_limit,
+        opts["objective"], False, time_limit, float(opts["mip_rel_gap"]), incumbent=incumbent,
+    )  # fmt: skip
+    if again.status is Status.INFEASIBLE:  # cannot happen with a certified incumbent
+        return first
+    bounds = [b for b in (first.bound, again.bound) if b is not None]
+    bound = max(bounds) if bounds else None
+    status, limit = again.status, again.limit
+    if status is Status.FEASIBLE and again.objective is not None and bound is not None:
+        tolerance = float(opts["mip_rel_gap"]) * abs(again.objective) + 1e-12
+        if again.objective - bound <= tolerance:  # the first search's bound closes it
+            status, limit = Status.OPTIMAL, Limit.NONE
+    extra = {k: first.extra.get(k, 0) + again.extra.get(k, 0) for k in again.extra}
+    return replace(
+        again,
+        status=status,
+        limit=limit,
+        bound=bound,
+        compile_seconds=first.compile_seconds + again.compile_seconds,
+        solve_seconds=first.solve_seconds + again.solve_seconds,
+        rounds=first.rounds + again.rounds,
+        extra=extra,
     )
 
 

@@ -33,10 +33,10 @@ class Options:
             'cost').
         central_node_rule (None | OptionsCentralNodeRuleType0 | Unset): 'reelect' the central node after the decision
             (Method A) or keep it 'fixed' (Method D). All methods; default 'reelect'.
-        formulation (None | OptionsFormulationType0 | Unset): 'auto' (center in tree mode, else covering then the
-            optimal tree as incumbent), 'covering' (covering cuts and an arborescence, row generation), 'center' (tree mode
-            only: centre-based compact model), 'layered' (hop-indexed, aggregated linking rows) or 'layered_plain' (hop-
-            indexed, plain rows). Methods: milp (default 'auto').
+        formulation (None | OptionsFormulationType0 | Unset): 'auto' (center in tree mode, else covering, the optimal
+            tree, covering again), 'covering' (covering cuts and an arborescence, row generation), 'center' (tree mode only:
+            centre-based compact model), 'layered' (hop-indexed, aggregated linking rows) or 'layered_plain' (hop-indexed,
+            plain rows). Methods: milp (default 'auto').
         lp_sources (None | OptionsLpSourcesType0 | Unset): 'all' nodes as sources, 'generate' them from violations, or
             'auto': all when the LP fits in max_lp_size variables. Methods: relaxation (default 'auto').
         lp_tolerance (float | None | Unset): Clarabel's gap and feasibility tolerance; null: 1e-6 with all sources, 1e-3
