@@ -175,12 +175,13 @@ def _solve(
     fixed: NDArray[np.bool_],
     budget_limit: float,
     time_limit: float,
+    incumbent: NDArray[np.bool_] | None = None,
 ) -> FormulationResult:
     pb, opts = ctx.problem, ctx.options
     args = (pb.n, pb.links, ctx.link_cost, int(pb.parameters.diameter_bound), fixed, budget_limit)
     objective, tree, gap = opts["objective"], bool(opts["tree"]), float(opts["mip_rel_gap"])
     if formulation == "covering":
-        return solve_covering(*args, objective, tree, time_limit, gap)
+        return solve_covering(*args, objective, tree, time_limit, gap, incumbent)
     if formulation == "center":
         n, links, cost, tau = args[0], args[1], args[2], args[3]
         return solve_center_tree(n, links, cost, tau, budget_limit, objective, time_limit, gap)
@@ -209,11 +210,8 @@ def _resume(
     The first search's bound stays valid, so the better of the two bounds is kept; times,
     rounds and row counts add up.
     """
-    pb, opts = ctx.problem, ctx.options
-    again = solve_covering(
-        pb.n, pb.links, ctx.link_cost, int(pb.parameters.diameter_bound), fixed, budget_limit,
-        opts["objective"], False, time_limit, float(opts["mip_rel_gap"]), incumbent=incumbent,
-    )  # fmt: skip
+    opts = ctx.options
+    again = _solve(ctx, "covering", fixed, budget_limit, time_limit, incumbent)
     if again.status is Status.INFEASIBLE:  # cannot happen with a certified incumbent
         return first
     bounds = [b for b in (first.bound, again.bound) if b is not None]
