@@ -21,7 +21,7 @@ from typing import Any
 import httpx
 import pytest
 
-from benchmarks.load import server_pid
+from benchmarks.procstats import server_pid
 from service.schemas.examples import DECISION_REQUEST, PROBLEM, REGIONS_REQUEST
 from solvers.examples import random_problem
 from solvers.interchange import problem_to_dict
