@@ -9,7 +9,7 @@ from ..errors import EdgeError, Loc, field_loc
 from ..pool import DeadlineExceeded, SolverPool
 from ..schemas import ErrorMessage, Problem
 
-__all__ = ["ERRORS", "WORKER_ERRORS", "worker_error"]
+__all__ = ["ERRORS", "WORKER_ERRORS", "run_or_504", "worker_error"]
 
 _RETRY_AFTER = {
     "Retry-After": {
