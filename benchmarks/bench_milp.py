@@ -15,13 +15,14 @@ import json
 import statistics
 import sys
 import time
+from collections.abc import Iterator
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from solvers import Parameters, decide
+from solvers import Parameters, Problem, decide
 from solvers.examples import random_problem
 from solvers.graph import diameter, hop_distances
 
@@ -34,6 +35,25 @@ CASES: tuple[tuple[int, int | None, str, str, dict[str, Any]], ...] = (
     (200, None, "relaxation", "relaxation", {}),
     (50, 8, "relaxation", "relaxation", {}),
 )
+
+
+def bench_instances(n: int, tau: int | None, count: int) -> Iterator[Problem]:
+    """The benchmark's instances: seeds 0, 1, ... whose base graph meets the bound.
+
+    ``tau=None`` sets the bound to the base diameter + 2. At most ``10 * count`` seeds
+    are tried.
+    """
+    used = 0
+    for seed in range(10 * count):
+        if used == count:
+            return
+        problem, team = random_problem(n, seed=seed, diameter_slack=None)
+        base = diameter(hop_distances(n, team.links))
+        bound = tau if tau is not None else base + 2
+        if base > bound:
+            continue
+        used += 1
+        yield replace(problem, parameters=Parameters(diameter_bound=bound, cost_threshold=0.02))
 
 
 def run_case(
@@ -52,16 +72,7 @@ def run_case(
     statuses: dict[str, int] = {}
     greedy_bound_gaps: list[float] = []
     used = 0
-    seed = 0
-    while used < seeds and seed < 10 * seeds:
-        problem, team = random_problem(n, seed=seed, diameter_slack=None)
-        seed += 1
-        base = diameter(hop_distances(n, team.links))
-        bound = tau if tau is not None else base + 2
-        if base > bound:
-            continue
-        par = Parameters(diameter_bound=bound, cost_threshold=0.02)
-        problem = replace(problem, parameters=par)
+    for problem in bench_instances(n, tau, seeds):
         used += 1
         t0 = time.perf_counter()
         d = decide(problem, method, time_limit=time_limit, **options)
