@@ -283,13 +283,18 @@ def test_relaxation_brackets_the_brute_force_optimum(seed: int) -> None:
     want = brute_force(feasibility_table(8, idx.links, tau), costs, np.inf, "cost", False)
     assert want is not None
     for aggregated in (True, False):
-        d = decide(problem, "relaxation", aggregated=aggregated)
-        assert d.cost_before == pytest.approx(float(costs.sum()), abs=1e-9)
-        assert d.status in (Status.FEASIBLE, Status.OPTIMAL)
-        check_decision(problem, d)
-        assert d.bound is not None and d.objective is not None
-        assert d.bound <= want + 1e-9 <= d.objective + 2e-9
-        assert d.objective == pytest.approx(d.cost_after_deletion, abs=1e-9)
+        bounds = []
+        for kkt_solver in ("faer", "qdldl"):
+            d = decide(problem, "relaxation", aggregated=aggregated, kkt_solver=kkt_solver)
+            assert d.cost_before == pytest.approx(float(costs.sum()), abs=1e-9)
+            assert d.status in (Status.FEASIBLE, Status.OPTIMAL)
+            check_decision(problem, d)
+            assert d.bound is not None and d.objective is not None
+            assert d.bound <= want + 1e-9 <= d.objective + 2e-9
+            assert d.objective == pytest.approx(d.cost_after_deletion, abs=1e-9)
+            bounds.append(d.bound)
+        # the factorisation changes the arithmetic, not the LP
+        assert bounds[0] == pytest.approx(bounds[1], rel=1e-4, abs=1e-6)
 
 
 @pytest.mark.parametrize(("n", "seed"), [(15, 0), (20, 1), (25, 2), (30, 3)])

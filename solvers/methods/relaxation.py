@@ -75,6 +75,13 @@ RELAXATION_OPTIONS = {
         "source generation (the bound stays valid either way, only weaker when loose).",
         minimum=1e-12,
     ),
+    "kkt_solver": OptionSpec(
+        "faer",
+        str,
+        "Clarabel's sparse factorisation of the KKT system, on one thread: 'faer' (about a "
+        "quarter faster on the N = 200 LP) or 'qdldl' (Clarabel's default); same answers.",
+        ("faer", "qdldl"),
+    ),
     "time_limit": OptionSpec(
         10.0, float, "Wall-clock limit in seconds over all LP rounds.", minimum=0.001
     ),
@@ -264,7 +271,14 @@ def _lp_rounds(
             strict=strict,
         )
         t_solve = time.perf_counter()
-        settings = {"tol_gap_rel": tol, "tol_gap_abs": tol, "tol_feas": tol, "tol_ktratio": tol}
+        settings: dict[str, Any] = {
+            "tol_gap_rel": tol,
+            "tol_gap_abs": tol,
+            "tol_feas": tol,
+            "tol_ktratio": tol,
+            "direct_solve_method": opts["kkt_solver"],
+            "max_threads": 1,
+        }
         try:
             model.problem.solve(solver=cp.CLARABEL, time_limit=remaining, **settings)
         except cp.error.SolverError:
