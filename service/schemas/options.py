@@ -70,7 +70,9 @@ class Options(ScoringOptions):
     candidate_order: Literal["cost", "paper"] | None = _opt("candidate_order")
     budget_rule: Literal["final", "paper"] | None = _opt("budget_rule")
     max_swaps: int | None = _opt("max_swaps", ge=0)
-    formulation: Literal["covering", "layered", "layered_plain"] | None = _opt("formulation")
+    formulation: Literal["auto", "covering", "center", "layered", "layered_plain"] | None = _opt(
+        "formulation"
+    )
     objective: Literal["cost", "keep_most"] | None = _opt("objective")
     tree: bool | None = _opt("tree")
     time_limit: float | None = _opt("time_limit", ge=0.001)
@@ -80,3 +82,4 @@ class Options(ScoringOptions):
     lp_sources: Literal["auto", "all", "generate"] | None = _opt("lp_sources")
     max_lp_size: int | None = _opt("max_lp_size", ge=1)
     lp_tolerance: float | None = _opt("lp_tolerance", ge=1e-12)
+    kkt_solver: Literal["faer", "qdldl"] | None = _opt("kkt_solver")

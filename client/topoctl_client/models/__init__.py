@@ -27,6 +27,7 @@ from .options_budget_rule_type_0 import OptionsBudgetRuleType0
 from .options_candidate_order_type_0 import OptionsCandidateOrderType0
 from .options_central_node_rule_type_0 import OptionsCentralNodeRuleType0
 from .options_formulation_type_0 import OptionsFormulationType0
+from .options_kkt_solver_type_0 import OptionsKktSolverType0
 from .options_lp_sources_type_0 import OptionsLpSourcesType0
 from .options_objective_type_0 import OptionsObjectiveType0
 from .options_reading_type_0 import OptionsReadingType0
@@ -81,6 +82,7 @@ __all__ = (
     "OptionsCandidateOrderType0",
     "OptionsCentralNodeRuleType0",
     "OptionsFormulationType0",
+    "OptionsKktSolverType0",
     "OptionsLpSourcesType0",
     "OptionsObjectiveType0",
     "OptionsReadingType0",

@@ -9,6 +9,7 @@ from ..models.options_budget_rule_type_0 import OptionsBudgetRuleType0
 from ..models.options_candidate_order_type_0 import OptionsCandidateOrderType0
 from ..models.options_central_node_rule_type_0 import OptionsCentralNodeRuleType0
 from ..models.options_formulation_type_0 import OptionsFormulationType0
+from ..models.options_kkt_solver_type_0 import OptionsKktSolverType0
 from ..models.options_lp_sources_type_0 import OptionsLpSourcesType0
 from ..models.options_objective_type_0 import OptionsObjectiveType0
 from ..models.options_reading_type_0 import OptionsReadingType0
@@ -37,6 +38,9 @@ class Options:
             tree, covering again), 'covering' (covering cuts and an arborescence, row generation), 'center' (tree mode only:
             centre-based compact model), 'layered' (hop-indexed, aggregated linking rows) or 'layered_plain' (hop-indexed,
             plain rows). Methods: milp (default 'auto').
+        kkt_solver (None | OptionsKktSolverType0 | Unset): Clarabel's sparse factorisation of the KKT system, on one
+            thread: 'faer' (about a quarter faster on the N = 200 LP) or 'qdldl' (Clarabel's default); same answers.
+            Methods: relaxation (default 'faer').
         lp_sources (None | OptionsLpSourcesType0 | Unset): 'all' nodes as sources, 'generate' them from violations, or
             'auto': all when the LP fits in max_lp_size variables. Methods: relaxation (default 'auto').
         lp_tolerance (float | None | Unset): Clarabel's gap and feasibility tolerance; null: 1e-6 with all sources, 1e-3
@@ -71,6 +75,7 @@ class Options:
     candidate_order: None | OptionsCandidateOrderType0 | Unset = UNSET
     central_node_rule: None | OptionsCentralNodeRuleType0 | Unset = UNSET
     formulation: None | OptionsFormulationType0 | Unset = UNSET
+    kkt_solver: None | OptionsKktSolverType0 | Unset = UNSET
     lp_sources: None | OptionsLpSourcesType0 | Unset = UNSET
     lp_tolerance: float | None | Unset = UNSET
     max_lp_size: int | None | Unset = UNSET
@@ -123,6 +128,14 @@ class Options:
             formulation = self.formulation.value
         else:
             formulation = self.formulation
+
+        kkt_solver: None | str | Unset
+        if isinstance(self.kkt_solver, Unset):
+            kkt_solver = UNSET
+        elif isinstance(self.kkt_solver, OptionsKktSolverType0):
+            kkt_solver = self.kkt_solver.value
+        else:
+            kkt_solver = self.kkt_solver
 
         lp_sources: None | str | Unset
         if isinstance(self.lp_sources, Unset):
@@ -223,6 +236,8 @@ class Options:
             field_dict["central_node_rule"] = central_node_rule
         if formulation is not UNSET:
             field_dict["formulation"] = formulation
+        if kkt_solver is not UNSET:
+            field_dict["kkt_solver"] = kkt_solver
         if lp_sources is not UNSET:
             field_dict["lp_sources"] = lp_sources
         if lp_tolerance is not UNSET:
@@ -336,6 +351,23 @@ class Options:
             return cast(None | OptionsFormulationType0 | Unset, data)
 
         formulation = _parse_formulation(d.pop("formulation", UNSET))
+
+        def _parse_kkt_solver(data: object) -> None | OptionsKktSolverType0 | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, str):
+                    raise TypeError()
+                kkt_solver_type_0 = OptionsKktSolverType0(data)
+
+                return kkt_solver_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | OptionsKktSolverType0 | Unset, data)
+
+        kkt_solver = _parse_kkt_solver(d.pop("kkt_solver", UNSET))
 
         def _parse_lp_sources(data: object) -> None | OptionsLpSourcesType0 | Unset:
             if data is None:
@@ -492,6 +524,7 @@ class Options:
             candidate_order=candidate_order,
             central_node_rule=central_node_rule,
             formulation=formulation,
+            kkt_solver=kkt_solver,
             lp_sources=lp_sources,
             lp_tolerance=lp_tolerance,
             max_lp_size=max_lp_size,

@@ -2,6 +2,8 @@ from enum import StrEnum
 
 
 class OptionsFormulationType0(StrEnum):
+    AUTO = "auto"
+    CENTER = "center"
     COVERING = "covering"
     LAYERED = "layered"
     LAYERED_PLAIN = "layered_plain"
