@@ -7,8 +7,8 @@
 - :class:`EdgeError` carries any other status the edge decides (413 for too many nodes).
 - :class:`~service.pool.PoolBusy` (and a pool that is not running yet) becomes 503 with
   ``Retry-After``; :class:`~service.pool.WorkerCrashed` (evaluate, regions: a decision
-  turns it into the status NUMERICAL_ERROR) and unexpected errors become 500 with a JSON
-  body.
+  turns it into the status NUMERICAL_ERROR) becomes 500 with a JSON body; any other
+  exception is answered by :class:`~service.middleware.InternalErrors`.
 
 Examples
 --------
@@ -141,12 +141,7 @@ def install_handlers(app: FastAPI, retry_after: int) -> None:
             headers={"Retry-After": str(retry_after)},
         )
 
-    async def unexpected(_: Request, exc: Exception) -> JSONResponse:
-        logger.exception("unexpected error", exc_info=exc)
-        return JSONResponse({"detail": f"internal error: {type(exc).__name__}"}, 500)
-
     app.add_exception_handler(EdgeError, edge)
     app.add_exception_handler(RequestValidationError, request_validation)
     app.add_exception_handler(StarletteHTTPException, http_error)
     app.add_exception_handler(PoolError, pool_error)
-    app.add_exception_handler(Exception, unexpected)

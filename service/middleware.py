@@ -1,9 +1,14 @@
-"""A pure-ASGI guard that answers 413 for a request body over the configured size.
+"""Pure-ASGI guards: a 413 for a request body over the size limit, a 500 for a bug.
 
-A ``Content-Length`` over the limit is refused before anything is read. Otherwise the
-body is read here, counting the bytes of every chunk (so chunked uploads without a
-``Content-Length`` are caught too), and replayed to the application once complete.
+:class:`BodyLimit`: a ``Content-Length`` over the limit is refused before anything is
+read. Otherwise the body is read here, counting the bytes of every chunk (so chunked
+uploads without a ``Content-Length`` are caught too), and replayed to the application once
+complete.
 Reading the whole body first costs nothing extra: the endpoints parse the whole body anyway.
+
+:class:`InternalErrors`: an exception no handler took becomes a JSON 500 and is logged, and
+is *not* raised on. Starlette's own last-resort handler answers and then re-raises, and
+uvicorn then drops the connection, so a keep-alive client would see its next request reset.
 
 Examples
 --------
@@ -15,11 +20,14 @@ Examples
 from __future__ import annotations
 
 import json
+import logging
 from typing import Any
 
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-__all__ = ["BodyLimit"]
+__all__ = ["BodyLimit", "InternalErrors"]
+
+logger = logging.getLogger(__name__)
 
 
 class BodyLimit:
@@ -78,3 +86,35 @@ class BodyLimit:
         ]
         await send({"type": "http.response.start", "status": 413, "headers": headers})
         await send({"type": "http.response.body", "body": body})
+
+
+class InternalErrors:
+    """Answer an unhandled exception with a JSON 500 (once nothing was sent yet); log it."""
+
+    def __init__(self, app: ASGIApp) -> None:
+        self.app = app
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        started = False
+
+        async def watch(message: Message) -> None:
+            nonlocal started
+            started = started or message["type"] == "http.response.start"
+            await send(message)
+
+        try:
+            await self.app(scope, receive, watch)
+        except Exception as exc:
+            logger.exception("unexpected error", exc_info=exc)
+            if started:
+                return  # part of an answer is out: nothing sound can follow on it
+            body = json.dumps({"detail": f"internal error: {type(exc).__name__}"}).encode()
+            headers: list[Any] = [
+                (b"content-type", b"application/json"),
+                (b"content-length", str(len(body)).encode()),
+            ]
+            await send({"type": "http.response.start", "status": 500, "headers": headers})
+            await send({"type": "http.response.body", "body": body})

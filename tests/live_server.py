@@ -27,17 +27,21 @@ def free_port(host: str = "127.0.0.1") -> int:
 
 @contextmanager
 def running_server(
-    env: Mapping[str, str] | None = None, host: str = "127.0.0.1", timeout: float = 60.0
+    env: Mapping[str, str] | None = None,
+    host: str = "127.0.0.1",
+    timeout: float = 60.0,
+    app: str = "service.main:app",
 ) -> Iterator[str]:
-    """Run ``uvicorn service.main:app`` until the block ends; yield its base URL.
+    """Run ``uvicorn <app>`` until the block ends; yield its base URL.
 
-    ``env`` adds ``TOPOCTL_*`` settings. Waits until ``/v1/health/ready`` answers 200
-    (the solver pool is warm), and stops the server (and its workers) afterwards.
+    ``env`` adds ``TOPOCTL_*`` settings; ``app`` is the service unless a test serves the
+    service with something added. Waits until ``/v1/health/ready`` answers 200 (the
+    solver pool is warm), and stops the server (and its workers) afterwards.
     """
     port = free_port(host)
     full_env = {**os.environ, **(env or {})}
     cmd = [
-        sys.executable, "-m", "uvicorn", "service.main:app",
+        sys.executable, "-m", "uvicorn", app,
         "--host", host, "--port", str(port), "--log-level", "warning",
     ]  # fmt: skip
     proc = subprocess.Popen(cmd, cwd=ROOT, env=full_env)
