@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -174,6 +175,12 @@ def scored_context(problem: Problem, options: Mapping[str, Any]) -> DecisionCont
     """
     idx = problem.indexed()
     par = idx.parameters
+    # A connected graph on n nodes has diameter <= n - 1, so any larger bound says the same
+    # and would only size models (layers, hop arrays) for nothing, or overflow them.
+    loosest = max(idx.n - 1, 1)
+    if par.diameter_bound > loosest:
+        par = replace(par, diameter_bound=loosest)
+        idx = replace(idx, parameters=par)
     pairs = np.concatenate([idx.links, idx.candidate_links])
     scores = link_scores(
         idx.regions,

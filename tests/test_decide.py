@@ -125,6 +125,26 @@ def test_every_method_keeps_invariants(method: str) -> None:
         assert d.method == method
 
 
+@pytest.mark.parametrize("method", sorted(METHODS))
+def test_a_bound_beyond_n_minus_1_decides_as_n_minus_1(method: str) -> None:
+    # a connected graph on n nodes has diameter <= n - 1: larger bounds say the same, and
+    # must neither size a model after themselves nor overflow an integer array
+    problem, _ = random_problem(16, seed=2)
+    n = len(problem.nodes)
+    options = {"time_limit": 10.0} if method in ("milp", "relaxation") else {}
+
+    def with_bound(bound: int) -> Decision:
+        par = replace(problem.parameters, diameter_bound=bound)
+        return decide(replace(problem, parameters=par), method, **options)
+
+    loose = with_bound(n - 1)
+    for bound in (n, 10**9, 2**63 - 1, 2**70):
+        d = with_bound(bound)
+        assert d.status == loose.status
+        assert set(d.deleted_links) == set(loose.deleted_links)
+        assert d.diameter_after_deletion <= n - 1
+
+
 def test_mst_keeps_a_minimum_spanning_tree() -> None:
     problem, _ = random_problem(30, seed=3)
     d = decide(problem, "mst")

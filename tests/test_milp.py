@@ -110,9 +110,11 @@ def test_milp_equals_brute_force(n: int, seed: int, dim: int, slack: int) -> Non
     problem = replace(problem, parameters=par)
     best = brute_force(problem)
     for mode, options in (
-        ("cost", {}),
+        ("cost", {}),  # auto: a minimum spanning tree when it meets the bound, else the models
+        ("cost", {"formulation": "covering"}),
         ("keep_most", {"objective": "keep_most"}),
         ("tree", {"tree": True}),
+        ("tree", {"tree": True, "formulation": "center"}),
     ):
         d = decide(problem, "milp", **options)
         if best[mode] is None:
