@@ -114,9 +114,18 @@ class Decision:
 
 
 def relative_gap(objective: float | None, bound: float | None) -> float | None:
-    """``(objective - bound) / max(|objective|, 1e-9)``, 0 when both are 0, None if unknown."""
+    """``(objective - bound) / |objective|``, 0 when both are 0, None if unknown.
+
+    Relative whatever the scale of the costs (an objective of 1e-13 with a bound of 0 is a
+    gap of 1, not 0). An objective of 0 with a bound below it reports 1.
+
+    >>> relative_gap(2.0, 1.5), relative_gap(4e-13, 2e-13), relative_gap(0.0, 0.0)
+    (0.25, 0.5, 0.0)
+    """
     if objective is None or bound is None or not math.isfinite(objective):
         return None
-    if abs(objective - bound) <= 1e-12:
+    if objective - bound <= 1e-12 * abs(objective):
         return 0.0
-    return max(0.0, (objective - bound) / max(abs(objective), 1e-9))
+    if objective == 0.0:
+        return 1.0
+    return max(0.0, (objective - bound) / abs(objective))

@@ -282,3 +282,27 @@ def test_repair_meets_the_bound(seed: int, n: int, extra: int) -> None:
     assert nx.is_connected(h) and nx.diameter(h) <= bound
     assert out[fixed].all()
     assert repair(n, links, cost, keep, nx.diameter(g) - 1, fixed) is None
+
+
+@pytest.mark.parametrize("c_max", [1e-12, 1e-5, 1e20, 1e50])
+def test_decisions_do_not_depend_on_the_cost_scale(c_max: float) -> None:
+    # costs are proportional to c_max; the solvers' tolerances are absolute, so the exact
+    # methods must solve on scaled costs to stay exact (and numerically sound) at any scale
+    problem, _ = random_problem(8, 3, diameter_slack=None, base_degree=3.5, comm_degree=6)
+    par = replace(problem.parameters, diameter_bound=4)
+    unit = replace(problem, parameters=par)
+    scaled = replace(problem, parameters=replace(par, c_max=c_max * par.c_max))
+    for method, options in (
+        ("milp", {}),
+        ("milp", {"formulation": "covering"}),
+        ("milp", {"formulation": "layered"}),
+        ("milp", {"tree": True}),
+        ("relaxation", {}),
+    ):
+        a, b = decide(unit, method, **options), decide(scaled, method, **options)
+        assert b.status is a.status, (method, options)
+        assert a.objective is not None and b.objective is not None
+        assert b.objective == pytest.approx(a.objective * c_max, rel=1e-6)
+        assert a.bound is not None and b.bound is not None
+        assert b.bound == pytest.approx(a.bound * c_max, rel=1e-4)
+        assert b.gap == pytest.approx(a.gap, abs=1e-4)

@@ -56,6 +56,7 @@ __all__ = ["solve_covering"]
 _THETAS = (0.5, _EPS)  # thresholds of the LP phase's rounded graphs
 _LOOSE_GAP = 0.05  # MIP rounds before the first certified solution only feed separation
 _LP_ROUNDS = 50
+_CUTOFF_STEP = 1e-6  # least improvement a cut-off row asks for, in (scaled) cost units
 
 
 def _problem(
@@ -206,7 +207,9 @@ class _Search:
     def tolerance(self) -> float:
         """How much a better solution must beat the incumbent by to matter."""
         if self.objective == "cost":
-            return max(self.gap * abs(self.best_value), 1e-9)
+            # above HiGHS's feasibility tolerance (1e-7; costs come scaled to at most 1), or
+            # the cut-off row would hand the incumbent back as a "better" solution
+            return max(self.gap * abs(self.best_value), _CUTOFF_STEP)
         return 1.0 - _EPS  # deletions are integers
 
     def raise_bound(self, bound: float) -> None:
@@ -354,7 +357,9 @@ class _Search:
     def result(self) -> FormulationResult:
         status, limit = self.status, self.limit
         if status is Status.NUMERICAL_ERROR and self.best is not None:
-            status, limit = Status.FEASIBLE, Limit.OTHER
+            status, limit = (
+                (Status.OPTIMAL, Limit.NONE) if self.closed() else (Status.FEASIBLE, Limit.OTHER)
+            )
         elif status is Status.NO_SOLUTION_FOUND and self.best is not None:
             status = Status.OPTIMAL if self.closed() else Status.FEASIBLE
         extra = {
@@ -372,6 +377,6 @@ class _Search:
             self.build_s,
             self.solve_s,
             self.lp_rounds + self.mip_rounds,
-            self.message,
+            "" if status is Status.OPTIMAL else self.message,  # a proof ends every story
             extra,
         )

@@ -43,7 +43,7 @@ from .base import DecisionContext, MethodResult, OptionSpec
 from .center import solve_center_tree
 from .covering import solve_covering
 from .greedy import confident_additions, greedy
-from .mip import MIP_OPTIONS, FormulationResult, certify, fixed_links
+from .mip import MIP_OPTIONS, FormulationResult, certify, cost_scale, fixed_links
 from .mst import mst_diameter, spanning_tree_mask
 
 __all__ = ["FORMULATIONS", "MILP_OPTIONS", "milp"]
@@ -153,7 +153,8 @@ def milp(ctx: DecisionContext) -> MethodResult:
     if auto and not tree and status not in (Status.OPTIMAL, Status.INFEASIBLE):
         left = time_limit - (time.perf_counter() - t0)
         if left > _MIN_TREE_SECONDS:
-            t = solve_center_tree(n, links, cost, tau, budget_limit, "cost", left, 1e-6)
+            scale = cost_scale(cost)
+            t = solve_center_tree(n, links, cost / scale, tau, budget_limit / scale, "cost", left)
             res.compile_seconds += t.compile_seconds
             res.solve_seconds += t.solve_seconds
             if t.keep is not None:
@@ -193,23 +194,39 @@ def _solve(
     time_limit: float,
     incumbent: NDArray[np.bool_] | None = None,
 ) -> FormulationResult:
+    """Run one formulation on costs scaled to a largest cost of 1; answer in true units.
+
+    The solvers' tolerances are absolute (HiGHS: feasibility 1e-7, ``mip_abs_gap`` 1e-6),
+    so costs of 1e-9 would make every graph "optimal" and costs of 1e20 break the numerics;
+    on the scaled costs they act as relative tolerances.
+    """
     pb, opts = ctx.problem, ctx.options
-    args = (pb.n, pb.links, ctx.link_cost, int(pb.parameters.diameter_bound), fixed, budget_limit)
+    scale = cost_scale(ctx.link_cost)
+    cost, budget = ctx.link_cost / scale, budget_limit / scale
+    args = (pb.n, pb.links, cost, int(pb.parameters.diameter_bound), fixed, budget)
     objective, tree, gap = opts["objective"], bool(opts["tree"]), float(opts["mip_rel_gap"])
     if formulation == "covering":
-        return solve_covering(*args, objective, tree, time_limit, gap, incumbent)
-    if formulation == "center":
-        n, links, cost, tau = args[0], args[1], args[2], args[3]
-        return solve_center_tree(n, links, cost, tau, budget_limit, objective, time_limit, gap)
-    from .layered_solve import solve_layered  # written separately; imported when asked for
+        res = solve_covering(*args, objective, tree, time_limit, gap, incumbent)
+    elif formulation == "center":
+        n, links, tau = args[0], args[1], args[3]
+        res = solve_center_tree(n, links, cost, tau, budget, objective, time_limit, gap)
+    else:
+        from .layered_solve import solve_layered  # written separately; imported when asked for
 
-    return solve_layered(
-        *args,
-        objective=objective,
-        tree=tree,
-        aggregated=formulation == "layered",
-        time_limit=time_limit,
-        mip_rel_gap=gap,
+        res = solve_layered(
+            *args,
+            objective=objective,
+            tree=tree,
+            aggregated=formulation == "layered",
+            time_limit=time_limit,
+            mip_rel_gap=gap,
+        )
+    if objective != "cost":
+        return res
+    return replace(
+        res,
+        objective=None if res.objective is None else res.objective * scale,
+        bound=None if res.bound is None else res.bound * scale,
     )
 
 
@@ -234,7 +251,8 @@ def _resume(
     bound = max(bounds) if bounds else None
     status, limit = again.status, again.limit
     if status is Status.FEASIBLE and again.objective is not None and bound is not None:
-        tolerance = float(opts["mip_rel_gap"]) * abs(again.objective) + 1e-12
+        # relative only: the objective is in true cost units, whatever their scale
+        tolerance = max(float(opts["mip_rel_gap"]), 1e-12) * abs(again.objective)
         if again.objective - bound <= tolerance:  # the first search's bound closes it
             status, limit = Status.OPTIMAL, Limit.NONE
     extra = {k: first.extra.get(k, 0) + again.extra.get(k, 0) for k in again.extra}

@@ -38,7 +38,7 @@ from .base import DecisionContext, MethodResult, OptionSpec
 from .greedy import confident_additions
 from .layered import LayeredModel, build_layered, source_sizes
 from .layered_solve import initial_sources, repair_keep
-from .mip import certify, fixed_links
+from .mip import certify, cost_scale, fixed_links
 from .mst import spanning_tree_mask
 
 __all__ = ["RELAXATION_OPTIONS", "lagrangian_bound", "relaxation"]
@@ -205,7 +205,7 @@ def relaxation(ctx: DecisionContext) -> MethodResult:
         if not certify(n, links, keep, cost, limit).budget_met:
             status = Status.NO_SOLUTION_FOUND
             message += f"; the rounded cost {value:.6g} exceeds budget - budget_margin"
-        elif value - bound <= 1e-9 * max(abs(value), 1.0):
+        elif value - bound <= 1e-9 * abs(value):  # relative: costs may be of any scale
             status, bound = Status.OPTIMAL, min(bound, value)
     return MethodResult(
         nothing if keep is None else ~keep,
@@ -238,6 +238,7 @@ def _lp_rounds(
     import cvxpy as cp
 
     strict, size_cap = bool(opts["strict"]), int(opts["max_lp_size"])
+    scale = cost_scale(cost)
     sizes = source_sizes(links, tau, base_dist, strict)
     mode = opts["lp_sources"]
     if mode == "auto":
@@ -259,11 +260,11 @@ def _lp_rounds(
         model = build_layered(
             n,
             links,
-            cost,
+            cost / scale,  # Clarabel's tolerances then act relative to the largest cost
             tau,
             sources,
             fixed,
-            limit,
+            limit / scale,
             "cost",
             False,
             bool(opts["aggregated"]),
@@ -293,7 +294,7 @@ def _lp_rounds(
             return run
         bound = lagrangian_bound(model)
         if bound is not None:
-            run.bound = max(run.bound, bound)
+            run.bound = max(run.bound, bound * scale)
         if model.problem.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
             run.limit = Limit.TIME if model.problem.status == cp.USER_LIMIT else Limit.OTHER
         if model.x.value is None:
@@ -301,7 +302,7 @@ def _lp_rounds(
         x_lp = np.asarray(model.x.value, dtype=np.float64)
         for threshold in _THRESHOLDS:
             run.offer(repair_keep(n, links, cost, (x_lp >= threshold) | fixed, fixed, tau), cost)
-        proven = run.value - max(run.bound, floor) <= 1e-9 * max(abs(run.value), 1.0)
+        proven = run.value - max(run.bound, floor) <= 1e-9 * abs(run.value)
         if mode == "all" or run.limit is not Limit.NONE or proven:
             return run
         grown = _fit(_violated(n, links[(x_lp >= 0.5) | fixed], tau), sources, sizes, size_cap)
