@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from .decision import Decision, Status, Timings, relative_gap
-from .errors import UnknownMethodError, UnknownOptionError
+from .errors import InvalidProblemError, UnknownMethodError, UnknownOptionError
 from .graph import UNREACHABLE, central_node, eccentricities, hop_distances
 from .methods.base import DecisionContext, MethodFn, MethodResult, MethodSpec, OptionSpec
 from .methods.greedy import GREEDY_OPTIONS, greedy
@@ -53,7 +53,9 @@ COMMON_OPTIONS: dict[str, OptionSpec] = {
         "Samples per region (exact, intersections) or per link (montecarlo).",
         minimum=1,
     ),
-    "seed": OptionSpec(0, int, "Seed of every random choice; same input and seed, same answer."),
+    "seed": OptionSpec(
+        0, int, "Seed of every random choice; same input and seed, same answer.", minimum=0
+    ),
     "central_node_rule": OptionSpec(
         "reelect",
         str,
@@ -104,7 +106,7 @@ register_method(
 
 def method_options(method: str) -> dict[str, OptionSpec]:
     """Every option ``method`` accepts (common ones first) with its specification."""
-    if method not in METHODS:
+    if not isinstance(method, str) or method not in METHODS:
         raise UnknownMethodError(method, sorted(METHODS))
     return {**COMMON_OPTIONS, **METHODS[method].options}
 
@@ -117,6 +119,8 @@ def resolve_options(method: str, given: Mapping[str, Any]) -> dict[str, Any]:
     specs = method_options(method)
     options: dict[str, Any] = {}
     for name, value in given.items():
+        if isinstance(value, np.generic):  # numpy scalars (np.bool_, np.float64) as Python's
+            value = value.item()
         if name not in specs:
             raise UnknownOptionError(method, name, f"not an option; accepted: {sorted(specs)}")
         error = specs[name].check(value)
@@ -154,8 +158,12 @@ def decide(problem: Problem, method: str = "greedy", **options: Any) -> Decision
     >>> d.status.value, d.diameter_after_deletion <= 8
     ('FEASIBLE', True)
     """
-    if method not in METHODS:
+    if not isinstance(method, str) or method not in METHODS:
         raise UnknownMethodError(method, sorted(METHODS))
+    if not isinstance(problem, Problem):
+        raise InvalidProblemError(
+            "problem", f"must be a solvers.Problem, got {type(problem).__name__}"
+        )
     opts = resolve_options(method, options)
     t_start = time.perf_counter()
     if opts["validate"]:

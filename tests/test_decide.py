@@ -14,6 +14,7 @@ from benchmarks.reference_greedy import reference_greedy
 from solvers import (
     METHODS,
     Decision,
+    InvalidProblemError,
     Parameters,
     Problem,
     Status,
@@ -215,6 +216,27 @@ def test_unknown_method_and_option() -> None:
         decide(problem, "greedy", candidate_order="random")
     with pytest.raises(UnknownOptionError, match="not an option"):
         decide(problem, "mst", budget_rule="final")
+
+
+def test_bad_arguments_are_typed_errors_naming_the_problem() -> None:
+    problem = example_problem()
+    with pytest.raises(UnknownMethodError, match="available"):
+        decide(problem, ["milp"])  # type: ignore[arg-type]
+    for not_a_problem in (None, {}):
+        with pytest.raises(InvalidProblemError, match=r"must be a solvers\.Problem"):
+            decide(not_a_problem, "greedy")  # type: ignore[arg-type]
+    for method, option in (
+        ("milp", "time_limit"),
+        ("milp", "mip_rel_gap"),
+        ("relaxation", "lp_tolerance"),
+    ):
+        with pytest.raises(UnknownOptionError, match=f"{option}.*nan"):
+            decide(problem, method, **{option: float("nan")})
+    with pytest.raises(UnknownOptionError, match=r"seed.*>= 0"):
+        decide(problem, "greedy", seed=-1)
+    # numpy scalars are taken as the Python values they hold
+    assert decide(problem, "mst_diameter", max_swaps=np.int64(3)).method == "mst_diameter"
+    assert decide(problem, "milp", tree=np.bool_(True)).status is Status.OPTIMAL
 
 
 def test_montecarlo_scores_give_a_valid_decision() -> None:

@@ -8,6 +8,7 @@ common :class:`~solvers.decision.Decision` and checks it.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -39,6 +40,8 @@ class OptionSpec:
             return f"expected {self._kind_name()}, got a boolean"
         if not (isinstance(value, kinds) or (float in kinds and isinstance(value, int))):
             return f"expected {self._kind_name()}, got {type(value).__name__}"
+        if isinstance(value, float) and math.isnan(value):
+            return "must be a number, got nan"
         if self.choices is not None and value not in self.choices:
             return f"must be one of {list(self.choices)}, got {value!r}"
         if self.minimum is not None and isinstance(value, int | float) and value < self.minimum:
