@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import time
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -35,6 +36,7 @@ from .core_io import decision_of, problem_of
 __all__ = ["error_of", "evaluate", "regions", "solve"]
 
 _COSTS = ("cost_before", "cost_after_deletion", "cost_after")
+_LEAST_TIME = 0.001  # the smallest time_limit the methods take
 
 
 def error_of(exc: TopoctlError) -> dict[str, Any]:
@@ -52,13 +54,30 @@ def _finite_or_none(value: Any) -> Any:
     return None if isinstance(value, float) and not math.isfinite(value) else value
 
 
-def solve(problem: Mapping[str, Any], method: str, options: Mapping[str, Any]) -> dict[str, Any]:
-    """Decide a problem (already validated by the server) with ``method`` and ``options``."""
+def solve(
+    problem: Mapping[str, Any],
+    method: str,
+    options: Mapping[str, Any],
+    finish_by: float | None = None,
+) -> dict[str, Any]:
+    """Decide a problem (already validated by the server) with ``method`` and ``options``.
+
+    ``finish_by`` (a :func:`time.monotonic` instant, the same clock in every process of
+    the machine) cuts the method's ``time_limit`` to the time left when the call starts: a
+    request that waited in the line still answers before its hard deadline.
+    """
+    given, options = options, dict(options)
+    if finish_by is not None and "time_limit" in options:
+        left = finish_by - time.monotonic()
+        options["time_limit"] = max(min(float(options["time_limit"]), left), _LEAST_TIME)
     try:
         decision = _decide(problem_of(problem), method, **options, validate=False)
     except TopoctlError as exc:
         return {"ok": False, "error": error_of(exc)}
-    return {"ok": True, "result": decision_of(decision)}
+    result = decision_of(decision)
+    if "time_limit" in given:  # the answer echoes the limit asked for, not the time left
+        result["options"]["time_limit"] = given["time_limit"]
+    return {"ok": True, "result": result}
 
 
 def evaluate(

@@ -43,12 +43,16 @@ logger = logging.getLogger(__name__)
 
 async def _decide(prepared: PreparedDecision, pool: SolverPool, loc: tuple[str | int, ...]) -> Any:
     start = time.perf_counter()
+    # the solver must be done by arrival + time_limit, however long the call waits in line
+    limit = prepared.options.get("time_limit")
+    finish_by = None if limit is None else time.monotonic() + float(limit)
     try:
         out = await pool.run(
             tasks.solve,
             prepared.problem,
             prepared.method,
             prepared.options,
+            finish_by,
             deadline=prepared.deadline,
         )
     except DeadlineExceeded:
@@ -99,6 +103,9 @@ async def _batch_item(
         answer.update(status_code=exc.status_code, detail=exc.detail)
     except PoolError as exc:
         answer.update(status_code=503, detail=f"no solver slot is available: {exc}")
+    except Exception as exc:  # a bug on one item must not sink the others
+        logger.exception("unexpected error on batch item %d", index, exc_info=exc)
+        answer.update(status_code=500, detail=f"internal error: {type(exc).__name__}")
     return answer
 
 
@@ -113,11 +120,11 @@ async def create_decision_batch(
 ) -> Any:
     """Validate and solve every item on its own; a bad item does not sink the others.
 
-    Each result carries the status code the item would have had alone (200, 413, 422 or
-    503) and either its decision or its error detail; a solver that crashed on an item is
-    a decision with status NUMERICAL_ERROR, like a lone request. At most ``pool_size`` items
-    of one batch are solved at a time, so that one batch does not fill the waiting line.
-    More than ``max_batch`` items is a 413 for the whole request.
+    Each result carries the status code the item would have had alone (200, 413, 422, 503,
+    or 500 for an unexpected error) and either its decision or its error detail; a solver
+    that crashed on an item is a decision with status NUMERICAL_ERROR, like a lone request.
+    At most ``pool_size`` items of one batch are solved at a time, so that one batch does
+    not fill the waiting line. More than ``max_batch`` items is a 413 for the whole request.
     """
     if len(body.items) > settings.max_batch:
         raise EdgeError(

@@ -164,7 +164,7 @@ class BatchItemResult(ResponseModel):
     model_config = ConfigDict(json_schema_extra={"examples": [BATCH_RESPONSE["items"][1]]})
 
     index: int = Field(description="Position of the item in the request.")
-    status_code: int = Field(description="200, or the error status (413, 422, 503).")
+    status_code: int = Field(description="200, or the error status (413, 422, 503, 500).")
     decision: Decision | None = None
     detail: list[FieldError] | str | None = Field(
         default=None, description="Validation errors (422) or an error message (other codes)."

@@ -21,7 +21,7 @@ class BatchItemResult:
 
     Attributes:
         index (int): Position of the item in the request.
-        status_code (int): 200, or the error status (413, 422, 503).
+        status_code (int): 200, or the error status (413, 422, 503, 500).
         decision (Decision | None | Unset):
         detail (list[FieldError] | None | str | Unset): Validation errors (422) or an error message (other codes).
     """

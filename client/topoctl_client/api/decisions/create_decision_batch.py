@@ -85,11 +85,11 @@ def sync_detailed(
 
      Validate and solve every item on its own; a bad item does not sink the others.
 
-    Each result carries the status code the item would have had alone (200, 413, 422 or
-    503) and either its decision or its error detail; a solver that crashed on an item is
-    a decision with status NUMERICAL_ERROR, like a lone request. At most ``pool_size`` items
-    of one batch are solved at a time, so that one batch does not fill the waiting line.
-    More than ``max_batch`` items is a 413 for the whole request.
+    Each result carries the status code the item would have had alone (200, 413, 422, 503,
+    or 500 for an unexpected error) and either its decision or its error detail; a solver
+    that crashed on an item is a decision with status NUMERICAL_ERROR, like a lone request.
+    At most ``pool_size`` items of one batch are solved at a time, so that one batch does
+    not fill the waiting line. More than ``max_batch`` items is a 413 for the whole request.
 
     Args:
         body (DecisionBatchRequest): Many decision requests; each item is validated and answered
@@ -123,11 +123,11 @@ def sync(
 
      Validate and solve every item on its own; a bad item does not sink the others.
 
-    Each result carries the status code the item would have had alone (200, 413, 422 or
-    503) and either its decision or its error detail; a solver that crashed on an item is
-    a decision with status NUMERICAL_ERROR, like a lone request. At most ``pool_size`` items
-    of one batch are solved at a time, so that one batch does not fill the waiting line.
-    More than ``max_batch`` items is a 413 for the whole request.
+    Each result carries the status code the item would have had alone (200, 413, 422, 503,
+    or 500 for an unexpected error) and either its decision or its error detail; a solver
+    that crashed on an item is a decision with status NUMERICAL_ERROR, like a lone request.
+    At most ``pool_size`` items of one batch are solved at a time, so that one batch does
+    not fill the waiting line. More than ``max_batch`` items is a 413 for the whole request.
 
     Args:
         body (DecisionBatchRequest): Many decision requests; each item is validated and answered
@@ -156,11 +156,11 @@ async def asyncio_detailed(
 
      Validate and solve every item on its own; a bad item does not sink the others.
 
-    Each result carries the status code the item would have had alone (200, 413, 422 or
-    503) and either its decision or its error detail; a solver that crashed on an item is
-    a decision with status NUMERICAL_ERROR, like a lone request. At most ``pool_size`` items
-    of one batch are solved at a time, so that one batch does not fill the waiting line.
-    More than ``max_batch`` items is a 413 for the whole request.
+    Each result carries the status code the item would have had alone (200, 413, 422, 503,
+    or 500 for an unexpected error) and either its decision or its error detail; a solver
+    that crashed on an item is a decision with status NUMERICAL_ERROR, like a lone request.
+    At most ``pool_size`` items of one batch are solved at a time, so that one batch does
+    not fill the waiting line. More than ``max_batch`` items is a 413 for the whole request.
 
     Args:
         body (DecisionBatchRequest): Many decision requests; each item is validated and answered
@@ -192,11 +192,11 @@ async def asyncio(
 
      Validate and solve every item on its own; a bad item does not sink the others.
 
-    Each result carries the status code the item would have had alone (200, 413, 422 or
-    503) and either its decision or its error detail; a solver that crashed on an item is
-    a decision with status NUMERICAL_ERROR, like a lone request. At most ``pool_size`` items
-    of one batch are solved at a time, so that one batch does not fill the waiting line.
-    More than ``max_batch`` items is a 413 for the whole request.
+    Each result carries the status code the item would have had alone (200, 413, 422, 503,
+    or 500 for an unexpected error) and either its decision or its error detail; a solver
+    that crashed on an item is a decision with status NUMERICAL_ERROR, like a lone request.
+    At most ``pool_size`` items of one batch are solved at a time, so that one batch does
+    not fill the waiting line. More than ``max_batch`` items is a 413 for the whole request.
 
     Args:
         body (DecisionBatchRequest): Many decision requests; each item is validated and answered
