@@ -255,8 +255,8 @@ def _finish(
             status, message = Status.NO_SOLUTION_FOUND, problem_found
     total = time.perf_counter() - t_start
     return Decision(
-        deleted_links=tuple(problem.link_labels(links[result.deleted])),
-        added_links=tuple(problem.link_labels(added)),
+        deleted_links=tuple(problem.link_labels(links[result.deleted], problem.links)),
+        added_links=tuple(problem.link_labels(added, problem.candidate_links)),
         central_node=problem.nodes[new_central],
         fallback_central_node=problem.nodes[fallback],
         cost_before=float(cost.sum()),

@@ -234,10 +234,20 @@ class Problem:
             parameters=self.parameters,
         )
 
-    def link_labels(self, rows: NDArray[np.int64]) -> list[Link]:
-        """Translate index links (k, 2) back to label pairs."""
+    def link_labels(
+        self, rows: NDArray[np.int64], oriented_as: Sequence[Link] | None = None
+    ) -> list[Link]:
+        """Translate index links (k, 2) back to label pairs.
+
+        With ``oriented_as`` (e.g. ``self.links``), each pair is written the way that list
+        writes it, so that callers can match the answer against their own tuples.
+        """
         nodes = self.nodes
-        return [(nodes[int(i)], nodes[int(j)]) for i, j in rows]
+        pairs = [(nodes[int(i)], nodes[int(j)]) for i, j in rows]
+        if oriented_as is None:
+            return pairs
+        flipped = {(b, a) for a, b in oriented_as}
+        return [(b, a) if (a, b) in flipped else (a, b) for a, b in pairs]
 
     def bridge_links(self) -> list[Link]:
         """The base links whose deletion would disconnect the graph."""

@@ -265,3 +265,18 @@ def test_greedy_on_estimator_regions(seed: int) -> None:
     for reading in ("uniform", "interval"):
         d = decide(problem, "greedy", reading=reading)
         check_invariants(problem, d)
+
+
+@pytest.mark.parametrize("method", sorted(METHODS))
+def test_links_come_back_written_as_the_caller_wrote_them(method: str) -> None:
+    problem, _ = random_problem(16, seed=4, diameter_slack=2)
+    flipped = replace(
+        problem,
+        links=[(b, a) for a, b in problem.links],
+        candidate_links=[(b, a) for a, b in problem.candidate_links],
+    )
+    d = decide(flipped, method)
+    assert d.deleted_links and set(d.deleted_links) <= set(flipped.links)
+    assert set(d.added_links) <= set(flipped.candidate_links)
+    same = decide(problem, method)
+    assert {frozenset(e) for e in d.deleted_links} == {frozenset(e) for e in same.deleted_links}

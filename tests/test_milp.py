@@ -306,3 +306,11 @@ def test_decisions_do_not_depend_on_the_cost_scale(c_max: float) -> None:
         assert a.bound is not None and b.bound is not None
         assert b.bound == pytest.approx(a.bound * c_max, rel=1e-4)
         assert b.gap == pytest.approx(a.gap, abs=1e-4)
+
+
+def test_keep_most_stopped_early_still_keeps_everything_when_it_may() -> None:
+    # without a budget, keeping every link is optimal for "keep_most"; a search stopped at
+    # once must still offer it rather than a heuristic's deletions
+    problem, _ = random_problem(30, 0, diameter_slack=1)
+    d = decide(problem, "milp", objective="keep_most", time_limit=0.001)
+    assert d.feasible and d.deleted_links == ()

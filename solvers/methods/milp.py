@@ -289,6 +289,8 @@ def _best_incumbent(
         rule = {**opts, "candidate_order": "cost", "budget_rule": "final"}
         heuristic = greedy(replace(ctx, options=rule))
     candidates.append(~heuristic.deleted)
+    if not tree:  # keeping everything is the answer of "keep_most" whenever it fits the budget
+        candidates.append(np.ones(len(links), dtype=bool))
     best, best_value = None, math.inf
     for keep in candidates:
         if tree and int(keep.sum()) != n - 1:
