@@ -323,3 +323,19 @@ def test_relaxation_infeasible_inputs() -> None:
     d = decide(poor, "relaxation")
     assert d.status in (Status.INFEASIBLE, Status.NO_SOLUTION_FOUND)
     assert not d.feasible
+
+
+def test_relaxation_bound_above_the_budget_is_infeasible() -> None:
+    # a tight budget under diameter_bound 1 (every pair must stay linked): the LP stops
+    # without converging, but its (valid) bound exceeds the budget, which proves it
+    problem, _ = random_problem(4, seed=3, diameter_slack=None, base_degree=3, comm_degree=3)
+    cheapest = decide(
+        replace(problem, parameters=replace(problem.parameters, diameter_bound=1)), "milp"
+    )
+    assert cheapest.status is Status.OPTIMAL and cheapest.objective is not None
+    par = replace(problem.parameters, diameter_bound=1, budget=cheapest.objective - 1e-4)
+    tight = replace(problem, parameters=par)
+    assert decide(tight, "milp").status is Status.INFEASIBLE
+    d = decide(tight, "relaxation")
+    assert d.status is Status.INFEASIBLE and "budget" in d.message
+    assert d.bound is None and not d.deleted_links

@@ -25,7 +25,9 @@ Algorithm 1 do not apply (every link may be deleted); additions follow the confi
 
 from __future__ import annotations
 
+import math
 import time
+import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -182,6 +184,10 @@ def relaxation(ctx: DecisionContext) -> MethodResult:
     # the spanning tree, repaired, competes with the rounded LP answers
     run.offer(repair_keep(n, links, cost, tree, fixed, tau), cost)
     bound = max(run.bound, mst_bound)
+    # a valid lower bound above the budget proves that no graph fits (an infeasible LP
+    # stopped early shows itself this way: its duals grow without end)
+    over_budget = math.isfinite(limit) and bound > limit + 1e-9 * max(abs(limit), 1e-300)
+    infeasible = run.infeasible or over_budget
     extra: dict[str, Any] = {
         "lp_bound": float(run.bound) if np.isfinite(run.bound) else None,
         "mst_bound": mst_bound if np.isfinite(mst_bound) else None,
@@ -189,11 +195,12 @@ def relaxation(ctx: DecisionContext) -> MethodResult:
         "source_mode": run.mode,
         "rounds": run.rounds,
     }
-    if run.infeasible:
+    if infeasible:
         status, keep, value = Status.INFEASIBLE, None, None
+        why = "the LP relaxation is infeasible" if run.infeasible else f"a lower bound {bound:.6g}"
         message = (
-            "the LP relaxation is infeasible: no kept graph meets the diameter bound within "
-            f"budget - budget_margin ({limit:.6g})"
+            f"{why}: no kept graph meets the diameter bound within budget - budget_margin "
+            f"({limit:.6g})"
         )
     else:
         assert run.keep is not None  # the repaired spanning tree always meets the bound
@@ -214,7 +221,7 @@ def relaxation(ctx: DecisionContext) -> MethodResult:
         run.limit,
         message,
         objective=value,
-        bound=None if run.infeasible else bound,
+        bound=None if infeasible else bound,
         build_seconds=run.build_seconds,
         solve_seconds=time.perf_counter() - t0 - run.build_seconds,
         diameter_before=before,
@@ -281,7 +288,9 @@ def _lp_rounds(
             "max_threads": 1,
         }
         try:
-            model.problem.solve(solver=cp.CLARABEL, time_limit=remaining, **settings)
+            with warnings.catch_warnings():  # "may be inaccurate": judged by the status below
+                warnings.simplefilter("ignore", UserWarning)
+                model.problem.solve(solver=cp.CLARABEL, time_limit=remaining, **settings)
         except cp.error.SolverError:
             run.limit = Limit.OTHER
             return run
@@ -296,7 +305,10 @@ def _lp_rounds(
         if bound is not None:
             run.bound = max(run.bound, bound * scale)
         if model.problem.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
-            run.limit = Limit.TIME if model.problem.status == cp.USER_LIMIT else Limit.OTHER
+            run.limit = Limit.OTHER
+            if model.problem.status == cp.USER_LIMIT:  # CVXPY's word for time or iterations
+                out_of_time = time.perf_counter() - t_solve >= remaining * 0.99
+                run.limit = Limit.TIME if out_of_time else Limit.ITERATION
         if model.x.value is None:
             return run
         x_lp = np.asarray(model.x.value, dtype=np.float64)
