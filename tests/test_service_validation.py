@@ -209,6 +209,19 @@ def test_nan_sent_as_the_raw_literal(live_server: str) -> None:
     text = json.dumps(DECISION_REQUEST).replace('"rho_m": 0.6', '"rho_m": -Infinity')
     r = httpx.post(f"{live_server}/v1/decisions", content=text, headers=JSON)
     assert_422(r, [*PB, "parameters", "rho_m"], "finite")
+    # budget takes +Infinity (no budget), so NaN gets a message of its own
+    request = copy.deepcopy(DECISION_REQUEST)
+    request["problem"]["parameters"]["budget"] = 12345.0
+    text = json.dumps(request).replace("12345.0", "NaN")
+    r = httpx.post(f"{live_server}/v1/decisions", content=text, headers=JSON)
+    assert_422(r, [*PB, "parameters", "budget"], "got NaN")
+
+
+def test_lengths_too_large_for_double_precision_are_422(live_server: str) -> None:
+    request = copy.deepcopy(DECISION_REQUEST)
+    request["problem"]["regions"][0]["centre"]["x"] = 1e160
+    r = post(live_server, "/v1/decisions", request)
+    assert_422(r, [*PB, "regions", 0, "ball", "centre", "x"], "less than or equal to 1000000000000")
 
 
 def test_malformed_json_is_422(live_server: str) -> None:

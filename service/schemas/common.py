@@ -18,6 +18,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, StrictInt, StrictStr, TypeAdapter
 
 __all__ = [
+    "MAX_LENGTH",
     "REGION",
     "Ball",
     "BallIntersectionRegion",
@@ -28,6 +29,11 @@ __all__ = [
     "Region",
     "StrictModel",
 ]
+
+
+#: Largest coordinate or radius taken: squared distances of such lengths stay finite and
+#: exact enough in double precision (lengths are in the units of the communication radius).
+MAX_LENGTH = 1e12
 
 
 class StrictModel(BaseModel):
@@ -59,10 +65,12 @@ class Point(StrictModel):
 
     model_config = ConfigDict(json_schema_extra={"examples": [{"x": 0.5, "y": 0.0, "z": 1.2}]})
 
-    x: float
-    y: float
+    x: float = Field(ge=-MAX_LENGTH, le=MAX_LENGTH)
+    y: float = Field(ge=-MAX_LENGTH, le=MAX_LENGTH)
     z: float | None = Field(
         default=None,
+        ge=-MAX_LENGTH,
+        le=MAX_LENGTH,
         description="Omitted (or null) for planar teams.",
         exclude_if=lambda z: z is None,  # answers omit it too
     )
@@ -76,7 +84,9 @@ class Ball(StrictModel):
     )
 
     centre: Point
-    radius: float = Field(ge=0.0, description="Radius, >= 0 (0 for an exactly known point).")
+    radius: float = Field(
+        ge=0.0, le=MAX_LENGTH, description="Radius, >= 0 (0 for an exactly known point)."
+    )
 
 
 class BallRegion(StrictModel):
@@ -90,7 +100,9 @@ class BallRegion(StrictModel):
 
     kind: Literal["ball"] = Field(description="Tag of the region type.")
     centre: Point
-    radius: float = Field(ge=0.0, description="Radius, >= 0 (0 for an exactly known point).")
+    radius: float = Field(
+        ge=0.0, le=MAX_LENGTH, description="Radius, >= 0 (0 for an exactly known point)."
+    )
 
 
 class BallIntersectionRegion(StrictModel):

@@ -21,7 +21,7 @@ from pydantic import ConfigDict, Field, field_validator
 
 from solvers import Parameters as CoreParameters
 
-from .common import Link, NodeId, Region, StrictModel
+from .common import MAX_LENGTH, Link, NodeId, Region, StrictModel
 from .examples import PARAMETERS, PROBLEM
 
 __all__ = ["Parameters", "Problem", "to_core"]
@@ -35,7 +35,10 @@ class Parameters(StrictModel):
     model_config = ConfigDict(json_schema_extra={"examples": [PARAMETERS]})
 
     communication_radius: float = Field(
-        default=_DEFAULT.communication_radius, gt=0.0, description="Communication radius [R], > 0."
+        default=_DEFAULT.communication_radius,
+        gt=0.0,
+        le=MAX_LENGTH,
+        description="Communication radius [R], > 0.",
     )
     rho_m: float = Field(
         default=_DEFAULT.rho_m,
@@ -76,6 +79,13 @@ class Parameters(StrictModel):
         allow_inf_nan=True,
         description="Total cost budget [C], >= 0; null (or +Infinity) for no budget.",
     )
+
+    @field_validator("budget", mode="before")
+    @classmethod
+    def _not_nan(cls, value: Any) -> Any:
+        if isinstance(value, float) and math.isnan(value):
+            raise ValueError("must be a number >= 0, or null for no budget; got NaN")
+        return value
 
     @field_validator("budget")
     @classmethod
