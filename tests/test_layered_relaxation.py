@@ -339,3 +339,24 @@ def test_relaxation_bound_above_the_budget_is_infeasible() -> None:
     d = decide(tight, "relaxation")
     assert d.status is Status.INFEASIBLE and "budget" in d.message
     assert d.bound is None and not d.deleted_links
+
+
+@pytest.mark.parametrize("method", ["relaxation", "milp"])
+def test_a_spanning_tree_that_meets_the_bound_is_optimal_without_a_model(method: str) -> None:
+    # a long path with a bound it meets: every link is a bridge, the answer is the graph
+    # itself; a model with n - 1 hop layers would not fit in the time limit
+    from solvers import Parameters
+    from solvers.geometry import Region
+
+    n = 600
+    problem = Problem(
+        nodes=list(range(n)),
+        links=[(i, i + 1) for i in range(n - 1)],
+        candidate_links=[],
+        central_node=n // 2,
+        regions=[Region.ball([0.5 * i, 0.0, 0.0], 0.01) for i in range(n)],
+        parameters=Parameters(diameter_bound=n - 1),
+    )
+    d = decide(problem, method, time_limit=2.0)
+    assert d.status is Status.OPTIMAL and d.deleted_links == ()
+    assert d.gap == 0.0 and "minimum spanning tree meets the diameter bound" in d.message

@@ -180,6 +180,19 @@ def relaxation(ctx: DecisionContext) -> MethodResult:
     tree = spanning_tree_mask(n, links, cost)
     # every connected kept graph costs at least a spanning tree (costs are >= 0)
     mst_bound = float(cost[tree].sum()) if cost.min() >= 0.0 else -np.inf
+    if np.isfinite(mst_bound) and certify(n, links, tree, cost, limit).ok(tau):
+        # the tree meets the bound, and no connected graph costs less: no LP needed
+        message = "a minimum spanning tree meets the diameter bound and the budget"
+        return MethodResult(
+            ~tree,
+            added,
+            Status.OPTIMAL,
+            message=message,
+            objective=mst_bound,
+            bound=mst_bound,
+            diameter_before=before,
+            extra={"lp_bound": None, "mst_bound": mst_bound, "sources": [], "rounds": 0},
+        )
     run = _lp_rounds(n, links, cost, tau, fixed, limit, base_dist, opts, t0, mst_bound)
     # the spanning tree, repaired, competes with the rounded LP answers
     run.offer(repair_keep(n, links, cost, tree, fixed, tau), cost)
