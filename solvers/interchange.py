@@ -87,8 +87,12 @@ def region_from_dict(data: Mapping[str, Any], field: str, dim: int | None = None
     else:
         raise InvalidProblemError(f"{field}.kind", "must be 'ball' or 'ball_intersection'")
     centres, radii = [], []
+    if not isinstance(balls, list | tuple):
+        raise InvalidProblemError(f"{field}.balls", "must be a list of balls")
     for k, ball in enumerate(balls):
         where = field if kind == "ball" else f"{field}.balls[{k}]"
+        if not isinstance(ball, Mapping):
+            raise InvalidProblemError(where, "a ball is an object {centre, radius}")
         centres.append(point_from_dict(ball.get("centre") or {}, f"{where}.centre", dim))
         radius = ball.get("radius")
         if isinstance(radius, bool) or not isinstance(radius, int | float):
@@ -109,7 +113,13 @@ def problem_to_dict(problem: Problem) -> dict[str, Any]:
 
 
 def problem_from_dict(data: Mapping[str, Any]) -> Problem:
-    """Build (but do not validate) a problem from its dict form."""
+    """Build (but do not validate) a problem from its dict form.
+
+    Malformed shapes (a field that is not a list, parameters that are not an object) raise
+    :class:`~solvers.InvalidProblemError` naming the field, as bad values do later.
+    """
+    if not isinstance(data, Mapping):
+        raise InvalidProblemError("problem", f"must be an object, got {type(data).__name__}")
     for key in ("nodes", "links", "central_node", "regions"):
         if key not in data:
             raise InvalidProblemError(key, "missing field")
@@ -117,10 +127,14 @@ def problem_from_dict(data: Mapping[str, Any]) -> Problem:
     extra = set(data) - known
     if extra:
         raise InvalidProblemError(sorted(extra)[0], "unknown field")
+    for key in ("nodes", "links", "candidate_links", "regions"):
+        if key in data and not isinstance(data[key], list | tuple):
+            raise InvalidProblemError(key, f"must be a list, got {type(data[key]).__name__}")
+    if not isinstance(data.get("parameters") or {}, Mapping):
+        kind = type(data["parameters"]).__name__
+        raise InvalidProblemError("parameters", f"must be an object, got {kind}")
     regions_in = data["regions"]
-    first = regions_in[0] if regions_in else {}
-    centre = first.get("centre") or (first.get("balls") or [{}])[0].get("centre") or {}
-    dim = 3 if "z" in centre else 2
+    dim = _dimension(regions_in[0]) if regions_in else 2
     regions = [region_from_dict(r, f"regions[{k}]", dim) for k, r in enumerate(regions_in)]
     par_in = dict(data.get("parameters") or {})
     names = {f.name for f in dataclasses.fields(Parameters)}
@@ -139,6 +153,16 @@ def problem_from_dict(data: Mapping[str, Any]) -> Problem:
         regions=regions,
         parameters=Parameters(**par_in),
     )
+
+
+def _dimension(region: Any) -> int:
+    """3 when the first centre of ``region`` has a ``z``; shape errors are left to the parser."""
+    if not isinstance(region, Mapping):
+        return 2
+    balls = region.get("balls")
+    first = balls[0] if isinstance(balls, list) and balls else {}
+    centre = region.get("centre") or (first.get("centre") if isinstance(first, Mapping) else None)
+    return 3 if isinstance(centre, Mapping) and "z" in centre else 2
 
 
 def _link(value: Any, field: str) -> tuple[Node, Node]:

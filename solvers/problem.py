@@ -169,6 +169,11 @@ class Problem:
         self.parameters.validate()
         if len(self.nodes) == 0:
             raise InvalidProblemError("nodes", "at least one node is required")
+        for k, v in enumerate(self.nodes):
+            if not isinstance(v, Hashable):
+                raise InvalidProblemError(
+                    f"nodes[{k}]", f"a node label must be hashable, got {v!r}"
+                )
         if len(self.index_of) != len(self.nodes):
             seen: set[Node] = set()
             for k, v in enumerate(self.nodes):
@@ -181,10 +186,10 @@ class Problem:
                 f"expected one region per node ({len(self.nodes)}), got {len(self.regions)}",
             )
         self._check_region_shapes()
+        if not isinstance(self.central_node, Hashable) or self.central_node not in self.index_of:
+            raise InvalidProblemError("central_node", f"unknown node {self.central_node!r}")
         idx = self.indexed()  # raises for unknown nodes, self-loops and duplicate links
         self._check_region_values(idx.regions)
-        if self.central_node not in self.index_of:
-            raise InvalidProblemError("central_node", f"unknown node {self.central_node!r}")
         if not is_connected(idx.n, idx.links):
             raise InvalidProblemError("links", "the base graph is not connected")
 
@@ -268,7 +273,7 @@ def _link_array(name: str, links: Sequence[Link], index: Mapping[Node, int]) -> 
                     f"{name}[{k}]", "a link joins exactly two nodes"
                 ) from None
             for end in link:
-                if end not in index:
+                if not isinstance(end, Hashable) or end not in index:
                     raise InvalidProblemError(f"{name}[{k}]", f"unknown node {end!r}") from None
         raise
     arr.sort(axis=1)

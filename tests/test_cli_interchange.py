@@ -65,6 +65,30 @@ def test_planar_points_default_z_and_bad_fields() -> None:
         problem_from_dict(data)
 
 
+MALFORMED = {
+    "regions": (lambda d: d.update(regions=None), "regions"),
+    "links": (lambda d: d.update(links=None), "links"),
+    "parameters": (lambda d: d.update(parameters=[1]), "parameters"),
+    "ball": (
+        lambda d: d["regions"].__setitem__(0, {"kind": "ball_intersection", "balls": [1]}),
+        "regions[0].balls[0]",
+    ),
+    "node": (lambda d: d["nodes"].__setitem__(0, [1]), "nodes[0]"),
+    "link end": (lambda d: d["links"].__setitem__(0, [[1], 2]), "links[0]"),
+    "central node": (lambda d: d.update(central_node=[1]), "central_node"),
+}
+
+
+@pytest.mark.parametrize("case", list(MALFORMED))
+def test_malformed_shapes_are_invalid_problem_errors_naming_the_field(case: str) -> None:
+    edit, field = MALFORMED[case]
+    data = problem_to_dict(example_problem())
+    edit(data)
+    with pytest.raises(InvalidProblemError) as info:
+        problem_from_dict(data).validate()
+    assert info.value.field == field
+
+
 def test_decision_dict_is_json() -> None:
     out = decision_to_dict(decide(example_problem()))
     text = json.dumps(out)
