@@ -17,10 +17,18 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..decision import Limit, Status
+from ..graph import UNREACHABLE
 from ..problem import IndexedProblem
 from ..scores import LinkScores
 
-__all__ = ["DecisionContext", "MethodFn", "MethodResult", "MethodSpec", "OptionSpec"]
+__all__ = [
+    "DecisionContext",
+    "MethodFn",
+    "MethodResult",
+    "MethodSpec",
+    "OptionSpec",
+    "base_graph_too_wide",
+]
 
 
 @dataclass(frozen=True)
@@ -98,3 +106,13 @@ class MethodSpec:
     fn: MethodFn
     summary: str
     options: Mapping[str, OptionSpec] = field(default_factory=dict)
+
+
+def base_graph_too_wide(diameter: int, bound: int) -> str:
+    """The INFEASIBLE message of every method when the base graph itself misses the bound.
+
+    >>> base_graph_too_wide(9, 8)
+    'the base graph has diameter 9, above diameter_bound 8; no deletion can meet the bound'
+    """
+    what = "is disconnected" if diameter >= UNREACHABLE else f"has diameter {diameter}"
+    return f"the base graph {what}, above diameter_bound {bound}; no deletion can meet the bound"

@@ -36,7 +36,8 @@ from numpy.typing import NDArray
 from scipy.sparse import csr_array
 
 from ..decision import Limit, Status
-from ..graph import UNREACHABLE, eccentricities, hop_distances
+from ..graph import eccentricities, hop_distances
+from .base import base_graph_too_wide
 from .covering_cuts import (
     _EPS,
     Int,
@@ -144,12 +145,8 @@ def solve_covering(
     search.gap = float(mip_rel_gap)
     base_diameter = int(eccentricities(hop_distances(n, links)).max()) if n else 0
     if base_diameter > diameter_bound:
-        reason = "disconnected" if base_diameter >= UNREACHABLE else f"of diameter {base_diameter}"
         search.status = Status.INFEASIBLE
-        search.message = (
-            f"the base graph is {reason}, above diameter_bound {diameter_bound}; "
-            "no deletion can meet the bound"
-        )
+        search.message = base_graph_too_wide(base_diameter, diameter_bound)
     elif search.inst.free.size == 0 or n < 2:
         search.offer(np.ones(len(links), dtype=bool))
         search.bound = search.best_value
@@ -207,7 +204,7 @@ class _Search:
     def tolerance(self) -> float:
         """How much a better solution must beat the incumbent by to matter."""
         if self.objective == "cost":
-            # above HiGHS's feasibility tolerance (1e-7; costs come scaled to at most 1), or
+            # above HiGHS's feasibility tolerance (1e-7; costs come in units of c_max), or
             # the cut-off row would hand the incumbent back as a "better" solution
             return max(self.gap * abs(self.best_value), _CUTOFF_STEP)
         return 1.0 - _EPS  # deletions are integers

@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 
 from ..decision import Status
 from ..decremental import DecrementalEccentricity
-from .base import DecisionContext, MethodResult, OptionSpec
+from .base import DecisionContext, MethodResult, OptionSpec, base_graph_too_wide
 
 __all__ = ["GREEDY_OPTIONS", "confident_additions", "greedy"]
 
@@ -72,10 +72,7 @@ def greedy(ctx: DecisionContext) -> MethodResult:
     limit = par.budget - par.budget_margin
     if diameter_before > par.diameter_bound:
         status = Status.INFEASIBLE
-        message = (
-            f"the base graph's diameter {diameter_before} exceeds diameter_bound "
-            f"{par.diameter_bound}; no deletion can meet the bound"
-        )
+        message = base_graph_too_wide(diameter_before, par.diameter_bound)
     else:
         order = deletion_order(cost, par.cost_threshold, ctx.options["candidate_order"])
         if ctx.options["budget_rule"] == "paper":

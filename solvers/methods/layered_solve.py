@@ -22,7 +22,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..decision import Limit, Status
 from ..decremental import DecrementalEccentricity
-from ..graph import UNREACHABLE, central_node, eccentricities, hop_distances
+from ..graph import central_node, eccentricities, hop_distances
+from .base import base_graph_too_wide
 from .layered import build_layered
 from .mip import FormulationResult, certify, solve_highs
 
@@ -222,12 +223,7 @@ def solve_layered(
     extra = {"aggregated": aggregated, "strict": strict, "sources": []}
     state = _Rounds(objective, cost_arr, extra)
     if base_diameter > tau:
-        reason = "disconnected" if base_diameter >= UNREACHABLE else f"of diameter {base_diameter}"
-        return state.finish(
-            Status.INFEASIBLE,
-            message=f"the base graph is {reason}, above diameter_bound {tau}; "
-            "no deletion can meet the bound",
-        )
+        return state.finish(Status.INFEASIBLE, message=base_graph_too_wide(base_diameter, tau))
     if n < 2 or m == 0:
         return state.finish(Status.OPTIMAL, np.ones(m, dtype=bool))
     incumbent = _initial_incumbent(n, lk, cost_arr, fix, tau, budget_limit, objective, tree)

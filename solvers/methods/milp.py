@@ -38,12 +38,12 @@ from numpy.typing import NDArray
 
 from ..decision import Limit, Status
 from ..errors import UnknownOptionError
-from ..graph import UNREACHABLE, eccentricities, hop_distances
-from .base import DecisionContext, MethodResult, OptionSpec
+from ..graph import eccentricities, hop_distances
+from .base import DecisionContext, MethodResult, OptionSpec, base_graph_too_wide
 from .center import solve_center_tree
 from .covering import solve_covering
 from .greedy import confident_additions, greedy
-from .mip import MIP_OPTIONS, FormulationResult, certify, cost_scale, fixed_links
+from .mip import MIP_OPTIONS, FormulationResult, certify, fixed_links
 from .mst import mst_diameter, spanning_tree_mask
 
 __all__ = ["FORMULATIONS", "MILP_OPTIONS", "milp"]
@@ -117,13 +117,11 @@ def milp(ctx: DecisionContext) -> MethodResult:
     diameter_before = int(base_ecc.max()) if n else 0
     nothing = np.zeros(len(links), dtype=bool)
     if diameter_before > tau:
-        reason = "disconnected" if diameter_before >= UNREACHABLE else f"{diameter_before}"
         return MethodResult(
             deleted=nothing,
             added=added,
             status=Status.INFEASIBLE,
-            message=f"the base graph's diameter {reason} exceeds diameter_bound {tau}; "
-            "no deletion can meet the bound",
+            message=base_graph_too_wide(diameter_before, tau),
             diameter_before=diameter_before,
             kept_eccentricities=base_ecc,
             extra={"formulation": formulation, "rounds": 0, "cuts": 0},
@@ -153,7 +151,7 @@ def milp(ctx: DecisionContext) -> MethodResult:
     if auto and not tree and status not in (Status.OPTIMAL, Status.INFEASIBLE):
         left = time_limit - (time.perf_counter() - t0)
         if left > _MIN_TREE_SECONDS:
-            scale = cost_scale(cost)
+            scale = par.c_max
             t = solve_center_tree(n, links, cost / scale, tau, budget_limit / scale, "cost", left)
             res.compile_seconds += t.compile_seconds
             res.solve_seconds += t.solve_seconds
@@ -194,14 +192,14 @@ def _solve(
     time_limit: float,
     incumbent: NDArray[np.bool_] | None = None,
 ) -> FormulationResult:
-    """Run one formulation on costs scaled to a largest cost of 1; answer in true units.
+    """Run one formulation on costs in units of ``c_max``; answer in true units.
 
-    The solvers' tolerances are absolute (HiGHS: feasibility 1e-7, ``mip_abs_gap`` 1e-6),
-    so costs of 1e-9 would make every graph "optimal" and costs of 1e20 break the numerics;
-    on the scaled costs they act as relative tolerances.
+    Every estimated cost is ``c_max`` times a number of order one, and the solvers'
+    tolerances are absolute (HiGHS: feasibility 1e-7, ``mip_abs_gap`` 1e-6): on raw costs a
+    ``c_max`` of 1e-9 would make every graph "optimal" and one of 1e20 break the numerics.
     """
     pb, opts = ctx.problem, ctx.options
-    scale = cost_scale(ctx.link_cost)
+    scale = float(pb.parameters.c_max)
     cost, budget = ctx.link_cost / scale, budget_limit / scale
     args = (pb.n, pb.links, cost, int(pb.parameters.diameter_bound), fixed, budget)
     objective, tree, gap = opts["objective"], bool(opts["tree"]), float(opts["mip_rel_gap"])

@@ -29,7 +29,6 @@ __all__ = [
     "FormulationResult",
     "SolveOutcome",
     "certify",
-    "cost_scale",
     "fixed_links",
     "solve_highs",
 ]
@@ -199,16 +198,3 @@ def _finite(value: Any) -> float | None:
     except (TypeError, ValueError):
         return None
     return v if math.isfinite(v) else None
-
-
-def cost_scale(cost: NDArray[np.float64]) -> float:
-    """The largest absolute cost, or 1 when every cost is zero (or there are none).
-
-    The optimisation methods solve on ``cost / cost_scale(cost)``: the solvers' absolute
-    tolerances then act relative to the largest cost.
-
-    >>> cost_scale(np.array([0.5, -2.0])), cost_scale(np.zeros(3))
-    (2.0, 1.0)
-    """
-    top = float(np.abs(cost).max()) if len(cost) else 0.0
-    return top if top > 0.0 and math.isfinite(top) else 1.0

@@ -35,12 +35,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..decision import Limit, Status
-from ..graph import UNREACHABLE, hop_distances
-from .base import DecisionContext, MethodResult, OptionSpec
+from ..graph import hop_distances
+from .base import DecisionContext, MethodResult, OptionSpec, base_graph_too_wide
 from .greedy import confident_additions
 from .layered import LayeredModel, build_layered, source_sizes
 from .layered_solve import initial_sources, repair_keep
-from .mip import certify, cost_scale, fixed_links
+from .mip import certify, fixed_links
 from .mst import spanning_tree_mask
 
 __all__ = ["RELAXATION_OPTIONS", "lagrangian_bound", "relaxation"]
@@ -170,8 +170,7 @@ def relaxation(ctx: DecisionContext) -> MethodResult:
     before = int(base_dist.max()) if n else 0
     nothing = np.zeros(len(links), dtype=bool)
     if before > tau:
-        reason = "is disconnected" if before >= UNREACHABLE else f"has diameter {before}"
-        message = f"the base graph {reason}, above diameter_bound {tau}; no deletion can meet it"
+        message = base_graph_too_wide(before, tau)
         return MethodResult(nothing, added, Status.INFEASIBLE, message=message)
     if n < 2 or len(links) == 0:
         total = float(cost.sum())
@@ -193,7 +192,8 @@ def relaxation(ctx: DecisionContext) -> MethodResult:
             diameter_before=before,
             extra={"lp_bound": None, "mst_bound": mst_bound, "sources": [], "rounds": 0},
         )
-    run = _lp_rounds(n, links, cost, tau, fixed, limit, base_dist, opts, t0, mst_bound)
+    scale = float(pb.parameters.c_max)
+    run = _lp_rounds(n, links, cost, tau, fixed, limit, base_dist, opts, t0, mst_bound, scale)
     # the spanning tree, repaired, competes with the rounded LP answers
     run.offer(repair_keep(n, links, cost, tree, fixed, tau), cost)
     bound = max(run.bound, mst_bound)
@@ -253,12 +253,16 @@ def _lp_rounds(
     opts: Any,
     t0: float,
     floor: float,
+    scale: float,
 ) -> _LPRun:
-    """Solve the LP for growing source sets; round and repair each answer."""
+    """Solve the LP for growing source sets; round and repair each answer.
+
+    The LP sees the costs divided by ``scale`` (``c_max``: every estimated cost is ``c_max``
+    times a number of order one), so that Clarabel's absolute tolerances act relatively.
+    """
     import cvxpy as cp
 
     strict, size_cap = bool(opts["strict"]), int(opts["max_lp_size"])
-    scale = cost_scale(cost)
     sizes = source_sizes(links, tau, base_dist, strict)
     mode = opts["lp_sources"]
     if mode == "auto":
@@ -280,7 +284,7 @@ def _lp_rounds(
         model = build_layered(
             n,
             links,
-            cost / scale,  # Clarabel's tolerances then act relative to the largest cost
+            cost / scale,
             tau,
             sources,
             fixed,
