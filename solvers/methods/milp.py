@@ -43,8 +43,8 @@ from .base import DecisionContext, MethodResult, OptionSpec, base_graph_too_wide
 from .center import solve_center_tree
 from .covering import solve_covering
 from .greedy import confident_additions, greedy
-from .mip import MIP_OPTIONS, FormulationResult, certify, fixed_links
-from .mst import mst_diameter, spanning_tree_mask
+from .mip import MIP_OPTIONS, FormulationResult, certify, fixed_links, optimal_spanning_tree
+from .mst import mst_diameter
 
 __all__ = ["FORMULATIONS", "MILP_OPTIONS", "milp"]
 
@@ -126,22 +126,20 @@ def milp(ctx: DecisionContext) -> MethodResult:
             kept_eccentricities=base_ecc,
             extra={"formulation": formulation, "rounds": 0, "cuts": 0},
         )
-    if auto and objective == "cost" and (len(cost) == 0 or cost.min() >= 0.0):
-        # every connected kept graph costs at least a minimum spanning tree (a named
-        # formulation still runs: comparison studies measure it)
-        mst = spanning_tree_mask(n, links, cost)
-        if certify(n, links, mst, cost, budget_limit).ok(tau):
-            mst_cost = float(cost[mst].sum())
-            return MethodResult(
-                deleted=~mst,
-                added=added,
-                status=Status.OPTIMAL,
-                message="a minimum spanning tree meets the diameter bound and the budget",
-                objective=mst_cost,
-                bound=mst_cost,
-                diameter_before=diameter_before,
-                extra={"formulation": formulation, "rounds": 0, "cuts": 0, "presolve": "mst"},
-            )
+    # auto only: a named formulation still runs, since comparison studies measure it
+    mst = optimal_spanning_tree(n, links, cost, tau, budget_limit) if auto else None
+    if mst is not None and objective == "cost":
+        mst_cost = float(cost[mst].sum())
+        return MethodResult(
+            deleted=~mst,
+            added=added,
+            status=Status.OPTIMAL,
+            message="a minimum spanning tree meets the diameter bound and the budget",
+            objective=mst_cost,
+            bound=mst_cost,
+            diameter_before=diameter_before,
+            extra={"formulation": formulation, "rounds": 0, "cuts": 0, "presolve": "mst"},
+        )
     fixed = fixed_links(n, links, cost, keep_zero_cost=not tree)
     remaining = max(time_limit - (time.perf_counter() - t0), 1e-3)
     share = _COVERING_SHARE if auto and not tree else 1.0

@@ -30,6 +30,7 @@ __all__ = [
     "SolveOutcome",
     "certify",
     "fixed_links",
+    "optimal_spanning_tree",
     "solve_highs",
 ]
 
@@ -198,3 +199,29 @@ def _finite(value: Any) -> float | None:
     except (TypeError, ValueError):
         return None
     return v if math.isfinite(v) else None
+
+
+def optimal_spanning_tree(
+    n: int,
+    links: NDArray[np.int64],
+    cost: NDArray[np.float64],
+    diameter_bound: int,
+    budget_limit: float,
+) -> NDArray[np.bool_] | None:
+    """A minimum spanning tree when it meets the bound and the budget (then it is optimal).
+
+    With non-negative costs no connected kept graph costs less than a minimum spanning
+    tree, so the cost-minimising methods return it without building a model.
+
+    >>> links = np.array([[0, 1], [1, 2], [0, 2]])
+    >>> optimal_spanning_tree(3, links, np.array([1.0, 1.0, 5.0]), 2, math.inf).tolist()
+    [True, True, False]
+    >>> optimal_spanning_tree(3, links, np.array([1.0, 1.0, 5.0]), 1, math.inf) is None
+    True
+    """
+    from .mst import spanning_tree_mask  # mst uses this module's neighbours; import late
+
+    if len(cost) and float(cost.min()) < 0.0:
+        return None
+    tree = spanning_tree_mask(n, links, cost)
+    return tree if certify(n, links, tree, cost, budget_limit).ok(diameter_bound) else None

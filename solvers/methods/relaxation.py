@@ -40,7 +40,7 @@ from .base import DecisionContext, MethodResult, OptionSpec, base_graph_too_wide
 from .greedy import confident_additions
 from .layered import LayeredModel, build_layered, source_sizes
 from .layered_solve import initial_sources, repair_keep
-from .mip import certify, fixed_links
+from .mip import certify, fixed_links, optimal_spanning_tree
 from .mst import spanning_tree_mask
 
 __all__ = ["RELAXATION_OPTIONS", "lagrangian_bound", "relaxation"]
@@ -179,11 +179,11 @@ def relaxation(ctx: DecisionContext) -> MethodResult:
     tree = spanning_tree_mask(n, links, cost)
     # every connected kept graph costs at least a spanning tree (costs are >= 0)
     mst_bound = float(cost[tree].sum()) if cost.min() >= 0.0 else -np.inf
-    if np.isfinite(mst_bound) and certify(n, links, tree, cost, limit).ok(tau):
-        # the tree meets the bound, and no connected graph costs less: no LP needed
+    optimal = optimal_spanning_tree(n, links, cost, tau, limit)
+    if optimal is not None:  # no LP needed
         message = "a minimum spanning tree meets the diameter bound and the budget"
         return MethodResult(
-            ~tree,
+            ~optimal,
             added,
             Status.OPTIMAL,
             message=message,
