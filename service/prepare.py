@@ -190,8 +190,8 @@ def unchanged_decision(
 def deadline_decision(prepared: PreparedDecision, wall: float) -> dict[str, Any]:
     """The answer when the hard deadline passed: NO_SOLUTION_FOUND with limit TIME."""
     message = (
-        f"the hard deadline of {prepared.deadline:g} s passed; the solver was stopped and "
-        "replaced, and the topology is left unchanged"
+        f"the hard deadline of {prepared.deadline:g} s passed before the solver answered "
+        "(a solver still running is stopped and replaced); the topology is left unchanged"
     )
     return unchanged_decision(prepared, wall, "NO_SOLUTION_FOUND", "TIME", message)
 

@@ -298,6 +298,16 @@ def _links(links: ArrayLike, n: int | None = None) -> IntArray:
     return out
 
 
+def _no_duplicate_links(links: IntArray) -> None:
+    """Reports travel one graph: a link given twice (either way round) is an input error."""
+    ordered = np.sort(links, axis=1)
+    _, first = np.unique(ordered, axis=0, return_index=True)
+    if first.size != len(links):
+        k = int(np.setdiff1d(np.arange(len(links)), first)[0])
+        u, v = links[k]
+        raise InvalidProblemError(f"links[{k}]", f"duplicate link ({int(u)}, {int(v)})")
+
+
 def shrink_regions(
     regions: Sequence[Region], links: ArrayLike, R: float, rounds: int = 1
 ) -> list[Region]:

@@ -37,7 +37,14 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import shortest_path
 
-from .ballsets import _TOL, _links, _path_balls, _pruned_regions, shrink_regions
+from .ballsets import (
+    _TOL,
+    _links,
+    _no_duplicate_links,
+    _path_balls,
+    _pruned_regions,
+    shrink_regions,
+)
 from .errors import InvalidProblemError
 from .geometry import Region
 from .reports import EstimatorParameters, Report, ReportTable, _finite, _node, _position
@@ -376,6 +383,7 @@ def estimate_regions(
     if central >= n:
         raise InvalidProblemError("central_node", f"must lie in [0, {n})")
     link_arr = _links(link_arr, n)
+    _no_duplicate_links(link_arr)
     if keys and max(keys) >= n:
         raise InvalidProblemError(f"table[{max(keys)}]", f"unknown node (n_nodes = {n})")
     positions = np.empty((n, p_c.shape[0]))

@@ -308,6 +308,11 @@ def test_estimate_regions_matches_multi_hop_and_prunes_nothing_wrong() -> None:
     as_array = estimate_regions(0, pos[0], tab, links, 5.0, params, np.full(len(links), 0.5))
     for g, a, b in zip(got, as_map, as_array, strict=True):
         assert np.array_equal(g.centres, a.centres) and np.array_equal(g.radii, b.radii)
+    # a link given twice (here the other way round) would get two delays: refused, named
+    twice = np.vstack([links, [[3, 4]]])
+    with pytest.raises(InvalidProblemError, match="duplicate link") as info:
+        estimate_regions(0, pos[0], tab, twice, 5.0, params, np.full(len(twice), 0.5))
+    assert info.value.field == f"links[{len(links)}]"
 
 
 def test_path_constraints_tighten_and_fall_back() -> None:
