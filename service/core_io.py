@@ -86,9 +86,9 @@ def _number(value: Any) -> Any:
     return None if isinstance(value, float) and not math.isfinite(value) else value
 
 
-def _hops(value: int) -> int | None:
+def _hops(value: int | None) -> int | None:
     """A hop diameter, or None for a disconnected graph."""
-    return None if value >= UNREACHABLE else value
+    return None if value is None or value >= UNREACHABLE else value
 
 
 def decision_of(decision: Decision) -> dict[str, Any]:

@@ -262,9 +262,9 @@ def _finish(
         cost_before=float(cost.sum()),
         cost_after_deletion=cost_kept,
         cost_after=cost_kept + cost_added,
-        diameter_before=diameter_before,
-        diameter_after_deletion=diameter_kept,
-        diameter_after=int(ecc_after.max()),
+        diameter_before=_hops(diameter_before),
+        diameter_after_deletion=_hops(diameter_kept),
+        diameter_after=_hops(int(ecc_after.max())),
         budget_met=budget_met,
         method=method,
         status=status,
@@ -278,6 +278,11 @@ def _finish(
         ),
         options={k: v for k, v in opts.items() if k != "validate"},
     )
+
+
+def _hops(diameter: int) -> int | None:
+    """A hop diameter, None for a disconnected graph (not the internal sentinel)."""
+    return None if diameter >= UNREACHABLE else diameter
 
 
 def _violation(diameter: int, bound: int, budget_met: bool) -> str:

@@ -77,8 +77,9 @@ class Decision:
         Central node of ``E - E_d``, to use if no addition confirms.
     cost_before, cost_after_deletion, cost_after : float
         Estimated total cost of ``E``, ``E - E_d`` and ``(E - E_d) + E_f``.
-    diameter_before, diameter_after_deletion, diameter_after : int
-        Hop diameters of the same three graphs.
+    diameter_before, diameter_after_deletion, diameter_after : int or None
+        Hop diameters of the same three graphs; None for a disconnected graph (possible
+        only when the problem was not validated, or in a decision that is not feasible).
     budget_met : bool
         Whether ``cost_after_deletion <= budget - budget_margin``.
     objective, bound, gap : float or None
@@ -93,9 +94,9 @@ class Decision:
     cost_before: float
     cost_after_deletion: float
     cost_after: float
-    diameter_before: int
-    diameter_after_deletion: int
-    diameter_after: int
+    diameter_before: int | None
+    diameter_after_deletion: int | None
+    diameter_after: int | None
     budget_met: bool
     method: str
     status: Status

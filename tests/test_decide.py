@@ -280,3 +280,24 @@ def test_links_come_back_written_as_the_caller_wrote_them(method: str) -> None:
     assert set(d.added_links) <= set(flipped.candidate_links)
     same = decide(problem, method)
     assert {frozenset(e) for e in d.deleted_links} == {frozenset(e) for e in same.deleted_links}
+
+
+@pytest.mark.parametrize("method", sorted(METHODS))
+def test_unvalidated_disconnected_graph_reports_no_diameter(method: str) -> None:
+    # validate=False skips the connectivity check; the answer must still say "disconnected"
+    # (None), never the internal hop sentinel, and never claim a feasible decision.
+    problem = example_problem()
+    cut = replace(problem, links=tuple(link for link in problem.links if 0 not in link))
+    with pytest.raises(InvalidProblemError, match="not connected"):
+        decide(cut, method)
+    d = decide(cut, method, validate=False)
+    assert d.diameter_before is None and d.diameter_after_deletion is None
+    assert not d.feasible
+    if method in ("greedy", "milp", "relaxation"):
+        assert d.status is Status.INFEASIBLE and "disconnected" in d.message
+    # an addition may reconnect node 0; the diameter with additions is then the true one
+    graph = nx.Graph(list(cut.links))
+    graph.remove_edges_from(d.deleted_links)
+    graph.add_edges_from(d.added_links)
+    graph.add_nodes_from(cut.nodes)
+    assert d.diameter_after == (nx.diameter(graph) if nx.is_connected(graph) else None)

@@ -28,6 +28,10 @@ from topoctl.compare import VARIANTS, compare, format_table, summarise, write_re
 __all__ = ["main"]
 
 
+def _hops(diameter: int | None) -> str:
+    return "disconnected" if diameter is None else str(diameter)
+
+
 def _format(decision: Decision) -> str:
     def links(items: Sequence[Sequence[Any]]) -> str:
         return ", ".join(f"({u}, {v})" for u, v in items) or "none"
@@ -43,8 +47,9 @@ def _format(decision: Decision) -> str:
         f"estimated cost    {decision.cost_before:.4f} -> {decision.cost_after_deletion:.4f}"
         f" after deletion, {decision.cost_after:.4f} with additions"
         f" (budget met: {'yes' if decision.budget_met else 'no'})",
-        f"diameter          {decision.diameter_before} -> {decision.diameter_after_deletion}"
-        f" after deletion, {decision.diameter_after} with additions",
+        f"diameter          {_hops(decision.diameter_before)} ->"
+        f" {_hops(decision.diameter_after_deletion)} after deletion,"
+        f" {_hops(decision.diameter_after)} with additions",
         f"time              {1e3 * t.total:.2f} ms (scoring {1e3 * t.scoring:.2f} ms,"
         f" solve {1e3 * t.solve:.2f} ms)",
     ]

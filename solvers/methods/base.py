@@ -114,5 +114,9 @@ def base_graph_too_wide(diameter: int, bound: int) -> str:
     >>> base_graph_too_wide(9, 8)
     'the base graph has diameter 9, above diameter_bound 8; no deletion can meet the bound'
     """
-    what = "is disconnected" if diameter >= UNREACHABLE else f"has diameter {diameter}"
-    return f"the base graph {what}, above diameter_bound {bound}; no deletion can meet the bound"
+    if diameter >= UNREACHABLE:
+        return "the base graph is disconnected; no deletion can connect it"
+    return (
+        f"the base graph has diameter {diameter}, above diameter_bound {bound};"
+        " no deletion can meet the bound"
+    )
