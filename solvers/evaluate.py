@@ -108,7 +108,9 @@ def evaluate(
     problem.validate()
     idx = problem.indexed()
     deleted = _select(problem, deleted_links, idx.links, "deleted_links", "a base link")
-    added = _select(problem, added_links, idx.candidate_links, "added_links", "a candidate link")
+    added = _select(
+        problem, added_links, idx.candidate_links, "added_links", "a candidate link", idx.links
+    )
     ctx = scored_context(problem, opts)
     par, n = idx.parameters, idx.n
     cost = ctx.link_cost
@@ -179,10 +181,15 @@ def _select(
     rows: NDArray[np.int64],
     field: str,
     kind: str,
+    base: NDArray[np.int64] | None = None,
 ) -> NDArray[np.bool_]:
-    """A mask over ``rows`` (sorted index pairs) of the proposed links; errors name the item."""
+    """A mask over ``rows`` (sorted index pairs) of the proposed links; errors name the item.
+
+    ``base`` (for additions): the base links, so that proposing one says why it cannot be added.
+    """
     index, n = problem.index_of, len(problem.nodes)
     keys = {int(i) * n + int(j): k for k, (i, j) in enumerate(rows)}
+    base_keys = set() if base is None else {int(i) * n + int(j) for i, j in base}
     mask = np.zeros(len(rows), dtype=bool)
     for k, link in enumerate(proposed):
         where = f"{field}[{k}]"
@@ -197,7 +204,11 @@ def _select(
         i, j = min(ends), max(ends)
         row = keys.get(i * n + j)
         if row is None:
-            raise InvalidProblemError(where, f"({link[0]!r}, {link[1]!r}) is not {kind}")
+            why = f"({link[0]!r}, {link[1]!r}) is not {kind}"
+            if i * n + j in base_keys:
+                why += " but a base link: it is in the graph already (a candidate equal to a"
+                why += " base link is ignored)"
+            raise InvalidProblemError(where, why)
         if mask[row]:
             raise InvalidProblemError(where, "repeats a link")
         mask[row] = True

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import networkx as nx
 import pytest
 from hypothesis import given
@@ -107,3 +109,15 @@ def test_unknown_option_is_rejected() -> None:
         evaluate(problem, [], [], time_limit=1.0)
     with pytest.raises(UnknownOptionError):
         evaluate(problem, [], [], seed="zero")
+
+
+def test_a_candidate_equal_to_a_base_link_is_ignored_and_cannot_be_added() -> None:
+    problem, _ = random_problem(12, seed=4)
+    u, v = problem.links[0]
+    doubled = replace(problem, candidate_links=(*problem.candidate_links, (v, u)))
+    # decide: the same decision as without the duplicate (it is no candidate)
+    assert decide(doubled, "greedy").added_links == decide(problem, "greedy").added_links
+    # evaluate: adding it names the item and says why
+    with pytest.raises(InvalidProblemError, match="base link: it is in the graph") as err:
+        evaluate(doubled, [], [(v, u)])
+    assert err.value.field == "added_links[0]"

@@ -102,7 +102,11 @@ class Problem(StrictModel):
     nodes: list[NodeId] = Field(min_length=1, description="Node labels, each once.")
     links: list[Link] = Field(description="Base links E; the graph they form must be connected.")
     candidate_links: list[Link] = Field(
-        default_factory=list, description="Links the central node may add (E_f is chosen here)."
+        default_factory=list,
+        description=(
+            "Links the central node may add (E_f is chosen here). A candidate equal to a base"
+            " link is ignored: it is in the graph already."
+        ),
     )
     central_node: NodeId = Field(description="The current central node.")
     regions: list[Region] = Field(

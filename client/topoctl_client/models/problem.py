@@ -25,7 +25,8 @@ class Problem:
         links (list[list[int | str]]): Base links E; the graph they form must be connected.
         nodes (list[int | str]): Node labels, each once.
         regions (list[BallIntersectionRegion | BallRegion]): One position region per node, in the order of ``nodes``.
-        candidate_links (list[list[int | str]] | Unset): Links the central node may add (E_f is chosen here).
+        candidate_links (list[list[int | str]] | Unset): Links the central node may add (E_f is chosen here). A
+            candidate equal to a base link is ignored: it is in the graph already.
         parameters (Parameters | Unset): Thresholds of the decision (the paper's symbols in brackets); all optional.
     """
 
