@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import time
 from dataclasses import replace
 
 import cvxpy as cp
@@ -11,7 +12,7 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
-from solvers import METHODS, Problem, Status, decide
+from solvers import METHODS, Limit, Problem, Status, decide
 from solvers.decide import COMMON_OPTIONS
 from solvers.examples import random_problem
 from solvers.graph import hop_distances
@@ -360,3 +361,19 @@ def test_a_spanning_tree_that_meets_the_bound_is_optimal_without_a_model(method:
     d = decide(problem, method, time_limit=2.0)
     assert d.status is Status.OPTIMAL and d.deleted_links == ()
     assert d.gap == 0.0 and "minimum spanning tree meets the diameter bound" in d.message
+
+
+def test_relaxation_does_not_start_an_lp_it_cannot_finish_in_time() -> None:
+    # the all-sources LP at N = 100 spends seconds in Clarabel's set-up and initial point,
+    # neither interruptible: with 0.3 s it must not be started, and the answer is the
+    # repaired spanning tree, certified, with the time limit named
+    problem, _ = random_problem(100, seed=0)
+    t = time.perf_counter()
+    d = decide(problem, "relaxation", lp_sources="all", time_limit=0.3)
+    wall = time.perf_counter() - t
+    assert d.status is Status.FEASIBLE and d.limit is Limit.TIME, d.message
+    assert "was not started" in d.message
+    assert d.diameter_after_deletion is not None
+    assert d.diameter_after_deletion <= problem.parameters.diameter_bound
+    assert d.bound is not None and d.objective is not None and d.bound <= d.objective
+    assert wall < 3.0  # it used to take 4-5 s: set-up and initial point ran past the limit

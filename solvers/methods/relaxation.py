@@ -85,7 +85,12 @@ RELAXATION_OPTIONS = {
         ("faer", "qdldl"),
     ),
     "time_limit": OptionSpec(
-        10.0, float, "Wall-clock limit in seconds over all LP rounds.", minimum=0.001
+        10.0,
+        float,
+        "Wall-clock limit in seconds over all LP rounds. Clarabel checks it between its "
+        "iterations; an LP round whose set-up and first iteration would not fit in the time "
+        "left (estimated from its compile time) is not started. Compiling is not interrupted.",
+        minimum=0.001,
     ),
 }
 
@@ -139,6 +144,7 @@ class _LPRun:
     solve_seconds: float = 0.0
     limit: Limit = Limit.NONE
     infeasible: bool = False
+    note: str = ""  # why an LP round was not started, for the message
     sources: list[int] = field(default_factory=list)
 
     def offer(self, keep: NDArray[np.bool_] | None, cost: NDArray[np.float64]) -> None:
@@ -220,7 +226,7 @@ def relaxation(ctx: DecisionContext) -> MethodResult:
         status, keep, value = Status.FEASIBLE, run.keep, run.value
         message = (
             f"{run.mode} sources ({len(run.sources)}), {run.rounds} LP rounds; LP bound "
-            f"{extra['lp_bound']}, spanning-tree bound {extra['mst_bound']}"
+            f"{extra['lp_bound']}, spanning-tree bound {extra['mst_bound']}{run.note}"
         )
         if not certify(n, links, keep, cost, limit).budget_met:
             status = Status.NO_SOLUTION_FOUND
@@ -295,7 +301,6 @@ def _lp_rounds(
             integer=False,
             strict=strict,
         )
-        t_solve = time.perf_counter()
         settings: dict[str, Any] = {
             "tol_gap_rel": tol,
             "tol_gap_abs": tol,
@@ -304,16 +309,34 @@ def _lp_rounds(
             "direct_solve_method": opts["kkt_solver"],
             "max_threads": 1,
         }
+        t_compile = time.perf_counter()
+        with warnings.catch_warnings():  # "may be inaccurate": judged by the status below
+            warnings.simplefilter("ignore", UserWarning)
+            data, chain, inverse = model.problem.get_problem_data(cp.CLARABEL, solver_opts=settings)
+        t_solve = time.perf_counter()
+        run.build_seconds += t_solve - t_build
+        remaining -= t_solve - t_build
+        # Clarabel checks its time limit only between iterations (see _SETUP_PER_COMPILE)
+        needed = _SETUP_PER_COMPILE * (t_solve - t_compile)
+        if remaining < needed:
+            run.limit = Limit.TIME
+            run.note = (
+                f"; an LP of {model.problem.size_metrics.num_scalar_variables} variables"
+                f" was not started ({max(remaining, 0.0):.3g} s left, about"
+                f" {needed:.3g} s needed for Clarabel's set-up and first iteration)"
+            )
+            return run
+        settings["time_limit"] = remaining
         try:
-            with warnings.catch_warnings():  # "may be inaccurate": judged by the status below
+            with warnings.catch_warnings():
                 warnings.simplefilter("ignore", UserWarning)
-                model.problem.solve(solver=cp.CLARABEL, time_limit=remaining, **settings)
+                solution = chain.solve_via_data(model.problem, data, False, False, settings)
+                model.problem.unpack_results(solution, chain, inverse)
         except cp.error.SolverError:
             run.limit = Limit.OTHER
             return run
-        compile_s = float(getattr(model.problem, "compilation_time", 0.0) or 0.0)
-        run.build_seconds += t_solve - t_build + compile_s
-        run.solve_seconds += time.perf_counter() - t_solve - compile_s
+        finally:
+            run.solve_seconds += time.perf_counter() - t_solve
         run.rounds += 1
         if model.problem.status == cp.INFEASIBLE:
             run.infeasible = True
@@ -339,6 +362,12 @@ def _lp_rounds(
             return run
         sources = grown
 
+
+# Clarabel's set-up, initial point and first iteration, in units of the CVXPY compile time
+# of the same LP: measured 6-8 (all-sources layered LPs at N = 30-100, 35k-300k variables,
+# faer, one thread; e.g. N = 100: compile 0.65 s, set-up 2.2 s, initial point 1.9 s). None
+# of it can be interrupted, so a round with less time left than this is not started.
+_SETUP_PER_COMPILE = 8.0
 
 # Rounding thresholds tried on each LP answer; the cheapest repaired graph is kept.
 _THRESHOLDS = (0.5, 0.25, 0.75)
