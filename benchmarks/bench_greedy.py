@@ -124,16 +124,17 @@ def score_errors(problem: Problem, reference_samples: int) -> dict[str, float]:
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--regions", choices=("ball", "paper"), default="ball")
-    ap.add_argument("--sizes", default=",".join(map(str, SIZES)))
-    ap.add_argument("--instances", type=int, default=3)
-    ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--reference-max", type=int, default=100)
-    ap.add_argument("--reference-samples", type=int, default=1000)
-    ap.add_argument("--error-size", type=int, default=60)
-    ap.add_argument("--error-samples", type=int, default=200_000)
-    ap.add_argument("--out", type=Path, default=None)
+    ap = argparse.ArgumentParser(description=" ".join(__doc__.split("\n\n")[0].split()))
+    add = ap.add_argument
+    add("--regions", choices=("ball", "paper"), default="ball", help="region model")
+    add("--sizes", default=",".join(map(str, SIZES)), help="team sizes N, comma-separated")
+    add("--instances", type=int, default=3, help="instances per size")
+    add("--repeats", type=int, default=5, help="timed repeats per instance (median)")
+    add("--reference-max", type=int, default=100, help="largest N timed with the reference")
+    add("--reference-samples", type=int, default=1000, help="Monte Carlo samples, reference")
+    add("--error-size", type=int, default=60, help="N of the score-error check")
+    add("--error-samples", type=int, default=200_000, help="Monte Carlo samples, error check")
+    add("--out", type=Path, default=None, help="write the rows as JSON here")
     args = ap.parse_args()
 
     rows: list[dict[str, Any]] = []

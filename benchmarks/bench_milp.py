@@ -104,10 +104,12 @@ def run_case(
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seeds", type=int, default=5)
-    ap.add_argument("--time-limit", type=float, default=30.0)
-    ap.add_argument("--out", type=Path, default=None)
+    ap = argparse.ArgumentParser(description=" ".join(__doc__.split("\n\n")[0].split()))
+    ap.add_argument("--seeds", type=int, default=5, help="instances per case (default 5)")
+    ap.add_argument(
+        "--time-limit", type=float, default=30.0, help="seconds per exact solve (default 30)"
+    )
+    ap.add_argument("--out", type=Path, default=None, help="write the rows as JSON here")
     args = ap.parse_args()
     rows = []
     print(

@@ -182,10 +182,10 @@ def study(problem: Any, rounds: int) -> dict[str, Any]:
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=" ".join(__doc__.split("\n\n")[0].split()))
     ap.add_argument("--seeds", default="0,4", help="indices among the benchmark's instances")
-    ap.add_argument("--rounds", type=int, default=25)
-    ap.add_argument("--out", type=Path, default=None)
+    ap.add_argument("--rounds", type=int, default=25, help="separation rounds (default 25)")
+    ap.add_argument("--out", type=Path, default=None, help="write the rows as JSON here")
     args = ap.parse_args()
     wanted = sorted({int(s) for s in args.seeds.split(",")})
     rows = []
