@@ -13,6 +13,7 @@ Validation is separate from solving: :meth:`Problem.validate` raises
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Hashable, Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from functools import cached_property
@@ -85,6 +86,26 @@ class Parameters:
         _check_range("cost_threshold", self.cost_threshold, low=0.0)
         _check_range("budget_margin", self.budget_margin, low=0.0)
         _check_range("budget", self.budget, low=0.0)
+        largest = self.max_link_cost
+        if not (math.isfinite(largest) and largest >= sys.float_info.min):
+            raise InvalidProblemError(
+                "parameters.c_max",
+                f"c_max * communication_radius * (1 - rho_m), the largest link cost, must be a"
+                f" positive finite number; it is {largest!r} (c_max {self.c_max!r},"
+                f" communication_radius {self.communication_radius!r}, rho_m {self.rho_m!r})",
+            )
+
+    @property
+    def max_link_cost(self) -> float:
+        """``c_max R (1 - rho_m)``: the estimated cost of a link certain to be stretched.
+
+        Every estimated cost lies in ``[0, max_link_cost]``; the exact methods solve on costs
+        in this unit (their solvers' tolerances are absolute).
+
+        >>> Parameters(communication_radius=2.0, rho_m=0.5, c_max=3.0).max_link_cost
+        3.0
+        """
+        return self.c_max * self.communication_radius * (1.0 - self.rho_m)
 
 
 def _check_range(

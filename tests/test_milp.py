@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 
 from solvers import Decision, Limit, Parameters, Problem, Status, decide
 from solvers.examples import random_problem
+from solvers.geometry import Region
 from solvers.methods.covering import solve_covering
 from solvers.methods.covering_cuts import minimal_cuts, repair
 from solvers.scores import link_scores
@@ -306,6 +307,26 @@ def test_decisions_do_not_depend_on_the_cost_scale(c_max: float) -> None:
         assert a.bound is not None and b.bound is not None
         assert b.bound == pytest.approx(a.bound * c_max, rel=1e-4)
         assert b.gap == pytest.approx(a.gap, abs=1e-4)
+
+
+@pytest.mark.parametrize("unit", [1e-6, 1e6])
+def test_decisions_do_not_depend_on_the_length_unit(unit: float) -> None:
+    # lengths (R, coordinates, radii) in another unit: risk scores are unchanged and every
+    # cost is multiplied by the unit, so the decisions must be the same
+    problem, _ = random_problem(8, 3, diameter_slack=None, base_degree=3.5, comm_degree=6)
+    par = replace(problem.parameters, diameter_bound=4)
+    unit_problem = replace(problem, parameters=par)
+    regions = [Region(r.centres * unit, r.radii * unit) for r in problem.regions]
+    par_scaled = replace(par, communication_radius=par.communication_radius * unit)
+    scaled = replace(problem, regions=regions, parameters=par_scaled)
+    for method, options in (("milp", {}), ("milp", {"tree": True}), ("relaxation", {})):
+        a, b = decide(unit_problem, method, **options), decide(scaled, method, **options)
+        assert b.status is a.status, (method, options)
+        assert set(b.deleted_links) == set(a.deleted_links), (method, options)
+        assert a.objective is not None and b.objective is not None
+        assert b.objective == pytest.approx(a.objective * unit, rel=1e-6)
+        assert a.bound is not None and b.bound is not None
+        assert b.bound == pytest.approx(a.bound * unit, rel=1e-4)
 
 
 def test_keep_most_stopped_early_still_keeps_everything_when_it_may() -> None:

@@ -112,3 +112,18 @@ def test_string_labels_round_trip() -> None:
     pb.validate()
     assert pb.link_labels(pb.indexed().links) == [("a", "b"), ("b", "c")]
     assert pb.bridge_links() == [("a", "b"), ("b", "c")]
+
+
+@pytest.mark.parametrize(
+    "changes",
+    [
+        {"c_max": 1e308, "communication_radius": 1e12},  # overflows to inf
+        {"c_max": 1e-300, "communication_radius": 1e-300},  # underflows to 0
+    ],
+)
+def test_largest_link_cost_must_be_a_positive_finite_number(changes: dict[str, float]) -> None:
+    par = replace(Parameters(), **changes)  # each value is in range on its own
+    with pytest.raises(InvalidProblemError, match="largest link cost") as err:
+        par.validate()
+    assert err.value.field == "parameters.c_max"
+    assert Parameters().max_link_cost == pytest.approx(1.0 * 1.0 * (1 - 0.6))

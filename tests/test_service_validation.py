@@ -120,6 +120,11 @@ CASES: dict[str, tuple[Callable[[dict[str, Any]], None], list[Any], str]] = {
     ),
     "empty region": (_disjoint_balls, [*PB, "regions", 3], "empty"),
     "disconnected base graph": (_isolated_node, [*PB, "links"], "not connected"),
+    "largest link cost overflows": (
+        lambda r: r["problem"]["parameters"].update(c_max=1e308, communication_radius=1e12),
+        [*PB, "parameters", "c_max"],
+        "largest link cost",
+    ),
     "parameter out of range": (
         lambda r: r["problem"]["parameters"].update(rho_m=1.5),
         [*PB, "parameters", "rho_m"],

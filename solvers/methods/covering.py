@@ -204,7 +204,8 @@ class _Search:
     def tolerance(self) -> float:
         """How much a better solution must beat the incumbent by to matter."""
         if self.objective == "cost":
-            # above HiGHS's feasibility tolerance (1e-7; costs come in units of c_max), or
+            # above HiGHS's feasibility tolerance (1e-7; costs come in units of the largest
+            # link cost), or
             # the cut-off row would hand the incumbent back as a "better" solution
             return max(self.gap * abs(self.best_value), _CUTOFF_STEP)
         return 1.0 - _EPS  # deletions are integers

@@ -149,7 +149,7 @@ def milp(ctx: DecisionContext) -> MethodResult:
     if auto and not tree and status not in (Status.OPTIMAL, Status.INFEASIBLE):
         left = time_limit - (time.perf_counter() - t0)
         if left > _MIN_TREE_SECONDS:
-            scale = par.c_max
+            scale = par.max_link_cost
             t = solve_center_tree(n, links, cost / scale, tau, budget_limit / scale, "cost", left)
             res.compile_seconds += t.compile_seconds
             res.solve_seconds += t.solve_seconds
@@ -190,14 +190,15 @@ def _solve(
     time_limit: float,
     incumbent: NDArray[np.bool_] | None = None,
 ) -> FormulationResult:
-    """Run one formulation on costs in units of ``c_max``; answer in true units.
+    """Run one formulation on costs in units of the largest link cost; answer in true units.
 
-    Every estimated cost is ``c_max`` times a number of order one, and the solvers'
-    tolerances are absolute (HiGHS: feasibility 1e-7, ``mip_abs_gap`` 1e-6): on raw costs a
-    ``c_max`` of 1e-9 would make every graph "optimal" and one of 1e20 break the numerics.
+    Every estimated cost lies in ``[0, max_link_cost]`` (``c_max R (1 - rho_m)``), and the
+    solvers' tolerances are absolute (HiGHS: feasibility 1e-7, ``mip_abs_gap`` 1e-6): on raw
+    costs a ``c_max`` of 1e-9 would make every graph "optimal" and one of 1e20 break the
+    numerics (and so would the same factors in the length unit of R).
     """
     pb, opts = ctx.problem, ctx.options
-    scale = float(pb.parameters.c_max)
+    scale = float(pb.parameters.max_link_cost)
     cost, budget = ctx.link_cost / scale, budget_limit / scale
     args = (pb.n, pb.links, cost, int(pb.parameters.diameter_bound), fixed, budget)
     objective, tree, gap = opts["objective"], bool(opts["tree"]), float(opts["mip_rel_gap"])

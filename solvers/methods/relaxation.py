@@ -198,7 +198,7 @@ def relaxation(ctx: DecisionContext) -> MethodResult:
             diameter_before=before,
             extra={"lp_bound": None, "mst_bound": mst_bound, "sources": [], "rounds": 0},
         )
-    scale = float(pb.parameters.c_max)
+    scale = float(pb.parameters.max_link_cost)
     run = _lp_rounds(n, links, cost, tau, fixed, limit, base_dist, opts, t0, mst_bound, scale)
     # the spanning tree, repaired, competes with the rounded LP answers
     run.offer(repair_keep(n, links, cost, tree, fixed, tau), cost)
@@ -263,8 +263,8 @@ def _lp_rounds(
 ) -> _LPRun:
     """Solve the LP for growing source sets; round and repair each answer.
 
-    The LP sees the costs divided by ``scale`` (``c_max``: every estimated cost is ``c_max``
-    times a number of order one), so that Clarabel's absolute tolerances act relatively.
+    The LP sees the costs divided by ``scale`` (the largest link cost ``c_max R (1 - rho_m)``,
+    so every cost is in [0, 1]) and Clarabel's absolute tolerances act relatively.
     """
     import cvxpy as cp
 
