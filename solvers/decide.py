@@ -9,6 +9,7 @@ that no method can return a decision that was not verified.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Mapping
 from dataclasses import replace
@@ -16,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from .decision import Decision, Status, Timings, relative_gap
+from .decision import Decision, Status, Timings, graph_cost, relative_gap
 from .errors import InvalidProblemError, UnknownMethodError, UnknownOptionError
 from .graph import UNREACHABLE, central_node, eccentricities, hop_distances
 from .methods.base import DecisionContext, MethodFn, MethodResult, MethodSpec, OptionSpec
@@ -244,10 +245,13 @@ def _finish(
     else:
         fallback = central_node(ecc_kept, current)
         new_central = central_node(ecc_after, current)
-    cost_kept = float(cost[~result.deleted].sum())
-    cost_added = float(ctx.candidate_scores.estimated_cost[result.added].sum())
     diameter_kept = int(ecc_kept.max())
-    budget_met = cost_kept <= par.budget - par.budget_margin + 1e-9
+    diameter_after = int(ecc_after.max())
+    kept_sum = float(cost[~result.deleted].sum())
+    cost_kept = graph_cost(kept_sum, diameter_kept < UNREACHABLE)
+    cost_added = float(ctx.candidate_scores.estimated_cost[result.added].sum())
+    # an infinite cost never fits, not even with no budget (budget = inf)
+    budget_met = math.isfinite(cost_kept) and cost_kept <= par.budget - par.budget_margin + 1e-9
     status, message = result.status, result.message
     if status in (Status.OPTIMAL, Status.FEASIBLE):
         problem_found = _violation(diameter_kept, par.diameter_bound, budget_met)
@@ -259,12 +263,12 @@ def _finish(
         added_links=tuple(problem.link_labels(added, problem.candidate_links)),
         central_node=problem.nodes[new_central],
         fallback_central_node=problem.nodes[fallback],
-        cost_before=float(cost.sum()),
+        cost_before=graph_cost(float(cost.sum()), diameter_before < UNREACHABLE),
         cost_after_deletion=cost_kept,
-        cost_after=cost_kept + cost_added,
+        cost_after=graph_cost(kept_sum + cost_added, diameter_after < UNREACHABLE),
         diameter_before=_hops(diameter_before),
         diameter_after_deletion=_hops(diameter_kept),
-        diameter_after=_hops(int(ecc_after.max())),
+        diameter_after=_hops(diameter_after),
         budget_met=budget_met,
         method=method,
         status=status,

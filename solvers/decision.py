@@ -15,7 +15,7 @@ from typing import Any
 
 from .problem import Link, Node
 
-__all__ = ["Decision", "Limit", "Status", "Timings", "relative_gap"]
+__all__ = ["Decision", "Limit", "Status", "Timings", "graph_cost", "relative_gap"]
 
 
 class Status(enum.StrEnum):
@@ -76,7 +76,8 @@ class Decision:
     fallback_central_node : node
         Central node of ``E - E_d``, to use if no addition confirms.
     cost_before, cost_after_deletion, cost_after : float
-        Estimated total cost of ``E``, ``E - E_d`` and ``(E - E_d) + E_f``.
+        Estimated total cost of ``E``, ``E - E_d`` and ``(E - E_d) + E_f``; ``inf`` for a
+        disconnected graph (see :func:`graph_cost`).
     diameter_before, diameter_after_deletion, diameter_after : int or None
         Hop diameters of the same three graphs; None for a disconnected graph (possible
         only when the problem was not validated, or in a decision that is not feasible).
@@ -112,6 +113,17 @@ class Decision:
     def feasible(self) -> bool:
         """Whether the decision meets every constraint."""
         return self.status in (Status.OPTIMAL, Status.FEASIBLE)
+
+
+def graph_cost(link_cost_sum: float, connected: bool) -> float:
+    """The estimated total cost of a graph: its links' costs summed, infinite if disconnected.
+
+    A disconnected team has lost a robot, which no link saving makes up for.
+
+    >>> graph_cost(2.5, True), graph_cost(2.5, False)
+    (2.5, inf)
+    """
+    return link_cost_sum if connected else math.inf
 
 
 def relative_gap(objective: float | None, bound: float | None) -> float | None:

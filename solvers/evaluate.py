@@ -7,6 +7,7 @@ connectivity, diameters, the central node it would elect and which constraints h
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -15,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .decide import COMMON_OPTIONS, scored_context
+from .decision import graph_cost
 from .errors import InvalidProblemError, UnknownOptionError
 from .graph import UNREACHABLE, central_node, eccentricities, hop_distances
 from .problem import Link, Node, Problem
@@ -32,7 +34,8 @@ class Evaluation:
     Attributes
     ----------
     cost_before, cost_after_deletion, cost_after : float
-        Estimated total cost of ``E``, ``E - E_d`` and ``(E - E_d) + E_f``.
+        Estimated total cost of ``E``, ``E - E_d`` and ``(E - E_d) + E_f``; ``inf`` for a
+        disconnected graph (whose cost is infinite, as in the paper's cost model).
     connected_after_deletion, connected_after : bool
         Connectivity of ``E - E_d`` and of ``(E - E_d) + E_f``.
     diameter_before, diameter_after_deletion, diameter_after : int or None
@@ -126,19 +129,20 @@ def evaluate(
     else:
         fallback = central_node(ecc_kept, current) if d_kept is not None else current
         new_central = central_node(ecc_after, current) if d_after is not None else current
-    cost_kept = float(cost[~deleted].sum())
-    cost_added = float(ctx.candidate_scores.estimated_cost[added].sum())
+    kept_sum = float(cost[~deleted].sum())
+    cost_kept = graph_cost(kept_sum, d_kept is not None)
+    cost_after = kept_sum + float(ctx.candidate_scores.estimated_cost[added].sum())
     limit = par.budget - par.budget_margin
-    budget_met = cost_kept <= limit + 1e-9
+    budget_met = math.isfinite(cost_kept) and cost_kept <= limit + 1e-9  # inf never fits
     diameter_met = d_kept is not None and d_kept <= par.diameter_bound
     violations = []
     if d_kept is None:
-        violations.append("the graph after deletion is disconnected")
+        violations.append("the graph after deletion is disconnected (its cost is infinite)")
     elif not diameter_met:
         violations.append(
             f"the graph after deletion has diameter {d_kept} > diameter_bound {par.diameter_bound}"
         )
-    if not budget_met:
+    if not budget_met and d_kept is not None:
         violations.append(
             f"the estimated cost after deletion {cost_kept:.6g} exceeds budget - "
             f"budget_margin ({limit:.6g})"
@@ -146,7 +150,7 @@ def evaluate(
     return Evaluation(
         cost_before=float(cost.sum()),
         cost_after_deletion=cost_kept,
-        cost_after=cost_kept + cost_added,
+        cost_after=graph_cost(cost_after, d_after is not None),
         connected_after_deletion=d_kept is not None,
         connected_after=d_after is not None,
         diameter_before=d_before,

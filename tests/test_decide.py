@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import networkx as nx
@@ -292,6 +293,7 @@ def test_unvalidated_disconnected_graph_reports_no_diameter(method: str) -> None
         decide(cut, method)
     d = decide(cut, method, validate=False)
     assert d.diameter_before is None and d.diameter_after_deletion is None
+    assert d.cost_before == d.cost_after_deletion == math.inf and not d.budget_met
     assert not d.feasible
     if method in ("greedy", "milp", "relaxation"):
         assert d.status is Status.INFEASIBLE and "disconnected" in d.message
@@ -300,4 +302,6 @@ def test_unvalidated_disconnected_graph_reports_no_diameter(method: str) -> None
     graph.remove_edges_from(d.deleted_links)
     graph.add_edges_from(d.added_links)
     graph.add_nodes_from(cut.nodes)
-    assert d.diameter_after == (nx.diameter(graph) if nx.is_connected(graph) else None)
+    connected = nx.is_connected(graph)
+    assert d.diameter_after == (nx.diameter(graph) if connected else None)
+    assert math.isfinite(d.cost_after) is connected

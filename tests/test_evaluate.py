@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import networkx as nx
@@ -121,3 +122,17 @@ def test_a_candidate_equal_to_a_base_link_is_ignored_and_cannot_be_added() -> No
     with pytest.raises(InvalidProblemError, match="base link: it is in the graph") as err:
         evaluate(doubled, [], [(v, u)])
     assert err.value.field == "added_links[0]"
+
+
+@pytest.mark.parametrize("budget", [1e9, math.inf])
+def test_a_disconnected_graph_costs_infinity_and_misses_any_budget(budget: float) -> None:
+    problem, _ = random_problem(12, seed=4)
+    problem = replace(problem, parameters=replace(problem.parameters, budget=budget))
+    node = problem.nodes[0]
+    cut = [link for link in problem.links if node in link]  # isolate node 0
+    ev = evaluate(problem, cut)
+    assert not ev.connected_after_deletion and ev.diameter_after_deletion is None
+    assert ev.cost_after_deletion == math.inf and not ev.budget_met and not ev.feasible
+    assert ev.violations == ("the graph after deletion is disconnected (its cost is infinite)",)
+    # the costs of connected graphs are sums of link costs, as before
+    assert math.isfinite(ev.cost_before) and math.isfinite(evaluate(problem, []).cost_after)
