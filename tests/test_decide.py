@@ -16,6 +16,7 @@ from solvers import (
     METHODS,
     Decision,
     InvalidProblemError,
+    Limit,
     Parameters,
     Problem,
     Status,
@@ -174,6 +175,21 @@ def test_mst_diameter_meets_bound_or_says_so() -> None:
             assert len(problem.links) - len(d.deleted_links) == 29
         else:
             assert d.status is Status.NO_SOLUTION_FOUND and d.message
+
+
+def test_mst_diameter_names_the_swap_cap_as_the_limit() -> None:
+    # a swap search cut short by max_swaps is an iteration limit; one that ran out of
+    # improving swaps on its own is not
+    problem, _ = random_problem(50, seed=3, parameters=Parameters(budget=math.inf))
+    free = decide(problem, "mst_diameter")
+    assert free.limit is Limit.NONE and "swaps stalled after" in free.message, free.message
+    swaps = int(free.message.split("stalled after ")[1].split(";")[0])
+    assert swaps >= 2
+    capped = decide(problem, "mst_diameter", max_swaps=swaps - 1)
+    assert capped.limit is Limit.ITERATION
+    assert f"max_swaps ({swaps - 1}) reached" in capped.message
+    roomy = decide(problem, "mst_diameter", max_swaps=swaps + 1)
+    assert roomy.limit is Limit.NONE and roomy.message == free.message
 
 
 def test_fixed_central_node_is_method_d() -> None:

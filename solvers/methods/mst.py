@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 from scipy.sparse import coo_array
 from scipy.sparse.csgraph import breadth_first_order, minimum_spanning_tree
 
-from ..decision import Status
+from ..decision import Limit, Status
 from ..graph import central_node, eccentricities, hop_distances
 from .base import DecisionContext, MethodResult, OptionSpec
 
@@ -88,28 +88,32 @@ def mst_diameter(ctx: DecisionContext) -> MethodResult:
     t0 = time.perf_counter()
     keep = spanning_tree_mask(n, links, cost)
     message = ""
-    swaps = 0
+    swaps, cap, stalled = 0, int(ctx.options["max_swaps"]), False
     diam, path = _tree_diameter_path(n, links[keep]) if n > 1 else (0, [0])
-    while diam > bound and swaps < int(ctx.options["max_swaps"]):
+    while diam > bound and swaps < cap:
         best = _best_swap(n, links, cost, keep, path)
         if best is None or best[0] >= diam:
+            stalled = True
             break
         _, _, f, g = best
         keep[f], keep[g] = False, True
         swaps += 1
         diam, path = _tree_diameter_path(n, links[keep])
-    status = Status.FEASIBLE
+    status, limit = Status.FEASIBLE, Limit.NONE
     if diam > bound:
+        # the swaps ended without meeting the bound: no improving swap, or the cap
+        why = f"swaps stalled after {swaps}" if stalled else f"max_swaps ({cap}) reached"
+        limit = Limit.NONE if stalled else Limit.ITERATION
         bfs_keep = _bfs_tree_mask(n, links, pb.central_node)
         bfs_diam = _tree_diameter(n, links[bfs_keep])
         if bfs_diam <= bound:
             keep, diam = bfs_keep, bfs_diam
-            message = f"swaps stalled after {swaps}; fell back to the BFS tree"
+            message = f"{why}; fell back to the BFS tree"
         else:
             keep = np.ones(len(links), dtype=bool)
             status = Status.NO_SOLUTION_FOUND
             message = (
-                f"no spanning tree found with diameter <= {bound} (swaps stalled at {diam}, "
+                f"no spanning tree found with diameter <= {bound} ({why} at diameter {diam}, "
                 f"BFS tree {bfs_diam}); nothing deleted"
             )
     else:
@@ -118,6 +122,7 @@ def mst_diameter(ctx: DecisionContext) -> MethodResult:
         deleted=~keep,
         added=np.zeros(0, dtype=np.int64),
         status=status,
+        limit=limit,
         message=message,
         objective=float(cost[keep].sum()),
         solve_seconds=time.perf_counter() - t0,
