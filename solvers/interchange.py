@@ -134,7 +134,7 @@ def problem_from_dict(data: Mapping[str, Any]) -> Problem:
         kind = type(data["parameters"]).__name__
         raise InvalidProblemError("parameters", f"must be an object, got {kind}")
     regions_in = data["regions"]
-    dim = _dimension(regions_in[0]) if regions_in else 2
+    dim = _dimension(regions_in)
     regions = [region_from_dict(r, f"regions[{k}]", dim) for k, r in enumerate(regions_in)]
     par_in = dict(data.get("parameters") or {})
     names = {f.name for f in dataclasses.fields(Parameters)}
@@ -155,14 +155,26 @@ def problem_from_dict(data: Mapping[str, Any]) -> Problem:
     )
 
 
-def _dimension(region: Any) -> int:
-    """3 when the first centre of ``region`` has a ``z``; shape errors are left to the parser."""
-    if not isinstance(region, Mapping):
+def _dimension(regions: Any) -> int:
+    """3 as soon as one centre has a ``z`` (the others then sit at ``z = 0``), else 2.
+
+    Every centre is looked at, so that a ``z`` given anywhere is neither dropped nor left
+    unchecked; shape errors are left to the parser.
+    """
+    if not isinstance(regions, list | tuple):
         return 2
-    balls = region.get("balls")
-    first = balls[0] if isinstance(balls, list) and balls else {}
-    centre = region.get("centre") or (first.get("centre") if isinstance(first, Mapping) else None)
-    return 3 if isinstance(centre, Mapping) and "z" in centre else 2
+    for region in regions:
+        if not isinstance(region, Mapping):
+            continue
+        balls = region.get("balls")
+        centres = (
+            [b.get("centre") for b in balls if isinstance(b, Mapping)]
+            if isinstance(balls, list)
+            else [region.get("centre")]
+        )
+        if any(isinstance(c, Mapping) and "z" in c for c in centres):
+            return 3
+    return 2
 
 
 def _link(value: Any, field: str) -> tuple[Node, Node]:

@@ -65,6 +65,26 @@ def test_planar_points_default_z_and_bad_fields() -> None:
         problem_from_dict(data)
 
 
+def test_a_z_anywhere_makes_the_team_3d_and_is_checked() -> None:
+    # the dimension is read from every centre, as the service reads it: a first region
+    # without z must neither drop the others' z nor leave them unchecked
+    data = problem_to_dict(example_problem())
+    assert all("z" in r["centre"] for r in data["regions"])
+    without = json.loads(json.dumps(data))
+    del without["regions"][0]["centre"]["z"]
+    explicit = json.loads(json.dumps(without))
+    explicit["regions"][0]["centre"]["z"] = 0.0
+    a, b = problem_from_dict(without), problem_from_dict(explicit)
+    assert all(r.dim == 3 for r in a.regions)
+    for ra, rb in zip(a.regions, b.regions, strict=True):
+        np.testing.assert_array_equal(ra.centres, rb.centres)
+    assert decide(a).deleted_links == decide(b).deleted_links
+    without["regions"][1]["centre"]["z"] = "abc"
+    with pytest.raises(InvalidProblemError) as info:
+        problem_from_dict(without)
+    assert info.value.field == "regions[1].centre.z"
+
+
 MALFORMED = {
     "regions": (lambda d: d.update(regions=None), "regions"),
     "links": (lambda d: d.update(links=None), "links"),

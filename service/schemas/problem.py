@@ -118,8 +118,9 @@ class Problem(StrictModel):
 def to_core(problem: Problem) -> dict[str, Any]:
     """The core's dict form of a validated problem (planar points get no ``z``).
 
-    A team is 3-D as soon as one point has ``z``; the others then get ``z = 0``, since
-    the core reads the dimension from the first region.
+    A team is 3-D as soon as one point has ``z``, and the others sit at ``z = 0`` (as the
+    core reads it too); writing those zeros out makes the input hash the same whether the
+    caller wrote them or not.
     """
     data = problem.model_dump(exclude_none=True)
     regions = data["regions"]
