@@ -53,9 +53,10 @@ def _coords(point: Mapping[str, Any], dim: int) -> list[float]:
 def problem_of(data: Mapping[str, Any]) -> Problem:
     """The core's problem from the service's (already checked) dict form, not validated.
 
-    Equal to :func:`solvers.interchange.problem_from_dict` on the dicts the service makes:
-    the dimension is read from the first region (3-D when its centre has ``z``; a missing
-    ``z`` of a 3-D team is 0).
+    Equal to :func:`solvers.interchange.problem_from_dict` on the dicts the service makes
+    (and on the core's own :func:`~solvers.interchange.problem_to_dict`): the dimension is
+    read from the first region, since :func:`~service.schemas.problem.to_core` gives every
+    centre of a 3-D team its ``z``; a null budget is no budget.
     """
     regions_in: Sequence[Mapping[str, Any]] = data["regions"]
     dim = 3 if regions_in and "z" in _centre(regions_in[0]) else 2
@@ -77,8 +78,15 @@ def problem_of(data: Mapping[str, Any]) -> Problem:
         candidate_links=data.get("candidate_links", ()),
         central_node=data["central_node"],
         regions=regions,
-        parameters=Parameters(**(data.get("parameters") or {})),
+        parameters=Parameters(**_parameters(data.get("parameters") or {})),
     )
+
+
+def _parameters(data: Mapping[str, Any]) -> dict[str, Any]:
+    out = dict(data)
+    if "budget" in out and out["budget"] is None:
+        out["budget"] = math.inf
+    return out
 
 
 def _number(value: Any) -> Any:

@@ -3,9 +3,14 @@
 Every error raised for bad input is an :class:`InvalidProblemError`, which names the
 offending field (a dotted path such as ``regions[3].radii``) so that the HTTP layer can
 map it onto a 422 answer without parsing messages.
+
+They pickle with their fields (``__reduce__``), so an error raised in a worker process
+reaches the caller intact instead of breaking the process pool.
 """
 
 from __future__ import annotations
+
+from typing import Any
 
 __all__ = [
     "InvalidProblemError",
@@ -35,6 +40,9 @@ class InvalidProblemError(TopoctlError, ValueError):
         self.field = field
         self.message = message
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        return type(self), (self.field, self.message)
+
 
 class UnknownMethodError(TopoctlError, ValueError):
     """``decide`` was asked for a method that is not registered."""
@@ -43,6 +51,9 @@ class UnknownMethodError(TopoctlError, ValueError):
         super().__init__(f"unknown method {method!r}; available: {', '.join(available)}")
         self.method = method
         self.available = available
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return type(self), (self.method, self.available)
 
 
 class UnknownOptionError(TopoctlError, ValueError):
@@ -53,3 +64,6 @@ class UnknownOptionError(TopoctlError, ValueError):
         self.method = method
         self.option = option
         self.message = message
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return type(self), (self.method, self.option, self.message)

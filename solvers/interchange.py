@@ -108,8 +108,16 @@ def problem_to_dict(problem: Problem) -> dict[str, Any]:
         "candidate_links": [list(e) for e in problem.candidate_links],
         "central_node": problem.central_node,
         "regions": [region_to_dict(r) for r in problem.regions],
-        "parameters": dataclasses.asdict(problem.parameters),
+        "parameters": _parameters_to_dict(problem.parameters),
     }
+
+
+def _parameters_to_dict(parameters: Parameters) -> dict[str, Any]:
+    """Strict JSON: no budget (``inf``) is written as null, as the service writes it."""
+    out = dataclasses.asdict(parameters)
+    if math.isinf(out["budget"]):
+        out["budget"] = None
+    return out
 
 
 def problem_from_dict(data: Mapping[str, Any]) -> Problem:
@@ -141,6 +149,8 @@ def problem_from_dict(data: Mapping[str, Any]) -> Problem:
     for key in par_in:
         if key not in names:
             raise InvalidProblemError(f"parameters.{key}", "unknown parameter")
+    if "budget" in par_in and par_in["budget"] is None:  # null: no budget
+        par_in["budget"] = math.inf
     links = [_link(e, f"links[{k}]") for k, e in enumerate(data["links"])]
     cands = [
         _link(e, f"candidate_links[{k}]") for k, e in enumerate(data.get("candidate_links", []))
@@ -184,7 +194,12 @@ def _link(value: Any, field: str) -> tuple[Node, Node]:
 
 
 def decision_to_dict(decision: Decision) -> dict[str, Any]:
-    out = dataclasses.asdict(decision)
+    """The decision as strict-JSON data: a non-finite number (the infinite cost of a
+    disconnected graph) is None, as the service writes it."""
+    out = {
+        k: None if isinstance(v, float) and not math.isfinite(v) else v
+        for k, v in dataclasses.asdict(decision).items()
+    }
     out["deleted_links"] = [list(e) for e in decision.deleted_links]
     out["added_links"] = [list(e) for e in decision.added_links]
     out["status"] = decision.status.value

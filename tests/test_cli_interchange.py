@@ -143,3 +143,47 @@ def test_cli_reports_bad_input_clearly(tmp_path: Path) -> None:
     res = run_cli("decide", str(path))
     assert res.returncode == 2
     assert "self-loop" in res.stderr and "links[" in res.stderr
+
+
+@pytest.mark.parametrize(
+    ("args", "fragment"),
+    [
+        (("compare", "--sizes", "a"), "argument --sizes: expected an integer, got 'a'"),
+        (("compare", "--sizes", "1"), "argument --sizes: must be >= 2"),
+        (("compare", "--seeds", "0"), "argument --seeds: must be >= 1"),
+        (("compare", "--time-limit", "nan"), "argument --time-limit: must be a positive"),
+        (("study", "table1", "--runs", "-1"), "argument --runs: must be >= 1"),
+        (("serve", "--port", "70000"), "argument --port: a TCP port is at most 65535"),
+    ],
+)
+def test_cli_bad_arguments_are_one_line_naming_the_flag(
+    args: tuple[str, ...], fragment: str
+) -> None:
+    res = run_cli(*args)
+    assert res.returncode == 2
+    assert fragment in res.stderr and "Traceback" not in res.stderr
+
+
+def test_cli_unreadable_files_name_the_file(tmp_path: Path) -> None:
+    binary, broken = tmp_path / "bin.json", tmp_path / "broken.json"
+    binary.write_bytes(b"\xff\xfe{}")
+    broken.write_text("{bad")
+    for path, fragment in ((binary, "not UTF-8 text"), (broken, "not valid JSON")):
+        res = run_cli("decide", str(path))
+        assert res.returncode == 2 and "Traceback" not in res.stderr
+        assert f"{path}: {fragment}" in res.stderr
+
+
+def test_cli_example_is_strict_json_and_null_budget_reads_back(tmp_path: Path) -> None:
+    def no_constants(name: str) -> None:
+        raise AssertionError(f"non-standard JSON constant {name}")
+
+    text = run_cli("example").stdout
+    data = json.loads(text, parse_constant=no_constants)
+    assert data["parameters"]["budget"] is None  # no budget, as the service writes it
+    path = tmp_path / "p.json"
+    path.write_text(text)
+    res = run_cli("decide", str(path), "--json")
+    assert res.returncode == 0, res.stderr
+    json.loads(res.stdout, parse_constant=no_constants)
+    assert problem_from_dict(data).parameters.budget == float("inf")

@@ -7,7 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from topoctl.compare import VARIANTS, compare, summarise
+from topoctl.compare import VARIANTS, compare, summarise, write_results
 
 
 def test_compare_rows_are_consistent() -> None:
@@ -63,3 +63,10 @@ def test_compare_command_writes_csv_and_json(tmp_path: Path) -> None:
     )
     assert res.returncode == 2 and "unknown variant" in res.stderr
     assert "simplex" not in VARIANTS
+
+
+def test_write_results_keeps_dots_in_the_name(tmp_path: Path) -> None:
+    rows = compare([8], [4], range(1), ["greedy_cost"], workers=1, time_limit=1.0)
+    written = [write_results(rows, tmp_path / name) for name in ("run.v1", "run.v2", "x.csv")]
+    names = sorted(p.name for pair in written for p in pair)
+    assert names == ["run.v1.csv", "run.v1.json", "run.v2.csv", "run.v2.json", "x.csv", "x.json"]

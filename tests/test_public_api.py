@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib
+import pickle
 
 import solvers
 
@@ -94,3 +95,17 @@ def test_solvers_never_imports_service() -> None:
     for path in root.rglob("*.py"):
         text = path.read_text()
         assert "import service" not in text and "from service" not in text, path
+
+
+def test_errors_survive_pickling_with_their_fields() -> None:
+    # errors raised in worker processes (compare, study, the service pool) are pickled
+    from solvers import InvalidProblemError, UnknownMethodError, UnknownOptionError
+
+    for error in (
+        InvalidProblemError("links[3]", "self-loop"),
+        UnknownMethodError("simplex", ["greedy", "milp"]),
+        UnknownOptionError("greedy", "time_limit", "not an option"),
+    ):
+        again = pickle.loads(pickle.dumps(error))
+        assert type(again) is type(error) and str(again) == str(error)
+        assert vars(again) == vars(error)

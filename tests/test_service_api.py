@@ -67,13 +67,16 @@ def test_decision_example_and_string_labels(live_server: str) -> None:
     assert body["central_node"] == ref.central_node == "b"
 
 
-def test_core_dict_with_infinite_budget_is_a_valid_body(live_server: str) -> None:
-    # problem_to_dict writes budget=inf, which Python's json sends as the literal Infinity.
+def test_core_dict_with_no_budget_is_a_valid_body(live_server: str) -> None:
+    # problem_to_dict writes no budget as null (strict JSON); the literal Infinity, which
+    # Python's json writes for inf, is accepted too
     data = problem_to_dict(example_problem())
-    assert data["parameters"]["budget"] == float("inf")
-    r = post(live_server, "/v1/decisions", {"problem": data})
-    assert r.status_code == 200, r.text
-    assert r.json()["budget_met"] is True
+    assert data["parameters"]["budget"] is None
+    for budget in (None, float("inf")):
+        data["parameters"]["budget"] = budget
+        r = post(live_server, "/v1/decisions", {"problem": data})
+        assert r.status_code == 200, r.text
+        assert r.json()["budget_met"] is True
 
 
 def test_same_input_and_seed_same_answer(live_server: str) -> None:

@@ -1,12 +1,18 @@
-"""Argument types shared by the ``topoctl`` subcommands."""
+"""Argument types shared by the ``topoctl`` subcommands.
+
+Each type raises :class:`argparse.ArgumentTypeError`, which argparse reports as one line
+naming the flag (``argument --sizes: ...``) with exit code 2.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
+from collections.abc import Callable
 from typing import Any
 
-__all__ = ["name_value"]
+__all__ = ["int_at_least", "int_list", "name_value", "port", "seconds"]
 
 
 def name_value(text: str) -> tuple[str, Any]:
@@ -25,3 +31,68 @@ def name_value(text: str) -> tuple[str, Any]:
     except json.JSONDecodeError:
         value = raw
     return name.strip(), value
+
+
+def int_at_least(minimum: int) -> Callable[[str], int]:
+    """A type for an integer ``>= minimum``.
+
+    >>> int_at_least(1)("3")
+    3
+    """
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"must be >= {minimum}, got {value}")
+        return value
+
+    parse.__name__ = f"integer >= {minimum}"
+    return parse
+
+
+def int_list(minimum: int) -> Callable[[str], list[int]]:
+    """A type for a non-empty comma-separated list of integers ``>= minimum``.
+
+    >>> int_list(2)("20,50")
+    [20, 50]
+    """
+    one = int_at_least(minimum)
+
+    def parse(text: str) -> list[int]:
+        items = [v.strip() for v in text.split(",") if v.strip()]
+        if not items:
+            raise argparse.ArgumentTypeError(f"expected comma-separated integers, got {text!r}")
+        return [one(v) for v in items]
+
+    parse.__name__ = f"list of integers >= {minimum}"
+    return parse
+
+
+def seconds(text: str) -> float:
+    """A type for a positive, finite number of seconds.
+
+    >>> seconds("2.5")
+    2.5
+    """
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be a positive finite number, got {text!r}")
+    return value
+
+
+def port(text: str) -> int:
+    """A type for a TCP port, 1-65535.
+
+    >>> port("8000")
+    8000
+    """
+    value = int_at_least(1)(text)
+    if value > 65535:
+        raise argparse.ArgumentTypeError(f"a TCP port is at most 65535, got {value}")
+    return value

@@ -1,11 +1,20 @@
-"""``topoctl``: take decisions from the command line.
+"""topoctl: take topology decisions from the command line.
 
-topoctl demo                         decide on the built-in example and print it
-topoctl example > problem.json       write the built-in example as JSON
-topoctl decide problem.json          decide on a problem file
-    [--method greedy] [--option name=value ...] [--json]
-topoctl study table1|table2|table3|figure2 [--runs R] [--n 20] [--tau 8] [--methods A,B]
-    [--workers W | --scheduler tcp://HOST:PORT] [--via http://127.0.0.1:PORT] [--out DIR]
+  topoctl demo                        decide on the built-in example and print it
+  topoctl example > problem.json      write the built-in example as JSON
+  topoctl decide problem.json         decide on a problem file ('-': standard input)
+      [--method greedy] [--option NAME=VALUE ...] [--json]
+  topoctl compare [--sizes 20,50] [--tau 5,8,10,15] [--seeds 3] [--out DIR/NAME]
+                                      every method on generated instances
+  topoctl study table1|table2|table3|figure2 [--runs R] [--n 20] [--tau 8] [--methods A,B]
+      [--workers W | --scheduler tcp://HOST:PORT] [--via http://127.0.0.1:PORT] [--out DIR]
+  topoctl serve [--host 127.0.0.1] [--port 8000]    run the HTTP service
+  topoctl openapi [--check]           write (or check) openapi/openapi.json
+
+Exit codes: 0 when the command ran (a decision's status, INFEASIBLE or NO_SOLUTION_FOUND
+included, is in its output: read it), 1 for `openapi --check` finding a difference,
+2 for bad arguments or input (one line on standard error naming the argument or field),
+3 when the server cannot start (e.g. the port is taken).
 """
 
 from __future__ import annotations
@@ -22,7 +31,7 @@ from solvers.errors import TopoctlError
 from solvers.examples import example_problem
 from solvers.interchange import decision_to_dict, problem_from_dict, problem_to_dict
 from topoctl import service_commands, study
-from topoctl.arguments import name_value
+from topoctl.arguments import int_at_least, int_list, name_value, seconds
 from topoctl.compare import VARIANTS, compare, format_table, summarise, write_results
 
 __all__ = ["main"]
@@ -62,7 +71,7 @@ def _decide_and_print(problem: Any, args: argparse.Namespace) -> int:
     options = dict(args.option or [])
     decision = decide(problem, args.method, **options)
     if args.json:
-        print(json.dumps(decision_to_dict(decision), indent=2, default=str))
+        print(json.dumps(decision_to_dict(decision), indent=2, default=str, allow_nan=False))
     else:
         print(_format(decision))
     return 0
@@ -91,14 +100,15 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--json", action="store_true", help="print the decision as JSON")
     sub.add_parser("example", help="print the built-in example problem as JSON")
     cmp = sub.add_parser("compare", help="run every method on generated instances")
-    cmp.add_argument("--sizes", default="20,50", help="comma-separated team sizes N")
-    cmp.add_argument("--tau", default="5,8,10,15", help="comma-separated diameter bounds")
-    cmp.add_argument("--seeds", type=int, default=3, help="instances per (N, tau_D)")
-    cmp.add_argument("--first-seed", type=int, default=0)
-    cmp.add_argument("--methods", default=",".join(VARIANTS), help="comma-separated variants")
-    cmp.add_argument("--workers", type=int, default=2, help="worker processes")
-    cmp.add_argument("--time-limit", type=float, default=10.0, help="seconds per exact solve")
-    cmp.add_argument("--out", type=Path, default=None, help="write OUT.csv and OUT.json")
+    add = cmp.add_argument
+    add("--sizes", type=int_list(2), default=[20, 50], help="comma-separated team sizes N >= 2")
+    add("--tau", type=int_list(1), default=[5, 8, 10, 15], help="comma-separated bounds >= 1")
+    add("--seeds", type=int_at_least(1), default=3, help="instances per (N, tau_D)")
+    add("--first-seed", type=int_at_least(0), default=0, help="seed of the first instance")
+    add("--methods", default=",".join(VARIANTS), help="comma-separated variants")
+    add("--workers", type=int_at_least(1), default=2, help="worker processes")
+    add("--time-limit", type=seconds, default=10.0, help="seconds per exact solve")
+    add("--out", type=Path, default=None, help="write OUT.csv and OUT.json")
     service_commands.add_parsers(sub)
     study.add_parser(sub)
     return parser
@@ -114,8 +124,8 @@ def _compare(args: argparse.Namespace) -> int:
         )
         return 2
     rows = compare(
-        [int(s) for s in args.sizes.split(",")],
-        [int(s) for s in args.tau.split(",")],
+        args.sizes,
+        args.tau,
         range(args.first_seed, args.first_seed + args.seeds),
         variants,
         workers=args.workers,
@@ -132,7 +142,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         if args.command == "example":
-            print(json.dumps(problem_to_dict(example_problem()), indent=2))
+            print(json.dumps(problem_to_dict(example_problem()), indent=2, allow_nan=False))
             return 0
         if args.command == "compare":
             return _compare(args)
@@ -142,9 +152,25 @@ def main(argv: Sequence[str] | None = None) -> int:
             return service_commands.run(args)
         if args.command == "demo":
             return _decide_and_print(example_problem(), args)
-        with sys.stdin if args.file == "-" else open(args.file, encoding="utf-8") as fh:
-            data = json.load(fh)
-        return _decide_and_print(problem_from_dict(data), args)
-    except (TopoctlError, OSError, json.JSONDecodeError) as exc:
+        return _decide_and_print(problem_from_dict(_read_json(args.file)), args)
+    except (TopoctlError, OSError) as exc:
         print(f"topoctl: error: {exc}", file=sys.stderr)
         return 2
+
+
+def _read_json(path: str) -> Any:
+    """The JSON document in ``path`` ('-': standard input); errors name the file."""
+    name = "standard input" if path == "-" else path
+    try:
+        with sys.stdin if path == "-" else open(path, encoding="utf-8") as fh:
+            return json.load(fh)
+    except UnicodeDecodeError as exc:
+        raise InvalidFileError(
+            f"{name}: not UTF-8 text ({exc.reason} at byte {exc.start})"
+        ) from None
+    except json.JSONDecodeError as exc:
+        raise InvalidFileError(f"{name}: not valid JSON: {exc}") from None
+
+
+class InvalidFileError(TopoctlError):
+    """An input file that cannot be read as a JSON document."""

@@ -154,7 +154,7 @@ def format_table(summary: Sequence[dict[str, Any]]) -> str:
         "|---:|---:|---|---:|---:|---:|---:|---:|---|",
     ]
     for s in summary:
-        gap = "-" if s["gap"] is None else f"{100 * s['gap']:.1f}%"
+        gap = "-" if s["gap"] is None else f"{round(100 * s['gap'], 1) + 0.0:.1f}%"  # no -0.0
         lines.append(
             f"| {s['n']} | {s['tau_D']} | {s['variant']} | {s['instances']} | {s['cost']:.3f} "
             f"| {gap} | {s['diameter']:g} | {s['seconds']:.3f} | {s['statuses']} |"
@@ -163,9 +163,14 @@ def format_table(summary: Sequence[dict[str, Any]]) -> str:
 
 
 def write_results(rows: Sequence[dict[str, Any]], out: Path) -> tuple[Path, Path]:
-    """Write the rows as ``out.csv`` and rows plus summary as ``out.json``."""
+    """Write the rows as ``out.csv`` and rows plus summary as ``out.json``.
+
+    ``.csv`` or ``.json`` at the end of ``out`` is dropped; any other dot is part of the name
+    (``run.v1`` writes ``run.v1.csv``).
+    """
     out.parent.mkdir(parents=True, exist_ok=True)
-    csv_path, json_path = out.with_suffix(".csv"), out.with_suffix(".json")
+    stem = out.with_suffix("") if out.suffix in (".csv", ".json") else out
+    csv_path, json_path = (stem.with_name(f"{stem.name}{ext}") for ext in (".csv", ".json"))
     with csv_path.open("w", newline="", encoding="utf-8") as fh:
         writer = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else ["n"])
         writer.writeheader()

@@ -14,6 +14,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from .arguments import int_at_least, port
+
 __all__ = ["DEFAULT_DOCUMENT", "add_parsers", "openapi_document", "run"]
 
 DEFAULT_DOCUMENT = Path("openapi") / "openapi.json"
@@ -23,8 +25,10 @@ def add_parsers(sub: Any) -> None:
     """Add ``serve`` and ``openapi`` to an argparse subparsers object."""
     serve = sub.add_parser("serve", help="run the HTTP service (uvicorn)")
     serve.add_argument("--host", default=None, help="bind address (default: settings, 127.0.0.1)")
-    serve.add_argument("--port", type=int, default=None, help="port (default: settings, 8000)")
-    serve.add_argument("--workers", type=int, default=None, help="uvicorn worker processes")
+    serve.add_argument("--port", type=port, default=None, help="port (default: settings, 8000)")
+    serve.add_argument(
+        "--workers", type=int_at_least(1), default=None, help="uvicorn worker processes"
+    )
     doc = sub.add_parser("openapi", help="write (or --check) the OpenAPI document")
     doc.add_argument("--out", type=Path, default=DEFAULT_DOCUMENT, help="document path")
     doc.add_argument(
@@ -55,10 +59,17 @@ def run(args: argparse.Namespace) -> int:
         print(f"wrote {args.out}")
         return 0
     import uvicorn
+    from pydantic import ValidationError
 
     from service.config import get_settings
 
-    settings = get_settings()
+    try:
+        settings = get_settings()
+    except ValidationError as exc:
+        for err in exc.errors():
+            name = "TOPOCTL_" + "_".join(str(part) for part in err["loc"]).upper()
+            print(f"topoctl serve: error: {name}: {err['msg']}", file=sys.stderr)
+        return 2
     host = args.host or settings.host
     port = args.port if args.port is not None else settings.port
     workers = args.workers if args.workers is not None else settings.workers

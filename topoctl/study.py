@@ -26,7 +26,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from topoctl.arguments import name_value
+from topoctl.arguments import int_at_least, int_list, name_value
 from topoctl.study_exec import RunJob, execute, run_job
 from topoctl.study_report import markdown_table, summarise, write_study
 
@@ -197,10 +197,6 @@ def run_study(
     return StudyOutcome(records, summary, table, files, seconds)
 
 
-def _ints(text: str) -> list[int]:
-    return [int(v) for v in text.split(",") if v.strip()]
-
-
 def add_parser(sub: Any) -> None:
     """Add the ``study`` subcommand to an argparse subparsers object."""
     p = sub.add_parser(
@@ -210,14 +206,16 @@ def add_parser(sub: Any) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("name", choices=sorted(STUDIES), help="which experiment")
-    p.add_argument("--runs", type=int, default=None, help="runs per (N, tau_D, method)")
-    p.add_argument("--n", type=_ints, default=None, help="comma-separated team sizes N")
-    p.add_argument("--tau", type=_ints, default=None, help="comma-separated diameter bounds")
+    p.add_argument("--runs", type=int_at_least(1), default=None, help="runs per (N, tau, method)")
+    p.add_argument("--n", type=int_list(2), default=None, help="comma-separated team sizes N")
+    p.add_argument("--tau", type=int_list(1), default=None, help="comma-separated bounds tau_D")
     p.add_argument("--methods", default=None, help=f"comma-separated, from {','.join(METHODS)}")
-    p.add_argument("--steps", type=int, default=None, help="steps per run")
-    p.add_argument("--seed", type=int, default=0, help="seed of the study (run r: (seed, r))")
+    p.add_argument("--steps", type=int_at_least(1), default=None, help="steps per run")
     p.add_argument(
-        "--workers", type=int, default=os.cpu_count() or 1, help="local worker processes"
+        "--seed", type=int_at_least(0), default=0, help="seed of the study (run r: (seed, r))"
+    )
+    p.add_argument(
+        "--workers", type=int_at_least(1), default=os.cpu_count() or 1, help="worker processes"
     )
     p.add_argument("--scheduler", default=None, help="Dask scheduler address, tcp://host:port")
     p.add_argument(

@@ -142,7 +142,7 @@ def paired_costs(
 def _paired_lines(records: Sequence[Mapping[str, Any]], reference: str) -> list[str]:
     rows = [
         [str(p["n"]), str(p["tau_D"]), f"{p['method']} - {reference}", str(p["runs"]),
-         f"{p['diff_mean']:+.1f} ± {p['diff_se']:.1f}", f"{100.0 * p['rel_median']:+.2f}%",
+         _mean_se(p["diff_mean"], p["diff_se"]), f"{100.0 * p['rel_median']:+.2f}%",
          f"{p['cheaper_runs']}/{p['runs']}"]
         for p in paired_costs(records, reference)
     ]  # fmt: skip
@@ -151,6 +151,11 @@ def _paired_lines(records: Sequence[Mapping[str, Any]], reference: str) -> list[
     header = ["N", "tau_D", "pair", "runs", "mean cost difference ± s.e.", "median relative",
               "method cheaper in"]  # fmt: skip
     return ["", f"Paired against {reference} (same team in run r):", "", *_lines(header, rows)]
+
+
+def _mean_se(mean: float, se: float) -> str:
+    """``mean ± s.e.``; one run has no standard error ("n/a", not "nan")."""
+    return f"{mean:+.1f} ± {se:.1f}" if math.isfinite(se) else f"{mean:+.1f} ± n/a (1 run)"
 
 
 def _f(value: Any, digits: int = 1) -> str:
