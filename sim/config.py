@@ -15,6 +15,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
+from solvers.decide import METHODS, method_options
 from solvers.errors import InvalidProblemError
 from solvers.problem import Parameters
 from solvers.reports import EstimatorParameters
@@ -72,7 +73,9 @@ class SimConfig:
         budget_margin, budget : float
             delta and C of the budget test (``inf``: no budget).
         decision_options : mapping
-            Extra options passed to every decision (e.g. ``{"time_limit": 5.0}`` for milp).
+            Extra options of the decisions (e.g. ``{"time_limit": 5.0}`` for milp); each
+            method gets those it takes (``time_limit`` reaches milp and relaxation, not
+            greedy), and a name no method takes is an error.
 
     Motion (Assumption 1) and disturbance
         gain : float
@@ -260,6 +263,13 @@ class SimConfig:
                 "backend", f"must be 'numba' or 'numpy', got {self.backend!r}"
             )
         self.parameters().validate()
+        known = set().union(*(method_options(m) for m in METHODS))
+        for name in self.decision_options:
+            if name not in known:
+                raise InvalidProblemError(
+                    f"decision_options.{name}",
+                    f"no method takes this option; options: {sorted(known)}",
+                )
         self.estimator().validate()
 
     def to_dict(self) -> dict[str, Any]:

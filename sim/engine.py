@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from solvers import decide
+from solvers.decide import method_options
 from solvers.errors import InvalidProblemError
 from solvers.graph import central_node, eccentricities, hop_distances, is_connected
 from solvers.interchange import decision_to_dict
@@ -147,7 +148,9 @@ def _decide_once(
     problem = build_problem(state, config, regions, estimates, idealised)
     if not is_connected(config.n_robots, np.array(problem.links, dtype=np.int64).reshape(-1, 2)):
         return DecisionRecord(k, c, "SKIPPED", 0, 0, -1, 0.0, excess)
-    options = {**dict(config.decision_options), **extra}
+    accepted = method_options(core_method)  # a study's options may be for another method
+    given = {k: v for k, v in config.decision_options.items() if k in accepted}
+    options = {**given, **extra}
     key = None
     if idealised and config.reuse_decisions and last.trusted:
         key = _point_key(state, problem, config)

@@ -19,7 +19,7 @@ from sim.engine import in_process_decider, run
 from sim.scenario import Scenario, current, draw_scenario
 from sim.state import CENTRAL, Metrics, SimState, constants, initial_state
 from solvers import decide
-from solvers.errors import InvalidProblemError
+from solvers.errors import InvalidProblemError, UnknownOptionError
 from solvers.interchange import decision_to_dict, problem_from_dict, problem_to_dict
 from solvers.model import link_cost
 from solvers.problem import Problem
@@ -51,6 +51,23 @@ def test_config_round_trip_and_errors() -> None:
             SimConfig(**bad)
     with pytest.raises(InvalidProblemError):
         SimConfig.from_dict({"n_robot": 3})
+
+
+def test_decision_options_reach_the_methods_that_take_them() -> None:
+    with pytest.raises(InvalidProblemError) as err:
+        SimConfig(decision_options={"foo": 1})
+    assert err.value.field == "decision_options.foo"
+    # time_limit is a milp option: greedy (A) runs without it, as if it were not given
+    cfg = dataclasses.replace(SHORT, steps=80, decision_options={"time_limit": 5.0})
+    plain = dataclasses.replace(cfg, decision_options={})
+    with_option, without = (simulate(c, "A", 3).deterministic_dict() for c in (cfg, plain))
+    assert with_option.pop("config") != without.pop("config")  # only the config differs
+    assert with_option == without
+    milp = simulate(cfg, "milp", 3)
+    assert len(milp.decisions) == 2 and all(d.status in FEASIBLE for d in milp.decisions)
+    # ... and does reach milp: a value it refuses is an error there
+    with pytest.raises(UnknownOptionError, match="time_limit"):
+        simulate(dataclasses.replace(cfg, decision_options={"time_limit": -1.0}), "milp", 3)
 
 
 @settings(max_examples=30, deadline=None)
