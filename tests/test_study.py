@@ -114,6 +114,27 @@ def test_study_writes_its_files(
     assert table.count("\n|") >= 3 and outcome.table in table
 
 
+@pytest.mark.parametrize(
+    ("study", "keys"), [("table2", [(12, 4), (12, 8)]), ("table3", [(12, 5), (16, 5)])]
+)
+def test_tables_2_and_3_keep_every_setup(study: str, keys: list[tuple[int, int]]) -> None:
+    # table2 is read against N and table3 against tau_D; a second tau_D (resp. N) must get
+    # its own block rather than overwrite the first, and carry no paper values
+    summary = [
+        {"n": n, "tau_D": tau, "method": "A", "runs": 1, "cost_mean": 10.0 * k + 1,
+         "time_mean": 0.5 + k, "time_median": 0.5 + k}
+        for k, (n, tau) in enumerate(keys)
+    ]  # fmt: skip
+    table = markdown_table(study, summary)
+    for k, (n, tau) in enumerate(keys):
+        assert f"{0.5 + k:.3g}" in table or f"{0.5 + k:.2f}" in table, table
+        label = f"tau_D = {tau}:" if study == "table2" else f"N = {n}:"
+        assert label in table
+    assert "paper" not in table  # neither is the paper's setup (tau_D = 8 / N = 50)
+    at_paper = [{**summary[0], "n": 20, "tau_D": 8}, {**summary[0], "n": 50, "tau_D": 5}]
+    assert "A (paper" in markdown_table(study, at_paper)
+
+
 def test_paper_run_length_is_one_hundred_decisions() -> None:
     outcome = run_study("table3", runs=1, sizes=[6], taus=[6], methods=["C"], progress=False)
     assert outcome.records[0]["steps"] == 100 * SimConfig().decision_period
@@ -194,3 +215,11 @@ def test_table1_of_several_setups_names_each_row() -> None:
     assert lines[4].startswith("| 20 | 8 | A | 1 | 2.0 | 2.0 | 2069.3 |")
     assert "at N = 20, tau_D = 5: ours A < C" in lines[7]
     assert lines[8].endswith("tau_D = 8: ours C < A; paper A < C")
+
+
+@pytest.mark.parametrize(("name", "flag"), [("n_robots", "--n"), ("steps", "--steps")])
+def test_set_of_a_study_setting_points_to_its_flag(
+    name: str, flag: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["study", "table1", "--runs", "1", "--set", f"{name}=8"]) == 2
+    assert f"use {flag} instead" in capsys.readouterr().err

@@ -155,6 +155,10 @@ def run_study(
         from topoctl.study_http import check_loopback_url
 
         via = check_loopback_url(via)
+    # the study sets these itself (per run group); an override would be silently lost
+    for name, flag in (("n_robots", "--n"), ("diameter_bound", "--tau"), ("steps", "--steps")):
+        if name in (overrides or {}):
+            raise ValueError(f"--set {name}: the study sets it; use {flag} instead")
     base = {**SimConfig().to_dict(), **dict(overrides or {})}
     configs = _config_dicts(base, sizes or spec.sizes, taus or spec.taus, steps, spec.decisions)
     n_runs = spec.runs if runs is None else runs

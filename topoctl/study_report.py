@@ -43,6 +43,8 @@ PAPER: dict[str, dict[str, Any]] = {
 }
 
 _TABLE1_SETUP = (20, 8)
+_TABLE2_TAU = 8  # the paper's Table 2 varies N at tau_D = 8
+_TABLE3_N = 50  # and Table 3 varies tau_D at N = 50
 
 #: Summarised record fields: (record field, summary prefix).
 _SUMMARISED = (
@@ -210,39 +212,53 @@ def _table1(summary: Sequence[Mapping[str, Any]]) -> list[str]:
 
 
 def _table2(summary: Sequence[Mapping[str, Any]]) -> list[str]:
-    sizes = sorted({s["n"] for s in summary})
-    methods = sorted({s["method"] for s in summary})
-    by = {(s["method"], s["n"]): s for s in summary}
-    header = ["Method", *[f"N = {n}" for n in sizes]]
-    rows = []
-    for m in methods:
-        cells = []
-        for n in sizes:
-            s = by.get((m, n))
-            cells.append("-" if s is None else f"{_t(s['time_mean'])} ({_t(s['time_median'])})")
-        rows.append([f"{m} (ours, mean (median) s/run)", *cells])
-        if m in PAPER["table2"]:
-            rows.append([f"{m} (paper, s/run)", *[_t(PAPER["table2"][m].get(n)) for n in sizes]])
-    return _lines(header, rows)
+    """Time against N, one block per tau_D; the paper's values at its tau_D = 8 only."""
+    out: list[str] = []
+    taus = sorted({s["tau_D"] for s in summary})
+    for tau in taus:
+        part = [s for s in summary if s["tau_D"] == tau]
+        sizes = sorted({s["n"] for s in part})
+        by = {(s["method"], s["n"]): s for s in part}
+        header = ["Method", *[f"N = {n}" for n in sizes]]
+        rows = []
+        for m in sorted({s["method"] for s in part}):
+            cells = []
+            for n in sizes:
+                s = by.get((m, n))
+                cells.append("-" if s is None else f"{_t(s['time_mean'])} ({_t(s['time_median'])})")
+            rows.append([f"{m} (ours, mean (median) s/run)", *cells])
+            given = PAPER["table2"].get(m, {}) if tau == _TABLE2_TAU else {}
+            if any(n in given for n in sizes):
+                rows.append([f"{m} (paper, s/run)", *[_t(given.get(n)) for n in sizes]])
+        if len(taus) > 1:
+            out += [*([""] if out else []), f"tau_D = {tau}:", ""]
+        out += _lines(header, rows)
+    return out
 
 
 def _table3(summary: Sequence[Mapping[str, Any]]) -> list[str]:
-    taus = sorted({s["tau_D"] for s in summary})
-    methods = sorted({s["method"] for s in summary})
-    by = {(s["method"], s["tau_D"]): s for s in summary}
-    header = ["Method", *[f"tau_D = {t}: {what}" for t in taus for what in ("time [s]", "cost")]]
-    rows = []
-    for m in methods:
-        cells = []
-        for t in taus:
-            s = by.get((m, t)) or {}
-            cells += [_t(s.get("time_mean")), _f(s.get("cost_mean"))]
-        rows.append([f"{m} (ours)", *cells])
-        if m in PAPER["table3"]:
-            paper = [PAPER["table3"][m].get(t, (None, None)) for t in taus]
-            cells = [c for time, cost in paper for c in (_t(time), _f(cost))]
-            rows.append([f"{m} (paper)", *cells])
-    return _lines(header, rows)
+    """Cost and time against tau_D, one block per N; the paper's values at its N = 50 only."""
+    out: list[str] = []
+    sizes = sorted({s["n"] for s in summary})
+    for n in sizes:
+        part = [s for s in summary if s["n"] == n]
+        taus = sorted({s["tau_D"] for s in part})
+        by = {(s["method"], s["tau_D"]): s for s in part}
+        header = ["Method", *[f"tau_D = {t}: {w}" for t in taus for w in ("time [s]", "cost")]]
+        rows = []
+        for m in sorted({s["method"] for s in part}):
+            cells = []
+            for t in taus:
+                s = by.get((m, t)) or {}
+                cells += [_t(s.get("time_mean")), _f(s.get("cost_mean"))]
+            rows.append([f"{m} (ours)", *cells])
+            given3 = PAPER["table3"].get(m, {}) if n == _TABLE3_N else {}
+            if any(t in given3 for t in taus):
+                paper = [given3.get(t, (None, None)) for t in taus]
+                rows.append([f"{m} (paper)", *[c for tm, co in paper for c in (_t(tm), _f(co))]])
+        out += [*([""] if out else []), f"N = {n}:", ""]
+        out += _lines(header, rows)
+    return out
 
 
 def _generic(summary: Sequence[Mapping[str, Any]]) -> list[str]:
