@@ -26,6 +26,7 @@ from fastapi.routing import APIRoute
 from .config import Settings, get_settings
 from .errors import install_handlers
 from .middleware import BodyLimit, InternalErrors
+from .openapi_doc import install_openapi
 from .pool import SolverPool
 from .provenance import VERSIONS
 from .routers import decisions, health, methods, regions
@@ -90,6 +91,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     for module in (decisions, regions, methods, health):
         api.include_router(module.router, prefix="/v1")
     install_handlers(api, settings.retry_after)
+    install_openapi(api)
     api.add_middleware(BodyLimit, max_body_bytes=settings.max_body_bytes)
     api.add_middleware(InternalErrors)  # outermost of ours: catches BodyLimit's errors too
     return api

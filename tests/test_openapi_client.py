@@ -66,6 +66,21 @@ def test_request_and_response_schemas_carry_examples() -> None:
         assert schema.get("examples"), f"schema {name} has no example"
 
 
+def test_every_published_example_validates_against_its_schema() -> None:
+    # FastAPI strips nulls from examples when it writes the document; the service puts
+    # them back, or examples like Decision's (bound: null, a required field) fail their schema
+    from jsonschema import Draft202012Validator
+
+    doc = document()
+    for name, schema in doc["components"]["schemas"].items():
+        validator = Draft202012Validator(
+            {"$ref": f"#/components/schemas/{name}", "components": doc["components"]}
+        )
+        for k, example in enumerate(schema.get("examples", [])):
+            errors = [e.message for e in validator.iter_errors(example)]
+            assert not errors, f"{name} example {k}: {errors}"
+
+
 def test_generated_client_is_current() -> None:
     """Regenerate with the pinned openapi-python-client and compare file by file."""
     run = subprocess.run(

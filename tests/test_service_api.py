@@ -15,7 +15,15 @@ from typing import Any
 import httpx
 import pytest
 
-from service.schemas.examples import DECISION_REQUEST, EVALUATE_REQUEST, PROBLEM, REGIONS_REQUEST
+from service.schemas.examples import (
+    BATCH_REQUEST,
+    BATCH_RESPONSE,
+    DECISION,
+    DECISION_REQUEST,
+    EVALUATE_REQUEST,
+    PROBLEM,
+    REGIONS_REQUEST,
+)
 from solvers import METHODS, decide, evaluate, method_options
 from solvers.examples import example_problem, random_problem
 from solvers.interchange import problem_from_dict, problem_to_dict, region_to_dict
@@ -65,6 +73,19 @@ def test_decision_example_and_string_labels(live_server: str) -> None:
     ref = decide(problem_from_dict(PROBLEM), "greedy", seed=0, candidate_order="cost")
     assert [tuple(e) for e in body["deleted_links"]] == list(ref.deleted_links)
     assert body["central_node"] == ref.central_node == "b"
+
+
+def test_published_examples_are_what_the_server_answers(live_server: str) -> None:
+    # the OpenAPI examples of answers are the answers to the examples of requests
+    r = post(live_server, "/v1/decisions", DECISION_REQUEST).json()
+    skip = {"timings", "provenance"}  # wall times and versions vary
+    assert {k: v for k, v in r.items() if k not in skip} == {
+        k: v for k, v in DECISION.items() if k not in skip
+    }
+    batch = post(live_server, "/v1/decisions/batch", BATCH_REQUEST).json()
+    expected = BATCH_RESPONSE["items"]
+    assert [i["status_code"] for i in batch["items"]] == [i["status_code"] for i in expected]
+    assert batch["items"][1]["detail"] == expected[1]["detail"]
 
 
 def test_core_dict_with_no_budget_is_a_valid_body(live_server: str) -> None:

@@ -111,8 +111,21 @@ DECISION: dict[str, Any] = {
     "provenance": PROVENANCE,
 }
 
+# The second item names a node the problem does not have: the batch answers it alone with
+# a 422 (BATCH_RESPONSE) and still decides the first.
 BATCH_REQUEST: dict[str, Any] = {
-    "items": [DECISION_REQUEST, {**DECISION_REQUEST, "method": "mst_diameter", "options": {}}]
+    "items": [
+        DECISION_REQUEST,
+        {
+            **DECISION_REQUEST,
+            "problem": {
+                **PROBLEM,
+                "links": [["a", "b"], ["b", "c"], ["a", "e"], ["a", "c"], ["b", "d"]],
+            },
+            "method": "mst_diameter",
+            "options": {},
+        },
+    ]
 }
 
 BATCH_RESPONSE: dict[str, Any] = {
@@ -125,7 +138,7 @@ BATCH_RESPONSE: dict[str, Any] = {
             "detail": [
                 {
                     "loc": ["body", "items", 1, "problem", "links", 2],
-                    "msg": "unknown node 'e'",
+                    "msg": "links[2]: unknown node 'e'",
                     "type": "invalid_problem",
                 }
             ],
