@@ -32,6 +32,7 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse, Response
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
+from .json_path import json_path
 from .pool import PoolError, WorkerCrashed
 
 __all__ = [
@@ -115,7 +116,10 @@ def install_handlers(app: FastAPI, retry_after: int) -> None:
         assert isinstance(exc, RequestValidationError)
         detail = []
         for e in exc.errors():
-            item = field_error(e["loc"], e["msg"], e["type"])
+            loc = list(e["loc"])
+            if loc[:1] == ["body"] and exc.body is not None:  # a path into what was sent
+                loc = ["body", *json_path(loc[1:], exc.body, e["type"])]
+            item = field_error(loc, e["msg"], e["type"])
             if "ctx" in e:
                 item["ctx"] = jsonable_encoder(e["ctx"], custom_encoder={Exception: str})
             detail.append(item)

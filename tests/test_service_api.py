@@ -168,6 +168,12 @@ def test_batch_one_bad_item_does_not_sink_the_others(live_server: str) -> None:
     assert results[2]["decision"]["method"] == "mst"
     assert results[1]["decision"] is None
     assert results[1]["detail"][0]["loc"] == ["body", "items", 1, "problem", "links", 5]
+    # a schema error inside an item: its loc is a path into the item as sent
+    negative = copy.deepcopy(DECISION_REQUEST)
+    negative["problem"]["regions"][0]["radius"] = -1.0
+    r = post(live_server, "/v1/decisions/batch", {"items": [negative]})
+    loc = r.json()["items"][0]["detail"][0]["loc"]
+    assert loc == ["body", "items", 0, "problem", "regions", 0, "radius"]
     assert "zz" in results[1]["detail"][0]["msg"]
     assert results[3]["detail"][0]["loc"][:4] == ["body", "items", 3, "problem"]
 

@@ -105,7 +105,7 @@ CASES: dict[str, tuple[Callable[[dict[str, Any]], None], list[Any], str]] = {
     ),
     "NaN coordinate": (
         lambda r: r["problem"]["regions"][2]["centre"].update(x=float("nan")),
-        [*PB, "regions", 2, "ball", "centre", "x"],
+        [*PB, "regions", 2, "centre", "x"],
         "finite",
     ),
     "infinite parameter": (
@@ -115,7 +115,7 @@ CASES: dict[str, tuple[Callable[[dict[str, Any]], None], list[Any], str]] = {
     ),
     "negative radius": (
         lambda r: r["problem"]["regions"][1].update(radius=-0.1),
-        [*PB, "regions", 1, "ball", "radius"],
+        [*PB, "regions", 1, "radius"],
         "greater than or equal",
     ),
     "empty region": (_disjoint_balls, [*PB, "regions", 3], "empty"),
@@ -164,7 +164,7 @@ CASES: dict[str, tuple[Callable[[dict[str, Any]], None], list[Any], str]] = {
     "extra field in the request": (lambda r: r.update(priority=1), [*BODY, "priority"], "extra"),
     "extra coordinate": (
         lambda r: r["problem"]["regions"][0]["centre"].update(w=1.0),
-        [*PB, "regions", 0, "ball", "centre", "w"],
+        [*PB, "regions", 0, "centre", "w"],
         "extra",
     ),
     "unknown region kind": (
@@ -189,8 +189,18 @@ CASES: dict[str, tuple[Callable[[dict[str, Any]], None], list[Any], str]] = {
     ),
     "number given as a string": (
         lambda r: r["problem"]["regions"][0].update(radius="0.1"),
-        [*PB, "regions", 0, "ball", "radius"],
+        [*PB, "regions", 0, "radius"],
         "valid number",
+    ),
+    "node label neither integer nor string": (
+        lambda r: r["problem"]["nodes"].__setitem__(0, 1.5),
+        [*PB, "nodes", 0],
+        "valid",
+    ),
+    "missing radius of a ball": (
+        lambda r: r["problem"]["regions"][1].pop("radius"),
+        [*PB, "regions", 1, "radius"],
+        "required",
     ),
     "link with three ends": (
         lambda r: r["problem"]["links"][0].append("c"),
@@ -210,7 +220,7 @@ def test_nan_sent_as_the_raw_literal(live_server: str) -> None:
     text = json.dumps(DECISION_REQUEST).replace('"radius": 0.05', '"radius": NaN', 1)
     assert "NaN" in text
     r = httpx.post(f"{live_server}/v1/decisions", content=text, headers=JSON)
-    assert_422(r, [*PB, "regions", 0, "ball", "radius"], "finite")
+    assert_422(r, [*PB, "regions", 0, "radius"], "finite")
     text = json.dumps(DECISION_REQUEST).replace('"rho_m": 0.6', '"rho_m": -Infinity')
     r = httpx.post(f"{live_server}/v1/decisions", content=text, headers=JSON)
     assert_422(r, [*PB, "parameters", "rho_m"], "finite")
@@ -226,7 +236,7 @@ def test_lengths_too_large_for_double_precision_are_422(live_server: str) -> Non
     request = copy.deepcopy(DECISION_REQUEST)
     request["problem"]["regions"][0]["centre"]["x"] = 1e160
     r = post(live_server, "/v1/decisions", request)
-    assert_422(r, [*PB, "regions", 0, "ball", "centre", "x"], "less than or equal to 1000000000000")
+    assert_422(r, [*PB, "regions", 0, "centre", "x"], "less than or equal to 1000000000000")
 
 
 def test_malformed_json_is_422(live_server: str) -> None:

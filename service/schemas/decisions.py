@@ -25,6 +25,7 @@ from pydantic_core import PydanticCustomError
 
 from solvers import METHODS, Limit, Status
 
+from ..json_path import json_path
 from .common import Link, NodeId, StrictModel
 from .examples import (
     BATCH_REQUEST,
@@ -145,7 +146,10 @@ def _keep_errors(value: Any, handler: ValidatorFunctionWrapHandler) -> Any:
     try:
         return handler(value)
     except ValidationError as exc:
-        return InvalidItem(exc.errors(include_url=False))
+        errors = exc.errors(include_url=False)
+        for e in errors:  # paths into the item as sent (see service.json_path)
+            e["loc"] = tuple(json_path(e["loc"], value, e["type"]))
+        return InvalidItem(errors)
 
 
 class DecisionBatchRequest(StrictModel):
