@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -90,3 +91,25 @@ def test_generated_client_is_current() -> None:
         timeout=300,
     )
     assert run.returncode == 0, run.stdout + run.stderr
+
+
+def test_client_installs_as_a_package(tmp_path: Path) -> None:
+    # an external simulator installs the client with pip; copy it so the build stays out
+    # of the tree
+    source = tmp_path / "client"
+    shutil.copytree(ROOT / "client", source, ignore=shutil.ignore_patterns("__pycache__"))
+    site = tmp_path / "site"
+    pip = [sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", str(site)]
+    run = subprocess.run([*pip, str(source)], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stdout + run.stderr
+    (meta,) = site.glob("topoctl_client-*.dist-info/METADATA")
+    requires = {line.split(":", 1)[1].strip().split(">")[0] for line in
+                meta.read_text().splitlines() if line.startswith("Requires-Dist:")}  # fmt: skip
+    assert requires == {"httpx", "attrs"}
+    probe = "import topoctl_client.api.decisions.create_decision as c; print(c.__file__)"
+    out = subprocess.run(
+        [sys.executable, "-c", probe],
+        capture_output=True, text=True, timeout=60, cwd=tmp_path, env={"PYTHONPATH": str(site)},
+    )  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip().startswith(str(site))
