@@ -6,8 +6,8 @@
 The client is made by openapi-python-client (the version pinned in pyproject.toml) from the
 committed document, with scripts/client-config.yaml, as the bare package
 client/topoctl_client; its packaging, client/pyproject.toml (``pip install ./client``), is
-written by hand and left alone. ``--check`` regenerates into a temporary folder and compares file by file, so it
-never touches the tree.
+written by hand and left alone. ``--check`` regenerates into a temporary folder and
+compares file by file, so it never touches the tree.
 """
 
 from __future__ import annotations

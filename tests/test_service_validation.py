@@ -151,6 +151,11 @@ CASES: dict[str, tuple[Callable[[dict[str, Any]], None], list[Any], str]] = {
         [*BODY, "options", "score_samples"],
         "greater than or equal to 1",
     ),
+    "seed beyond what JSON clients hold exactly": (
+        lambda r: r["options"].update(seed=2**53),
+        [*BODY, "options", "seed"],
+        "less than or equal to 9007199254740991",
+    ),
     "option not among the choices": (
         lambda r: r["options"].update(candidate_order="random"),
         [*BODY, "options", "candidate_order"],

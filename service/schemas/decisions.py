@@ -159,7 +159,10 @@ class DecisionBatchRequest(StrictModel):
 
     # A bad item becomes an InvalidItem instead of failing the whole request; the
     # document still shows the plain DecisionRequest schema for the items.
-    items: list[Annotated[DecisionRequest, WrapValidator(_keep_errors)]] = Field(min_length=1)
+    items: list[Annotated[DecisionRequest, WrapValidator(_keep_errors)]] = Field(
+        min_length=1,
+        description="At most the server's max_batch items (default 64); more is a 413.",
+    )
 
 
 class BatchItemResult(ResponseModel):

@@ -29,7 +29,8 @@ HIDDEN_OPTIONS = frozenset({"validate"})
 #: The service's cap on ``score_samples`` (memory grows with samples x regions).
 MAX_SCORE_SAMPLES = 65536
 
-_SEED_MAX = 2**63 - 1
+#: The largest seed: the largest integer every JSON client (JavaScript included) holds exactly.
+_SEED_MAX = 2**53 - 1
 
 
 def _describe(name: str) -> str:
@@ -75,7 +76,13 @@ class Options(ScoringOptions):
     )
     objective: Literal["cost", "keep_most"] | None = _opt("objective")
     tree: bool | None = _opt("tree")
-    time_limit: float | None = _opt("time_limit", ge=0.001)
+    time_limit: float | None = Field(
+        None,
+        ge=0.001,
+        description=_describe("time_limit")
+        + " The server caps it at its max_time_limit (listed by GET /v1/methods; default"
+        " 120 s) and echoes the value used in the answer's options.",
+    )
     mip_rel_gap: float | None = _opt("mip_rel_gap", ge=0.0)
     aggregated: bool | None = _opt("aggregated")
     strict: bool | None = _opt("strict")

@@ -17,7 +17,7 @@ class DecisionBatchRequest:
     """Many decision requests; each item is validated and answered on its own.
 
     Attributes:
-        items (list[DecisionRequest]):
+        items (list[DecisionRequest]): At most the server's max_batch items (default 64); more is a 413.
     """
 
     items: list[DecisionRequest]
