@@ -45,8 +45,9 @@ def _describe(name: str) -> str:
     return f"{takers[0][1].doc} Methods: {uses}."
 
 
-def _opt(name: str, **constraints: Any) -> Any:
-    return Field(None, description=_describe(name), **constraints)
+def _opt(name: str, note: str = "", **constraints: Any) -> Any:
+    description = f"{_describe(name)} {note}".rstrip()
+    return Field(None, description=description, **constraints)
 
 
 class ScoringOptions(StrictModel):
@@ -76,11 +77,10 @@ class Options(ScoringOptions):
     )
     objective: Literal["cost", "keep_most"] | None = _opt("objective")
     tree: bool | None = _opt("tree")
-    time_limit: float | None = Field(
-        None,
+    time_limit: float | None = _opt(
+        "time_limit",
         ge=0.001,
-        description=_describe("time_limit")
-        + " The server caps it at its max_time_limit (listed by GET /v1/methods; default"
+        note="The server caps it at its max_time_limit (listed by GET /v1/methods; default"
         " 120 s) and echoes the value used in the answer's options.",
     )
     mip_rel_gap: float | None = _opt("mip_rel_gap", ge=0.0)
