@@ -42,7 +42,12 @@ _LEAST_TIME = 0.001  # the smallest time_limit the methods take
 def error_of(exc: TopoctlError) -> dict[str, Any]:
     """The JSON-able description of a core error: its kind, the field path, the message."""
     if isinstance(exc, InvalidProblemError):
-        return {"kind": "invalid_problem", "field": exc.field, "message": str(exc)}
+        return {
+            "kind": "invalid_problem",
+            "field": exc.field,
+            "message": str(exc),
+            "reason": exc.message,  # without the core's field, for index-based inputs
+        }
     if isinstance(exc, UnknownOptionError):
         return {"kind": "unknown_option", "field": f"options.{exc.option}", "message": str(exc)}
     if isinstance(exc, UnknownMethodError):

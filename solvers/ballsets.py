@@ -304,8 +304,10 @@ def _no_duplicate_links(links: IntArray) -> None:
     _, first = np.unique(ordered, axis=0, return_index=True)
     if first.size != len(links):
         k = int(np.setdiff1d(np.arange(len(links)), first)[0])
-        u, v = links[k]
-        raise InvalidProblemError(f"links[{k}]", f"duplicate link ({int(u)}, {int(v)})")
+        same = np.flatnonzero((ordered == ordered[k]).all(axis=1))[0]
+        raise InvalidProblemError(
+            f"links[{k}]", f"duplicate link: links[{same}] (either way round)"
+        )
 
 
 def shrink_regions(

@@ -270,7 +270,9 @@ def test_evaluate_and_regions_validate_too(live_server: str) -> None:
     assert_422(post(live_server, "/v1/regions", regions), [*BODY, "hop_delay"], "1 delays for 2")
     regions = copy.deepcopy(REGIONS_REQUEST)
     regions["links"].append(list(reversed(regions["links"][0])))  # the same link, other way
-    assert_422(post(live_server, "/v1/regions", regions), [*BODY, "links", 2], "duplicate link")
+    body = assert_422(post(live_server, "/v1/regions", regions), [*BODY, "links", 2], "duplicate")
+    # in the request's own terms: no core field prefix, no node indices
+    assert body["msg"] == "duplicate link: links[0] (either way round)"
 
 
 def test_mixed_planar_and_3d_points_make_a_3d_team(live_server: str) -> None:

@@ -142,7 +142,10 @@ async def build_regions(body: RegionsRequest, settings: SettingsDep, pool: PoolD
     if not out["ok"]:
         error = out["error"]
         raise EdgeError.invalid(
-            _error_loc(error["field"], body.nodes), error["message"], error["kind"]
+            # the core's fields are indices (table[1]): the loc says where, in labels
+            _error_loc(error["field"], body.nodes),
+            error.get("reason", error["message"]),
+            error["kind"],
         )
     digest = input_hash(body.model_dump(mode="json"))
     return {
