@@ -25,7 +25,7 @@ from fastapi.routing import APIRoute
 
 from .config import Settings, get_settings
 from .errors import install_handlers
-from .middleware import BodyLimit, InternalErrors
+from .middleware import BodyLimit, InternalErrors, JsonBodies
 from .openapi_doc import install_openapi
 from .pool import SolverPool
 from .provenance import VERSIONS
@@ -93,6 +93,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     install_handlers(api, settings.retry_after)
     install_openapi(api)
     api.add_middleware(BodyLimit, max_body_bytes=settings.max_body_bytes)
+    api.add_middleware(JsonBodies)  # before reading a body that will not be understood
     api.add_middleware(InternalErrors)  # outermost of ours: catches BodyLimit's errors too
     return api
 

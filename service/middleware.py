@@ -25,7 +25,7 @@ from typing import Any
 
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-__all__ = ["BodyLimit", "InternalErrors"]
+__all__ = ["BodyLimit", "InternalErrors", "JsonBodies"]
 
 logger = logging.getLogger(__name__)
 
@@ -86,6 +86,47 @@ class BodyLimit:
         ]
         await send({"type": "http.response.start", "status": 413, "headers": headers})
         await send({"type": "http.response.body", "body": body})
+
+
+class JsonBodies:
+    """Answer 415 to a request body declared as anything but JSON.
+
+    Without it a form or text body reaches the endpoint as a string and fails validation
+    with "Input should be a valid dictionary", which does not say what is wrong. A body
+    without ``Content-Type`` is read as JSON (FastAPI alone would not parse it at all).
+    """
+
+    def __init__(self, app: ASGIApp) -> None:
+        self.app = app
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] == "http" and scope["method"] in ("POST", "PUT", "PATCH"):
+            declared = dict(scope["headers"]).get(b"content-type")
+            if declared is None:
+                scope = {
+                    **scope,
+                    "headers": [*scope["headers"], (b"content-type", b"application/json")],
+                }
+            else:
+                kind = declared.split(b";")[0].strip().lower()
+                if kind != b"application/json" and not kind.endswith(b"+json"):
+                    await _answer(
+                        send,
+                        415,
+                        f"Content-Type must be application/json, got {declared.decode('latin-1')}",
+                    )
+                    return
+        await self.app(scope, receive, send)
+
+
+async def _answer(send: Send, status: int, detail: str) -> None:
+    body = json.dumps({"detail": detail}).encode()
+    headers: list[Any] = [
+        (b"content-type", b"application/json"),
+        (b"content-length", str(len(body)).encode()),
+    ]
+    await send({"type": "http.response.start", "status": status, "headers": headers})
+    await send({"type": "http.response.body", "body": body})
 
 
 class InternalErrors:

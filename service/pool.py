@@ -266,6 +266,11 @@ class SolverPool:
         if self._free:
             self._send(self._free.popleft(), job)
         elif len(self._queue) >= self._max_queue:
+            if not self._warm:  # the slots are not busy: they are not up yet
+                ready = len(self._workers)
+                raise PoolBusy(
+                    f"the solver pool is starting ({ready} of {self._size} workers warm)"
+                )
             raise PoolBusy(f"all {self._size} solver slots are busy and {self.waiting} calls wait")
         else:
             self._queue.append(job)

@@ -250,6 +250,16 @@ def test_malformed_json_is_422(live_server: str) -> None:
     assert r.json()["detail"][0]["type"] == "json_invalid"
 
 
+def test_a_body_declared_as_not_json_is_415(live_server: str) -> None:
+    body = json.dumps(DECISION_REQUEST).encode()
+    for kind in ("text/plain", "application/x-www-form-urlencoded"):
+        r = httpx.post(f"{live_server}/v1/decisions", content=body, headers={"content-type": kind})
+        assert r.status_code == 415 and kind in r.json()["detail"], r.text
+    for headers in ({"content-type": "application/json; charset=utf-8"}, {}):
+        r = httpx.post(f"{live_server}/v1/decisions", content=body, headers=headers)
+        assert r.status_code == 200, r.text
+
+
 def test_evaluate_and_regions_validate_too(live_server: str) -> None:
     bad = {"problem": request_with(lambda r: r["problem"]["links"].append(["a", "a"]))["problem"]}
     assert_422(post(live_server, "/v1/decisions/evaluate", bad), [*PB, "links", 5], "self")

@@ -22,6 +22,7 @@ _RETRY_AFTER = {
 #: solver worker is no 500 for a decision: the answer is 200 with status NUMERICAL_ERROR.
 ERRORS: dict[int | str, dict[str, Any]] = {
     413: {"model": ErrorMessage, "description": "Body too large, or too many nodes or items."},
+    415: {"model": ErrorMessage, "description": "The body is declared as something but JSON."},
     500: {"model": ErrorMessage, "description": "An unexpected internal error."},
     503: {
         "model": ErrorMessage,
