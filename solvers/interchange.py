@@ -97,6 +97,8 @@ def region_from_dict(data: Mapping[str, Any], field: str, dim: int | None = None
         radius = ball.get("radius")
         if isinstance(radius, bool) or not isinstance(radius, int | float):
             raise InvalidProblemError(f"{where}.radius", "must be a number")
+        if not (math.isfinite(radius) and radius >= 0):  # named as the file names it
+            raise InvalidProblemError(f"{where}.radius", f"must be finite and >= 0, got {radius!r}")
         radii.append(float(radius))
     return Region(np.array(centres), np.array(radii))
 

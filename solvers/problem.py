@@ -26,7 +26,10 @@ from .errors import InvalidProblemError
 from .geometry import PackedRegions, Region, pack_regions
 from .graph import bridges, is_connected
 
-__all__ = ["IndexedProblem", "Link", "Node", "Parameters", "Problem"]
+__all__ = ["MAX_LENGTH", "IndexedProblem", "Link", "Node", "Parameters", "Problem"]
+
+#: Largest coordinate, radius or communication radius: squared distances stay finite.
+MAX_LENGTH = 1e150
 
 Node = Hashable
 Link = tuple[Node, Node]
@@ -76,7 +79,13 @@ class Parameters:
                 raise InvalidProblemError(f"parameters.{f.name}", "must be a number")
             if math.isnan(value) or (math.isinf(value) and f.name != "budget"):
                 raise InvalidProblemError(f"parameters.{f.name}", "must be a finite number")
-        _check_range("communication_radius", self.communication_radius, low=0.0, open_low=True)
+        _check_range(
+            "communication_radius",
+            self.communication_radius,
+            low=0.0,
+            high=MAX_LENGTH,
+            open_low=True,
+        )
         _check_range("rho_m", self.rho_m, low=0.0, high=1.0, open_low=True, open_high=True)
         _check_range("c_max", self.c_max, low=0.0, open_low=True)
         _check_range("alpha", self.alpha, low=0.0, high=1.0, open_low=True, open_high=True)
@@ -233,6 +242,15 @@ class Problem:
         regions = self.regions
         bad = ~np.isfinite(packed.centres).all(axis=(1, 2))
         bad |= ~np.isfinite(packed.radii).all(axis=1) | (packed.radii < 0).any(axis=1)
+        with np.errstate(invalid="ignore"):
+            huge = (np.abs(packed.centres) > MAX_LENGTH).any(axis=(1, 2))
+            huge |= (packed.radii > MAX_LENGTH).any(axis=1)
+        for k in np.flatnonzero(huge & ~bad)[:1]:
+            raise InvalidProblemError(
+                f"regions[{int(k)}]",
+                f"coordinates and radii must not exceed {MAX_LENGTH:g} in magnitude"
+                " (squared distances would overflow)",
+            )
         # The per-region check names the defect; non-emptiness matters for several balls only.
         for k in np.flatnonzero(bad | (packed.n_balls > 1)):
             regions[int(k)].validate(f"regions[{int(k)}]")

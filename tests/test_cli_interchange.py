@@ -63,6 +63,11 @@ def test_planar_points_default_z_and_bad_fields() -> None:
     data["parameters"]["tau"] = 3
     with pytest.raises(InvalidProblemError, match="unknown parameter"):
         problem_from_dict(data)
+    data = problem_to_dict(example_problem())
+    data["regions"][2]["radius"] = -0.1  # named as the file names it, validated or not
+    with pytest.raises(InvalidProblemError) as info:
+        problem_from_dict(data)
+    assert info.value.field == "regions[2].radius"
 
 
 def test_a_z_anywhere_makes_the_team_3d_and_is_checked() -> None:

@@ -127,3 +127,11 @@ def test_largest_link_cost_must_be_a_positive_finite_number(changes: dict[str, f
         par.validate()
     assert err.value.field == "parameters.c_max"
     assert Parameters().max_link_cost == pytest.approx(1.0 * 1.0 * (1 - 0.6))
+
+
+def test_lengths_whose_squares_overflow_are_rejected() -> None:
+    problem = line_problem()
+    huge = [Region.ball([1e151, 0.0, 0.0], 0.05), *problem.regions[1:]]
+    assert field_of(replace(problem, regions=huge)) == "regions[0]"
+    wide = replace(problem.parameters, communication_radius=1e151)
+    assert field_of(line_problem(parameters=wide)) == "parameters.communication_radius"
