@@ -60,7 +60,8 @@ def _format(decision: Decision) -> str:
         f" {_hops(decision.diameter_after_deletion)} after deletion,"
         f" {_hops(decision.diameter_after)} with additions",
         f"time              {1e3 * t.total:.2f} ms (scoring {1e3 * t.scoring:.2f} ms,"
-        f" solve {1e3 * t.solve:.2f} ms)",
+        f" solve {1e3 * t.solve:.2f} ms; a first call in a process includes loading the"
+        " compiled kernels)",
     ]
     if decision.message:
         rows.append(f"message           {decision.message}")

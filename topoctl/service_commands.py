@@ -48,8 +48,10 @@ def run(args: argparse.Namespace) -> int:
     if args.command == "openapi":
         text = openapi_document()
         if args.check:
-            current = args.out.read_text(encoding="utf-8") if args.out.exists() else ""
-            if current != text:
+            if not args.out.exists():
+                print(f"{args.out} does not exist; run topoctl openapi (from the project root)")
+                return 1
+            if args.out.read_text(encoding="utf-8") != text:
                 print(f"{args.out} differs from the app's document; run topoctl openapi")
                 return 1
             print(f"{args.out} is up to date")
