@@ -81,17 +81,26 @@ class DecisionRequest(StrictModel):
     options: Options = Field(default_factory=Options)
 
 
+_COST = (
+    "Estimated cost of {}: its links' costs summed; null if not finite (a disconnected"
+    " graph's cost is infinite) or unknown."
+)
+_HOPS = "Hop diameter of {}; null for a disconnected graph or when unknown."
+
+
 class Timings(ResponseModel):
     """Seconds spent scoring, building, solving and in total (the core's clock), and the
     server's wall clock for the request (queueing and transfer to the worker included)."""
 
     model_config = ConfigDict(json_schema_extra={"examples": [DECISION["timings"]]})
 
-    scoring: float
-    build: float
-    solve: float
-    total: float
-    wall: float
+    scoring: float = Field(description="Scoring every base and candidate link.")
+    build: float = Field(
+        description="Building the model (CVXPY compile time for milp, relaxation)."
+    )
+    solve: float = Field(description="The method itself (the solver, for milp and relaxation).")
+    total: float = Field(description="The core's decide() call, validation included.")
+    wall: float = Field(description="The request on the server: queueing and transfer included.")
 
 
 class Decision(ResponseModel):
@@ -112,18 +121,25 @@ class Decision(ResponseModel):
     added_links: list[Link] = Field(description="E_f, candidate links to add.")
     central_node: NodeId = Field(description="Central node of (E - E_d) + E_f.")
     fallback_central_node: NodeId = Field(description="Central node of E - E_d.")
-    cost_before: float | None
-    cost_after_deletion: float | None
-    cost_after: float | None
-    diameter_before: int | None
-    diameter_after_deletion: int | None
-    diameter_after: int | None
+    cost_before: float | None = Field(description=_COST.format("E"))
+    cost_after_deletion: float | None = Field(description=_COST.format("E - E_d"))
+    cost_after: float | None = Field(description=_COST.format("(E - E_d) + E_f"))
+    diameter_before: int | None = Field(description=_HOPS.format("E"))
+    diameter_after_deletion: int | None = Field(description=_HOPS.format("E - E_d"))
+    diameter_after: int | None = Field(description=_HOPS.format("(E - E_d) + E_f"))
     budget_met: bool | None = Field(description="cost_after_deletion <= budget - margin.")
-    method: str
-    status: Status
-    limit: Limit
-    message: str
-    objective: float | None
+    method: str = Field(description="The method that decided (see GET /v1/methods).")
+    status: Status = Field(
+        description="How the method ended: OPTIMAL (proven), FEASIBLE (meets every"
+        " constraint), INFEASIBLE, NO_SOLUTION_FOUND (nothing certified: nothing deleted),"
+        " NUMERICAL_ERROR."
+    )
+    limit: Limit = Field(description="The limit that stopped the method (NONE if none did).")
+    message: str = Field(description="What happened, in words (empty when nothing to say).")
+    objective: float | None = Field(
+        description="The method's objective value (the kept graph's cost, or the number of"
+        " deletions for milp's keep_most); null when unknown."
+    )
     bound: float | None = Field(description="Best known lower bound of the objective.")
     gap: float | None = Field(description="Relative gap between objective and bound.")
     timings: Timings
@@ -202,18 +218,20 @@ class Evaluation(ResponseModel):
 
     model_config = ConfigDict(json_schema_extra={"examples": [EVALUATION]})
 
-    cost_before: float | None = Field(description="Estimated cost of E (null if not finite).")
-    cost_after_deletion: float | None
-    cost_after: float | None
-    connected_after_deletion: bool
-    connected_after: bool
-    diameter_before: int | None
-    diameter_after_deletion: int | None
-    diameter_after: int | None
-    central_node: NodeId
-    fallback_central_node: NodeId
-    budget_met: bool
-    diameter_met: bool
-    feasible: bool
-    violations: list[str]
+    cost_before: float | None = Field(description=_COST.format("E"))
+    cost_after_deletion: float | None = Field(description=_COST.format("E - E_d"))
+    cost_after: float | None = Field(description=_COST.format("(E - E_d) + E_f"))
+    connected_after_deletion: bool = Field(description="Whether E - E_d is connected.")
+    connected_after: bool = Field(description="Whether (E - E_d) + E_f is connected.")
+    diameter_before: int | None = Field(description=_HOPS.format("E"))
+    diameter_after_deletion: int | None = Field(description=_HOPS.format("E - E_d"))
+    diameter_after: int | None = Field(description=_HOPS.format("(E - E_d) + E_f"))
+    central_node: NodeId = Field(description="Central node of (E - E_d) + E_f.")
+    fallback_central_node: NodeId = Field(description="Central node of E - E_d.")
+    budget_met: bool = Field(
+        description="cost_after_deletion <= budget - margin (never for a disconnected graph)."
+    )
+    diameter_met: bool = Field(description="diameter_after_deletion <= diameter_bound.")
+    feasible: bool = Field(description="Connected, within the bound and the budget.")
+    violations: list[str] = Field(description="Why it is not feasible (empty when it is).")
     provenance: Provenance

@@ -34,19 +34,23 @@ class Decision:
             bound (float | None): Best known lower bound of the objective.
             budget_met (bool | None): cost_after_deletion <= budget - margin.
             central_node (int | str): Central node of (E - E_d) + E_f.
-            cost_after (float | None):
-            cost_after_deletion (float | None):
-            cost_before (float | None):
+            cost_after (float | None): Estimated cost of (E - E_d) + E_f: its links' costs summed; null if not finite (a
+                disconnected graph's cost is infinite) or unknown.
+            cost_after_deletion (float | None): Estimated cost of E - E_d: its links' costs summed; null if not finite (a
+                disconnected graph's cost is infinite) or unknown.
+            cost_before (float | None): Estimated cost of E: its links' costs summed; null if not finite (a disconnected
+                graph's cost is infinite) or unknown.
             deleted_links (list[list[int | str]]): E_d, a subset of the base links.
-            diameter_after (int | None):
-            diameter_after_deletion (int | None):
-            diameter_before (int | None):
+            diameter_after (int | None): Hop diameter of (E - E_d) + E_f; null for a disconnected graph or when unknown.
+            diameter_after_deletion (int | None): Hop diameter of E - E_d; null for a disconnected graph or when unknown.
+            diameter_before (int | None): Hop diameter of E; null for a disconnected graph or when unknown.
             fallback_central_node (int | str): Central node of E - E_d.
             gap (float | None): Relative gap between objective and bound.
             limit (Limit): Which limit stopped a method early (NONE when it ran to completion).
-            message (str):
-            method (str):
-            objective (float | None):
+            message (str): What happened, in words (empty when nothing to say).
+            method (str): The method that decided (see GET /v1/methods).
+            objective (float | None): The method's objective value (the kept graph's cost, or the number of deletions for
+                milp's keep_most); null when unknown.
             options (DecisionOptions): Every option in effect, defaults filled in (they depend on the method).
             provenance (Provenance): What produced an answer, so that it can be reproduced.
             status (Status): How a method ended.

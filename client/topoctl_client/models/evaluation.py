@@ -17,21 +17,24 @@ class Evaluation:
     """What the proposed decision does: costs, connectivity, diameters, central node.
 
     Attributes:
-        budget_met (bool):
-        central_node (int | str): A node label: an integer or a string.
-        connected_after (bool):
-        connected_after_deletion (bool):
-        cost_after (float | None):
-        cost_after_deletion (float | None):
-        cost_before (float | None): Estimated cost of E (null if not finite).
-        diameter_after (int | None):
-        diameter_after_deletion (int | None):
-        diameter_before (int | None):
-        diameter_met (bool):
-        fallback_central_node (int | str): A node label: an integer or a string.
-        feasible (bool):
+        budget_met (bool): cost_after_deletion <= budget - margin (never for a disconnected graph).
+        central_node (int | str): Central node of (E - E_d) + E_f.
+        connected_after (bool): Whether (E - E_d) + E_f is connected.
+        connected_after_deletion (bool): Whether E - E_d is connected.
+        cost_after (float | None): Estimated cost of (E - E_d) + E_f: its links' costs summed; null if not finite (a
+            disconnected graph's cost is infinite) or unknown.
+        cost_after_deletion (float | None): Estimated cost of E - E_d: its links' costs summed; null if not finite (a
+            disconnected graph's cost is infinite) or unknown.
+        cost_before (float | None): Estimated cost of E: its links' costs summed; null if not finite (a disconnected
+            graph's cost is infinite) or unknown.
+        diameter_after (int | None): Hop diameter of (E - E_d) + E_f; null for a disconnected graph or when unknown.
+        diameter_after_deletion (int | None): Hop diameter of E - E_d; null for a disconnected graph or when unknown.
+        diameter_before (int | None): Hop diameter of E; null for a disconnected graph or when unknown.
+        diameter_met (bool): diameter_after_deletion <= diameter_bound.
+        fallback_central_node (int | str): Central node of E - E_d.
+        feasible (bool): Connected, within the bound and the budget.
         provenance (Provenance): What produced an answer, so that it can be reproduced.
-        violations (list[str]):
+        violations (list[str]): Why it is not feasible (empty when it is).
     """
 
     budget_met: bool

@@ -14,11 +14,11 @@ class Timings:
     server's wall clock for the request (queueing and transfer to the worker included).
 
         Attributes:
-            build (float):
-            scoring (float):
-            solve (float):
-            total (float):
-            wall (float):
+            build (float): Building the model (CVXPY compile time for milp, relaxation).
+            scoring (float): Scoring every base and candidate link.
+            solve (float): The method itself (the solver, for milp and relaxation).
+            total (float): The core's decide() call, validation included.
+            wall (float): The request on the server: queueing and transfer included.
     """
 
     build: float
