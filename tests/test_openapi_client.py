@@ -52,8 +52,11 @@ def test_posts_declare_their_error_answers() -> None:
         if method != "post":
             continue
         responses = doc["paths"][path][method]["responses"]
-        for code in ("200", "413", "422", "503"):
+        for code in ("200", "413", "415", "422"):
             assert code in responses, f"{method} {path} does not declare {code}"
+        if path == "/v1/decisions/batch":  # a full pool is each item's 503, not the batch's
+            assert "503" not in responses
+            continue
         assert "Retry-After" in responses["503"].get("headers", {}), path
 
 

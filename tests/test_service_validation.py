@@ -276,6 +276,9 @@ def test_evaluate_and_regions_validate_too(live_server: str) -> None:
     regions["links"].append(["r1", "ghost"])
     assert_422(post(live_server, "/v1/regions", regions), [*BODY, "links", 2], "'ghost'")
     regions = copy.deepcopy(REGIONS_REQUEST)
+    regions["reports"]["c"] = {"position": {"x": 0.0, "y": 0.0}, "timestamp": 9.0}
+    assert_422(post(live_server, "/v1/regions", regions), [*BODY, "reports", "c"], "central")
+    regions = copy.deepcopy(REGIONS_REQUEST)
     regions["hop_delay"] = [0.5]
     assert_422(post(live_server, "/v1/regions", regions), [*BODY, "hop_delay"], "1 delays for 2")
     regions = copy.deepcopy(REGIONS_REQUEST)

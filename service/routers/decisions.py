@@ -112,7 +112,8 @@ async def _batch_item(
 @router.post(
     "/decisions/batch",
     response_model=DecisionBatchResponse,
-    responses=ERRORS,
+    # a full pool is each item's 503 (in its status_code), never the whole batch's
+    responses={code: answer for code, answer in ERRORS.items() if code != 503},
     summary="Decide many problems in one call, each answered with its own status",
 )
 async def create_decision_batch(

@@ -71,8 +71,13 @@ def regions_payload(body: RegionsRequest, settings: Settings) -> dict[str, Any]:
             raise EdgeError.invalid(
                 ["body", "reports", key, "timestamp"], "lies after now", "invalid_input"
             )
-        if i != central:
-            reports[i] = (_coords(report.position, dim), report.timestamp)
+        if i == central:  # it would be ignored: the central node knows where it is
+            raise EdgeError.invalid(
+                ["body", "reports", key],
+                "the central node does not report: its position is central_position",
+                "invalid_input",
+            )
+        reports[i] = (_coords(report.position, dim), report.timestamp)
     missing = [nodes[i] for i in range(len(nodes)) if i != central and i not in reports]
     if missing:
         raise EdgeError.invalid(

@@ -60,8 +60,9 @@ class RegionsRequest(StrictModel):
     central_position: Point = Field(description="Exact position of the central node now.")
     now: float = Field(description="Current time, in the clock of the timestamps.")
     reports: dict[str, Report] = Field(
-        description="Latest report of every node but the central node, keyed by the node "
-        "label as a string (JSON object keys are strings)."
+        description="Latest report of every node but the central node (a report of the "
+        "central node is a 422: its position is central_position), keyed by the node label as "
+        "a string (JSON object keys are strings)."
     )
     links: list[Link] = Field(description="Base links (the paths the reports travel).")
     hop_delay: _Delay | list[_Delay] = Field(

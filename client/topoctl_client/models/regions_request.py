@@ -29,8 +29,8 @@ class RegionsRequest:
         links (list[list[int | str]]): Base links (the paths the reports travel).
         nodes (list[int | str]): Node labels, each once.
         now (float): Current time, in the clock of the timestamps.
-        reports (RegionsRequestReports): Latest report of every node but the central node, keyed by the node label as a
-            string (JSON object keys are strings).
+        reports (RegionsRequestReports): Latest report of every node but the central node (a report of the central node
+            is a 422: its position is central_position), keyed by the node label as a string (JSON object keys are strings).
         on_inconsistent (RegionsRequestOnInconsistent | Unset): When reports contradict the premises (an empty region):
             keep the Theorem 1 ball ('fallback') or reject the request ('raise'). Default:
             RegionsRequestOnInconsistent.FALLBACK.

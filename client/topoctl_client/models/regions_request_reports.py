@@ -15,8 +15,8 @@ T = TypeVar("T", bound="RegionsRequestReports")
 
 @_attrs_define
 class RegionsRequestReports:
-    """Latest report of every node but the central node, keyed by the node label as a string (JSON object keys are
-    strings).
+    """Latest report of every node but the central node (a report of the central node is a 422: its position is
+    central_position), keyed by the node label as a string (JSON object keys are strings).
 
     """
 
