@@ -207,6 +207,11 @@ CASES: dict[str, tuple[Callable[[dict[str, Any]], None], list[Any], str]] = {
         [*PB, "regions", 1, "radius"],
         "required",
     ),
+    "integer label beyond what JSON clients hold": (
+        lambda r: r["problem"]["nodes"].__setitem__(0, 10**30),
+        [*PB, "nodes", 0],
+        "less than or equal to 9007199254740991",
+    ),
     "link with three ends": (
         lambda r: r["problem"]["links"][0].append("c"),
         [*PB, "links", 0],

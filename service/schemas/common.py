@@ -42,10 +42,18 @@ class StrictModel(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)
 
 
+#: Integer labels stay within what every JSON client holds exactly (JavaScript: 2**53 - 1).
+_LABEL_INT = 2**53 - 1
+
 #: A node label: an integer or a string (robot ids), the same in every part of a request.
 NodeId = Annotated[
-    StrictInt | Annotated[StrictStr, Field(max_length=256)],
-    Field(description="A node label: an integer or a string.", examples=[3, "uav-7"]),
+    Annotated[StrictInt, Field(ge=-_LABEL_INT, le=_LABEL_INT)]
+    | Annotated[StrictStr, Field(max_length=256)],
+    Field(
+        description="A node label: an integer (|label| <= 2**53 - 1) or a string of at most"
+        ' 256 characters. 1 and "1" are different labels.',
+        examples=[3, "uav-7"],
+    ),
 ]
 
 #: A link ``[u, v]`` between two nodes (unordered).

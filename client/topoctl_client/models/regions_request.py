@@ -22,7 +22,8 @@ class RegionsRequest:
     """The central node's view: its position, the report table, the base links, the delays.
 
     Attributes:
-        central_node (int | str): A node label: an integer or a string.
+        central_node (int | str): A node label: an integer (|label| <= 2**53 - 1) or a string of at most 256 characters.
+            1 and "1" are different labels.
         central_position (Point): A position; ``z`` omitted for a planar team (a team is 3-D when any point has ``z``).
         estimator (EstimatorConstants): Constants of the estimator (Assumption 1, the medium and the radius).
         hop_delay (float | list[float]): One-hop delay (s) of every link, or one per link in the order of ``links``.
