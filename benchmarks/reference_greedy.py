@@ -103,9 +103,12 @@ def reference_greedy(
     graph = nx.Graph()
     graph.add_nodes_from(problem.nodes)
     graph.add_edges_from(links)
-    order = list(range(len(links)))
+    # the listing's loop over node indices i, then j; it breaks the cost order's ties too
+    index = problem.index_of
+    pair = [tuple(sorted((index[u], index[v]))) for u, v in links]
+    order = sorted(range(len(links)), key=lambda k: pair[k])
     if candidate_order == "cost":
-        order.sort(key=lambda k: -cost[k])
+        order.sort(key=lambda k: -cost[k])  # stable: ties stay in index order
     deleted: list[Link] = []
     remaining = float(np.sum(cost))
     limit = par.budget - par.budget_margin

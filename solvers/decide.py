@@ -23,9 +23,9 @@ from .graph import UNREACHABLE, central_node, eccentricities, hop_distances
 from .methods.base import DecisionContext, MethodFn, MethodResult, MethodSpec, OptionSpec
 from .methods.greedy import GREEDY_OPTIONS, greedy
 from .methods.milp import MILP_OPTIONS, milp
-from .methods.mst import MST_DIAMETER_OPTIONS, mst, mst_diameter
+from .methods.mst import MST_DIAMETER_OPTIONS, mst, mst_diameter, spanning_tree_mask
 from .methods.relaxation import RELAXATION_OPTIONS, relaxation
-from .problem import Problem
+from .problem import Problem, budget_slack
 from .scores import READINGS, SCORE_METHODS, link_scores
 
 __all__ = [
@@ -251,12 +251,22 @@ def _finish(
     cost_kept = graph_cost(kept_sum, diameter_kept < UNREACHABLE)
     cost_added = float(ctx.candidate_scores.estimated_cost[result.added].sum())
     # an infinite cost never fits, not even with no budget (budget = inf)
-    budget_met = math.isfinite(cost_kept) and cost_kept <= par.budget - par.budget_margin + 1e-9
+    limit = par.budget - par.budget_margin
+    budget_met = math.isfinite(cost_kept) and cost_kept <= limit + budget_slack(cost)
     status, message = result.status, result.message
     if status in (Status.OPTIMAL, Status.FEASIBLE):
         problem_found = _violation(diameter_kept, par.diameter_bound, budget_met)
         if problem_found:
-            status, message = Status.NO_SOLUTION_FOUND, problem_found
+            said = f" (the method said: {message})" if message else ""
+            status, message = Status.NO_SOLUTION_FOUND, problem_found + said
+    if status is Status.NO_SOLUTION_FOUND and diameter_before < UNREACHABLE:
+        cheapest = float(cost[spanning_tree_mask(n, links, cost)].sum())
+        if cheapest > limit + budget_slack(cost):  # costs are >= 0: nothing costs less
+            status = Status.INFEASIBLE
+            message = (
+                f"no connected graph fits the budget: a minimum spanning tree, the cheapest,"
+                f" costs {cheapest:.6g} > budget - budget_margin ({limit:.6g})"
+            )
     total = time.perf_counter() - t_start
     return Decision(
         deleted_links=tuple(problem.link_labels(links[result.deleted], problem.links)),
@@ -290,11 +300,12 @@ def _hops(diameter: int) -> int | None:
 
 
 def _violation(diameter: int, bound: int, budget_met: bool) -> str:
-    """Why a decision claimed feasible is not, or '' when it is."""
+    """Every reason a decision claimed feasible is not ('' when it is)."""
+    reasons = []
     if diameter >= UNREACHABLE:
-        return "the graph after deletion is disconnected"
-    if diameter > bound:
-        return f"the graph after deletion has diameter {diameter} > diameter_bound {bound}"
+        reasons.append("the graph after deletion is disconnected")
+    elif diameter > bound:
+        reasons.append(f"the graph after deletion has diameter {diameter} > diameter_bound {bound}")
     if not budget_met:
-        return "the estimated cost after deletion exceeds budget - budget_margin"
-    return ""
+        reasons.append("the estimated cost after deletion exceeds budget - budget_margin")
+    return "; ".join(reasons)

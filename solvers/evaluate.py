@@ -19,7 +19,7 @@ from .decide import COMMON_OPTIONS, scored_context
 from .decision import graph_cost
 from .errors import InvalidProblemError, UnknownOptionError
 from .graph import UNREACHABLE, central_node, eccentricities, hop_distances
-from .problem import Link, Node, Problem
+from .problem import Link, Node, Problem, budget_slack
 
 __all__ = ["Evaluation", "evaluate"]
 
@@ -133,7 +133,7 @@ def evaluate(
     cost_kept = graph_cost(kept_sum, d_kept is not None)
     cost_after = kept_sum + float(ctx.candidate_scores.estimated_cost[added].sum())
     limit = par.budget - par.budget_margin
-    budget_met = math.isfinite(cost_kept) and cost_kept <= limit + 1e-9  # inf never fits
+    budget_met = math.isfinite(cost_kept) and cost_kept <= limit + budget_slack(cost)
     diameter_met = d_kept is not None and d_kept <= par.diameter_bound
     violations = []
     if d_kept is None:

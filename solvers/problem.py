@@ -26,10 +26,32 @@ from .errors import InvalidProblemError
 from .geometry import PackedRegions, Region, pack_regions
 from .graph import bridges, is_connected
 
-__all__ = ["MAX_LENGTH", "IndexedProblem", "Link", "Node", "Parameters", "Problem"]
+__all__ = [
+    "MAX_LENGTH",
+    "IndexedProblem",
+    "Link",
+    "Node",
+    "Parameters",
+    "Problem",
+    "budget_slack",
+]
 
 #: Largest coordinate, radius or communication radius: squared distances stay finite.
 MAX_LENGTH = 1e150
+
+
+def budget_slack(link_cost: NDArray[np.float64]) -> float:
+    """How far a total may exceed ``budget - budget_margin`` and still fit: rounding only.
+
+    ``1e-9`` of the largest link cost: relative to the costs' scale (an absolute ``1e-9``
+    let a graph costing 8e-10 fit a budget of 0 when ``c_max`` was 1e-9, and refused a
+    budget met exactly up to the last bit of a float sum).
+
+    >>> budget_slack(np.array([0.0, 0.4, 0.2]))
+    4e-10
+    """
+    return 1e-9 * float(np.max(link_cost, initial=0.0))
+
 
 Node = Hashable
 Link = tuple[Node, Node]
@@ -70,6 +92,11 @@ class Parameters:
     cost_threshold: float = 0.0
     budget_margin: float = 0.0
     budget: float = math.inf
+
+    def __post_init__(self) -> None:
+        bound: Any = self.diameter_bound
+        if isinstance(bound, float) and bound.is_integer():  # 3.0 is the hop count 3
+            object.__setattr__(self, "diameter_bound", int(bound))
 
     def validate(self) -> None:
         """Raise :class:`InvalidProblemError` for a parameter out of its range."""

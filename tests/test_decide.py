@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from typing import Any
 
 import networkx as nx
 import numpy as np
@@ -23,8 +24,10 @@ from solvers import (
     UnknownMethodError,
     UnknownOptionError,
     decide,
+    evaluate,
 )
 from solvers.examples import example_problem, random_problem
+from solvers.geometry import Region
 
 
 def graph_of(problem: Problem, links: list[tuple[object, object]]) -> nx.Graph:
@@ -170,11 +173,40 @@ def test_mst_diameter_meets_bound_or_says_so() -> None:
     for seed in range(6):
         problem, _ = random_problem(30, seed=seed, diameter_slack=0)
         d = decide(problem, "mst_diameter")
+        assert d.status in (Status.FEASIBLE, Status.NO_SOLUTION_FOUND), d.message
         if d.status is Status.FEASIBLE:
+            assert d.diameter_after_deletion is not None
             assert d.diameter_after_deletion <= problem.parameters.diameter_bound
-            assert len(problem.links) - len(d.deleted_links) == 29
-        else:
-            assert d.status is Status.NO_SOLUTION_FOUND and d.message
+            if "no spanning tree found" in d.message:  # then it keeps the base graph
+                assert d.deleted_links == ()
+            else:
+                assert len(problem.links) - len(d.deleted_links) == 29
+        else:  # only the budget can fail now
+            assert "budget" in d.message
+
+
+def test_mst_diameter_never_claims_what_it_cannot_deliver() -> None:
+    # a base graph wider than the bound is INFEASIBLE (deleting never shortens a path);
+    # when no tree meets the bound but the base graph does, keeping it is a decision
+    problem, _ = random_problem(20, seed=1, diameter_slack=0)
+    par = problem.parameters
+    wide = replace(problem, parameters=replace(par, diameter_bound=par.diameter_bound - 1))
+    d = decide(wide, "mst_diameter")
+    assert d.status is Status.INFEASIBLE and "no deletion can meet the bound" in d.message
+    assert decide(wide, "greedy").status is Status.INFEASIBLE
+    # K4 with diameter_bound 1: no spanning tree of 4 nodes has diameter 1
+    corners = [(0.0, 0.0), (0.5, 0.0), (0.5, 0.5), (0.0, 0.5)]
+    k4 = Problem(
+        nodes=[0, 1, 2, 3],
+        links=[(0, 1), (0, 2), (0, 3), (1, 2), (1, 3), (2, 3)],
+        candidate_links=[],
+        central_node=0,
+        regions=[Region.ball([x, y, 0.0], 0.0) for x, y in corners],
+        parameters=Parameters(diameter_bound=1),
+    )
+    d = decide(k4, "mst_diameter")
+    assert d.status is Status.FEASIBLE and d.deleted_links == () and d.diameter_after_deletion == 1
+    assert "no spanning tree found" in d.message
 
 
 def test_mst_diameter_names_the_swap_cap_as_the_limit() -> None:
@@ -212,7 +244,7 @@ def test_paper_budget_rule_rejects_deletions_far_above_budget() -> None:
     tiny = replace(problem, parameters=replace(problem.parameters, budget=0.0))
     d = decide(tiny, "greedy", budget_rule="paper")
     assert d.deleted_links == ()
-    assert d.status is Status.NO_SOLUTION_FOUND and not d.budget_met
+    assert d.status is Status.INFEASIBLE and not d.budget_met  # an MST costs more than 0
     d = decide(tiny, "greedy", budget_rule="final")
     assert d.deleted_links != ()
 
@@ -321,3 +353,57 @@ def test_unvalidated_disconnected_graph_reports_no_diameter(method: str) -> None
     connected = nx.is_connected(graph)
     assert d.diameter_after == (nx.diameter(graph) if connected else None)
     assert math.isfinite(d.cost_after) is connected
+
+
+def _points(pos: list[tuple[float, float]], links: list[tuple[int, int]], **par: Any) -> Problem:
+    """Point regions: a link costs 0, or c_max R (1 - rho_m) when longer than rho_m R."""
+    return Problem(
+        nodes=list(range(len(pos))),
+        links=links,
+        candidate_links=[],
+        central_node=0,
+        regions=[Region.ball([x, y, 0.0], 0.0) for x, y in pos],
+        parameters=Parameters(**par),
+    )
+
+
+SQUARE = [(0.0, 0.0), (0.9, 0.0), (0.9, 0.9), (0.0, 0.9)]
+CYCLE = [(0, 1), (1, 2), (2, 3), (3, 0)]
+
+
+def test_a_budget_met_exactly_is_met_under_both_budget_rules() -> None:
+    # deleting one link of the 4-cycle leaves 3 x 0.4 = 1.2000000000000002 (a float sum)
+    problem = _points(SQUARE, CYCLE, diameter_bound=3, budget=1.2)
+    for rule in ("final", "paper"):
+        d = decide(problem, "greedy", budget_rule=rule)
+        assert d.status is Status.FEASIBLE and d.budget_met and len(d.deleted_links) == 1
+
+
+def test_budget_tolerance_is_relative_to_the_cost_scale() -> None:
+    # costs 4e-10 per link against a budget of 0: the budget is missed, at any scale
+    line = _points([(0.0, 0.0), (0.9, 0.0), (1.8, 0.0)], [(0, 1), (1, 2)], diameter_bound=2)
+    for c_max in (1e-9, 1.0):
+        problem = replace(line, parameters=replace(line.parameters, c_max=c_max, budget=0.0))
+        for method in ("greedy", "mst", "mst_diameter"):
+            d = decide(problem, method)
+            assert not d.budget_met and d.status is Status.INFEASIBLE, (c_max, method)
+        assert not evaluate(problem, []).feasible
+
+
+def test_a_budget_below_the_cheapest_graph_is_infeasible_for_every_method() -> None:
+    problem = _points(SQUARE, CYCLE, diameter_bound=3, budget=0.5)  # an MST costs 1.2
+    for method in sorted(METHODS):
+        d = decide(problem, method)
+        assert d.status is Status.INFEASIBLE and "budget" in d.message, (method, d.message)
+
+
+def test_deletions_do_not_depend_on_the_order_links_are_listed() -> None:
+    for order in ("cost", "paper"):
+        forward = decide(_points(SQUARE, CYCLE, diameter_bound=3), "greedy", candidate_order=order)
+        backward = decide(
+            _points(SQUARE, CYCLE[::-1], diameter_bound=3), "greedy", candidate_order=order
+        )
+        assert {frozenset(e) for e in forward.deleted_links} == {
+            frozenset(e) for e in backward.deleted_links
+        }
+        assert forward.deleted_links == ((0, 1),)  # the listing's first pair (i, j) = (0, 1)

@@ -21,6 +21,7 @@ from numpy.typing import NDArray
 
 from ..decision import Status
 from ..decremental import DecrementalEccentricity
+from ..problem import budget_slack
 from .base import DecisionContext, MethodResult, OptionSpec, base_graph_too_wide
 
 __all__ = ["GREEDY_OPTIONS", "confident_additions", "greedy"]
@@ -29,8 +30,9 @@ GREEDY_OPTIONS = {
     "candidate_order": OptionSpec(
         "cost",
         str,
-        "Order of Part A's deletion candidates: 'cost' (descending estimated cost, ties by "
-        "link order) or 'paper' (the listing's index order).",
+        "Order of Part A's deletion candidates: 'cost' (descending estimated cost, ties in "
+        "node-index order) or 'paper' (the listing's node-index order: by i, then j). "
+        "Neither depends on the order the links are given in.",
         choices=("cost", "paper"),
     ),
     "budget_rule": OptionSpec(
@@ -44,13 +46,21 @@ GREEDY_OPTIONS = {
 }
 
 
-def deletion_order(cost: NDArray[np.float64], threshold: float, order: str) -> NDArray[np.int64]:
-    """Indices of the deletion candidates (cost >= threshold) in the order Part A visits them."""
+def deletion_order(
+    cost: NDArray[np.float64], threshold: float, order: str, links: NDArray[np.int64]
+) -> NDArray[np.int64]:
+    """Indices of the deletion candidates (cost >= threshold) in the order Part A visits them.
+
+    ``links`` are the (i < j) index rows. The listing loops over i, then j; that order
+    breaks the cost order's ties too, so E_d does not depend on how the links were listed.
+
+    >>> deletion_order(np.array([1.0, 2.0, 1.0]), 0.0, "cost", np.array([[1, 2], [0, 2], [0, 1]]))
+    array([1, 2, 0])
+    """
     eligible = np.flatnonzero(cost >= threshold)
-    if order == "cost":
-        # Stable sort on the negated cost: descending cost, ties in link order.
-        return eligible[np.argsort(-cost[eligible], kind="stable")]
-    return eligible
+    i, j = links[eligible, 0], links[eligible, 1]
+    keys = (j, i) if order == "paper" else (j, i, -cost[eligible])  # last key sorts first
+    return eligible[np.lexsort(keys)]
 
 
 def confident_additions(ctx: DecisionContext) -> NDArray[np.int64]:
@@ -70,16 +80,17 @@ def greedy(ctx: DecisionContext) -> MethodResult:
     deleted = np.zeros(len(pb.links), dtype=bool)
     status, message = Status.FEASIBLE, ""
     limit = par.budget - par.budget_margin
+    slack = budget_slack(cost)
     if diameter_before > par.diameter_bound:
         status = Status.INFEASIBLE
         message = base_graph_too_wide(diameter_before, par.diameter_bound)
     else:
-        order = deletion_order(cost, par.cost_threshold, ctx.options["candidate_order"])
+        order = deletion_order(cost, par.cost_threshold, ctx.options["candidate_order"], pb.links)
         if ctx.options["budget_rule"] == "paper":
             # Each test depends on the running cost, so the candidates go one at a time.
             remaining = float(cost.sum())
             for e in order:
-                if remaining - cost[e] > limit:
+                if remaining - cost[e] > limit + slack:
                     continue
                 if ecc.try_delete(int(pb.links[e, 0]), int(pb.links[e, 1]), par.diameter_bound):
                     deleted[e] = True
@@ -87,7 +98,7 @@ def greedy(ctx: DecisionContext) -> MethodResult:
         elif len(order):
             deleted[order] = ecc.try_delete_many(pb.links[order], par.diameter_bound)
         remaining = float(cost[~deleted].sum())
-        if remaining > limit + 1e-9:
+        if remaining > limit + slack:
             status = Status.NO_SOLUTION_FOUND
             message = (
                 f"the estimated cost after deletion ({remaining:.6g}) exceeds budget - "

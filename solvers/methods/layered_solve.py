@@ -23,6 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..decision import Limit, Status
 from ..decremental import DecrementalEccentricity
 from ..graph import central_node, eccentricities, hop_distances
+from ..problem import budget_slack
 from .base import base_graph_too_wide
 from .layered import build_layered
 from .mip import FormulationResult, certify, solve_highs
@@ -301,7 +302,7 @@ def _initial_incumbent(
     if tree:
         dist = hop_distances(n, links)
         keep = _bfs_tree(n, links, central_node(eccentricities(dist)))
-    elif objective == "keep_most" and float(cost.sum()) <= budget_limit + 1e-9:
+    elif objective == "keep_most" and float(cost.sum()) <= budget_limit + budget_slack(cost):
         keep = np.ones(len(links), dtype=bool)
     else:
         found = repair_keep(n, links, cost, np.ones(len(links), dtype=bool), fixed, tau)

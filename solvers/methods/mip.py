@@ -21,6 +21,7 @@ from numpy.typing import NDArray
 
 from ..decision import Limit, Status
 from ..graph import UNREACHABLE, bridges, eccentricities, hop_distances
+from ..problem import budget_slack
 from .base import OptionSpec
 
 __all__ = [
@@ -73,7 +74,8 @@ def certify(
     ecc = eccentricities(hop_distances(n, links[keep])) if n else np.zeros(0, dtype=np.int32)
     diameter = int(ecc.max()) if n else 0
     total = float(cost[keep].sum())
-    return Certificate(diameter < UNREACHABLE, diameter, total, total <= budget_limit + 1e-9)
+    fits = total <= budget_limit + budget_slack(cost)
+    return Certificate(diameter < UNREACHABLE, diameter, total, fits)
 
 
 def fixed_links(

@@ -21,7 +21,7 @@ from scipy.sparse.csgraph import breadth_first_order, minimum_spanning_tree
 
 from ..decision import Limit, Status
 from ..graph import central_node, eccentricities, hop_distances
-from .base import DecisionContext, MethodResult, OptionSpec
+from .base import DecisionContext, MethodResult, OptionSpec, base_graph_too_wide
 
 __all__ = ["MST_DIAMETER_OPTIONS", "mst", "mst_diameter", "spanning_tree_mask"]
 
@@ -86,6 +86,18 @@ def mst_diameter(ctx: DecisionContext) -> MethodResult:
     n, links, cost = pb.n, pb.links, ctx.link_cost
     bound = pb.parameters.diameter_bound
     t0 = time.perf_counter()
+    base_diameter = int(eccentricities(hop_distances(n, links)).max()) if n else 0
+    if base_diameter > bound:  # deleting links never shortens a path
+        return MethodResult(
+            deleted=np.zeros(len(links), dtype=bool),
+            added=np.zeros(0, dtype=np.int64),
+            status=Status.INFEASIBLE,
+            message=base_graph_too_wide(base_diameter, bound),
+            objective=float(cost.sum()),
+            solve_seconds=time.perf_counter() - t0,
+            diameter_before=base_diameter,
+            extra={"swaps": 0},
+        )
     keep = spanning_tree_mask(n, links, cost)
     message = ""
     swaps, cap, stalled = 0, int(ctx.options["max_swaps"]), False
@@ -110,12 +122,12 @@ def mst_diameter(ctx: DecisionContext) -> MethodResult:
             keep, diam = bfs_keep, bfs_diam
             message = f"{why}; fell back to the BFS tree"
         else:
-            keep = np.ones(len(links), dtype=bool)
-            status = Status.NO_SOLUTION_FOUND
+            # the base graph meets the bound (checked above): keeping it all is a decision
             message = (
                 f"no spanning tree found with diameter <= {bound} ({why} at diameter {diam}, "
-                f"BFS tree {bfs_diam}); nothing deleted"
+                f"BFS tree {bfs_diam}); nothing deleted, the base graph meets the bound"
             )
+            keep, diam = np.ones(len(links), dtype=bool), base_diameter
     else:
         message = f"{swaps} diameter-path swaps"
     return MethodResult(
@@ -126,6 +138,7 @@ def mst_diameter(ctx: DecisionContext) -> MethodResult:
         message=message,
         objective=float(cost[keep].sum()),
         solve_seconds=time.perf_counter() - t0,
+        diameter_before=base_diameter,
         extra={"swaps": swaps},
     )
 

@@ -30,8 +30,8 @@ class Options:
             whether the final graph meets the budget; 'paper': accept a deletion only if the remaining estimated cost is
             within budget - budget_margin (the listing's literal test). Methods: greedy (default 'final').
         candidate_order (None | OptionsCandidateOrderType0 | Unset): Order of Part A's deletion candidates: 'cost'
-            (descending estimated cost, ties by link order) or 'paper' (the listing's index order). Methods: greedy (default
-            'cost').
+            (descending estimated cost, ties in node-index order) or 'paper' (the listing's node-index order: by i, then j).
+            Neither depends on the order the links are given in. Methods: greedy (default 'cost').
         central_node_rule (None | OptionsCentralNodeRuleType0 | Unset): 'reelect' the central node after the decision
             (Method A) or keep it 'fixed' (Method D). All methods; default 'reelect'.
         formulation (None | OptionsFormulationType0 | Unset): 'auto' (center in tree mode, else covering, the optimal
