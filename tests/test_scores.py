@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
+from solvers import Problem, decide
 from solvers.examples import estimator_problem, random_problem
 from solvers.geometry import Region, pack_regions
 from solvers.scores import distance_interval, estimated_link_cost, link_scores
@@ -74,3 +77,37 @@ def test_degenerate_conventions() -> None:
 def test_estimated_cost_formula() -> None:
     risk = np.array([0.0, 0.5, 1.0])
     np.testing.assert_allclose(estimated_link_cost(risk, 2.0, 0.6, 3.0), 3.0 * 2.0 * 0.4 * risk)
+
+
+def _lengths_times(problem: Problem, factor: float, shift: float = 0.0) -> Problem:
+    """The same team in another length unit (and moved by ``shift``): costs scale too."""
+    par = problem.parameters
+    return replace(
+        problem,
+        regions=[Region(r.centres * factor + shift, r.radii * factor) for r in problem.regions],
+        parameters=replace(
+            par,
+            communication_radius=par.communication_radius * factor,
+            cost_threshold=par.cost_threshold * factor,
+            budget=par.budget * factor,
+            budget_margin=par.budget_margin * factor,
+        ),
+    )
+
+
+@pytest.mark.parametrize("reading", ["uniform", "interval"])
+@pytest.mark.parametrize(
+    ("factor", "shift", "rel"),
+    [(1e-9, 0.0, 1e-12), (1e-12, 0.0, 1e-12), (1e6, 0.0, 1e-12), (1.0, 1e8, 1e-6)],
+)
+def test_decisions_do_not_depend_on_the_length_unit_or_the_origin(
+    reading: str, factor: float, shift: float, rel: float
+) -> None:
+    # intersection regions (the estimator's) go through tolerances set for lengths of
+    # order one; scores are computed in units of R about the team's centroid
+    problem, _ = estimator_problem(20, seed=3)
+    a = decide(problem, "greedy", reading=reading)
+    b = decide(_lengths_times(problem, factor, shift), "greedy", reading=reading)
+    assert b.cost_before == pytest.approx(a.cost_before * factor, rel=rel)
+    assert set(b.deleted_links) == set(a.deleted_links)
+    assert set(b.added_links) == set(a.added_links)

@@ -205,7 +205,11 @@ def link_scores(
     (0.508, 0.015)
     """
     pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
-    R = float(communication_radius)
+    reach = float(communication_radius)
+    # Scores depend on distances relative to R only: compute them in units of R about the
+    # team's centroid, so that the kernels' tolerances (set for lengths of order one) hold
+    # in any length unit and far from the origin. Costs are in the caller's units below.
+    regions, R = _in_units_of_reach(regions, reach), 1.0
     if reading == "uniform":
         F = distance_cdf(regions, pairs, np.array([rho_m * R, alpha * R, R]), method, samples, seed)
         f_rho, f_alpha, f_R = F[:, 0], F[:, 1], F[:, 2]
@@ -224,5 +228,13 @@ def link_scores(
         risk_score=risk,
         risk_score_alpha=np.clip(risk_alpha, 0.0, 1.0),
         confidence_score=np.clip(confidence, 0.0, 1.0),
-        estimated_cost=estimated_link_cost(risk, R, rho_m, c_max),
+        estimated_cost=estimated_link_cost(risk, reach, rho_m, c_max),
     )
+
+
+def _in_units_of_reach(regions: PackedRegions, reach: float) -> PackedRegions:
+    """The regions moved to their centroid and scaled by ``1 / reach``."""
+    if regions.centres.size == 0:
+        return regions
+    origin = regions.centres.reshape(-1, regions.dim).mean(axis=0)
+    return PackedRegions((regions.centres - origin) / reach, regions.radii / reach, regions.n_balls)
