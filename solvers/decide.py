@@ -45,7 +45,8 @@ COMMON_OPTIONS: dict[str, OptionSpec] = {
     "score_method": OptionSpec(
         "exact",
         str,
-        "'exact' closed forms / smoothed QMC, or the paper's 'montecarlo'.",
+        "'exact' closed forms (balls) / smoothed QMC estimates (intersections of balls), or "
+        "the paper's 'montecarlo'; reading='uniform' only (the interval reading is exact).",
         SCORE_METHODS,
     ),
     "score_samples": OptionSpec(
@@ -130,7 +131,19 @@ def resolve_options(method: str, given: Mapping[str, Any]) -> dict[str, Any]:
         options[name] = value
     for name, spec in specs.items():
         options.setdefault(name, spec.default)
+    check_scoring(method, options)
     return options
+
+
+def check_scoring(who: str, options: Mapping[str, Any]) -> None:
+    """The scoring options must fit together (raises :class:`UnknownOptionError`)."""
+    if options.get("reading") == "interval" and options.get("score_method") != "exact":
+        raise UnknownOptionError(
+            who,
+            "score_method",
+            "the interval reading is computed exactly; score_method 'montecarlo' (with"
+            " score_samples and seed) applies to reading='uniform'",
+        )
 
 
 def decide(problem: Problem, method: str = "greedy", **options: Any) -> Decision:

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .decide import COMMON_OPTIONS, scored_context
+from .decide import COMMON_OPTIONS, check_scoring, scored_context
 from .decision import graph_cost
 from .errors import InvalidProblemError, UnknownOptionError
 from .graph import UNREACHABLE, central_node, eccentricities, hop_distances
@@ -176,6 +176,7 @@ def _options(given: Mapping[str, Any]) -> dict[str, Any]:
         opts[name] = value
     for name in _OPTIONS:
         opts.setdefault(name, COMMON_OPTIONS[name].default)
+    check_scoring("evaluate", opts)
     return opts
 
 

@@ -267,6 +267,18 @@ def test_unknown_method_and_option() -> None:
         decide(problem, "mst", budget_rule="final")
 
 
+def test_interval_reading_refuses_a_sampling_score_method() -> None:
+    # the interval reading is computed exactly: montecarlo would be silently ignored
+    problem = example_problem()
+    for call in (
+        lambda: decide(problem, "greedy", reading="interval", score_method="montecarlo"),
+        lambda: evaluate(problem, [], reading="interval", score_method="montecarlo"),
+    ):
+        with pytest.raises(UnknownOptionError, match="interval reading is computed exactly"):
+            call()
+    assert decide(problem, "greedy", reading="interval").feasible
+
+
 def test_bad_arguments_are_typed_errors_naming_the_problem() -> None:
     problem = example_problem()
     with pytest.raises(UnknownMethodError, match="available"):

@@ -24,8 +24,9 @@ class ScoringOptions:
             decision (Method A) or keep it 'fixed' (Method D). All methods; default 'reelect'.
         reading (None | ScoringOptionsReadingType0 | Unset): Reading of the score measure: 'uniform' or 'interval'. All
             methods; default 'uniform'.
-        score_method (None | ScoringOptionsScoreMethodType0 | Unset): 'exact' closed forms / smoothed QMC, or the
-            paper's 'montecarlo'. All methods; default 'exact'.
+        score_method (None | ScoringOptionsScoreMethodType0 | Unset): 'exact' closed forms (balls) / smoothed QMC
+            estimates (intersections of balls), or the paper's 'montecarlo'; reading='uniform' only (the interval reading is
+            exact). All methods; default 'exact'.
         score_samples (int | None | Unset): Samples per region (exact, intersections) or per link (montecarlo). All
             methods; default 512.
         seed (int | None | Unset): Seed of every random choice; same input and seed, same answer. All methods; default
