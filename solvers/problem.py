@@ -47,8 +47,8 @@ def budget_slack(link_cost: NDArray[np.float64]) -> float:
     let a graph costing 8e-10 fit a budget of 0 when ``c_max`` was 1e-9, and refused a
     budget met exactly up to the last bit of a float sum).
 
-    >>> budget_slack(np.array([0.0, 0.4, 0.2]))
-    4e-10
+    >>> budget_slack(np.array([0.0, 0.5, 0.25]))
+    5e-10
     """
     return 1e-9 * float(np.max(link_cost, initial=0.0))
 
