@@ -29,9 +29,10 @@ from typing import Any
 
 import numpy as np
 
-from solvers import Decision, Parameters, Problem
+from solvers import Decision, Problem
 from solvers.geometry import Region
 from solvers.graph import UNREACHABLE
+from solvers.interchange import parameters_from_dict
 
 __all__ = ["decision_of", "problem_of"]
 
@@ -78,15 +79,8 @@ def problem_of(data: Mapping[str, Any]) -> Problem:
         candidate_links=data.get("candidate_links", ()),
         central_node=data["central_node"],
         regions=regions,
-        parameters=Parameters(**_parameters(data.get("parameters") or {})),
+        parameters=parameters_from_dict(data.get("parameters") or {}),
     )
-
-
-def _parameters(data: Mapping[str, Any]) -> dict[str, Any]:
-    out = dict(data)
-    if "budget" in out and out["budget"] is None:
-        out["budget"] = math.inf
-    return out
 
 
 def _number(value: Any) -> Any:

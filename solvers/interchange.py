@@ -26,6 +26,7 @@ from .problem import Node, Parameters, Problem
 __all__ = [
     "decision_to_dict",
     "from_networkx",
+    "parameters_from_dict",
     "point_from_dict",
     "point_to_dict",
     "problem_from_dict",
@@ -146,13 +147,7 @@ def problem_from_dict(data: Mapping[str, Any]) -> Problem:
     regions_in = data["regions"]
     dim = _dimension(regions_in)
     regions = [region_from_dict(r, f"regions[{k}]", dim) for k, r in enumerate(regions_in)]
-    par_in = dict(data.get("parameters") or {})
-    names = {f.name for f in dataclasses.fields(Parameters)}
-    for key in par_in:
-        if key not in names:
-            raise InvalidProblemError(f"parameters.{key}", "unknown parameter")
-    if "budget" in par_in and par_in["budget"] is None:  # null: no budget
-        par_in["budget"] = math.inf
+    parameters = parameters_from_dict(data.get("parameters") or {})
     links = [_link(e, f"links[{k}]") for k, e in enumerate(data["links"])]
     cands = [
         _link(e, f"candidate_links[{k}]") for k, e in enumerate(data.get("candidate_links", []))
@@ -163,8 +158,24 @@ def problem_from_dict(data: Mapping[str, Any]) -> Problem:
         candidate_links=cands,
         central_node=data["central_node"],
         regions=regions,
-        parameters=Parameters(**par_in),
+        parameters=parameters,
     )
+
+
+def parameters_from_dict(data: Mapping[str, Any]) -> Parameters:
+    """:class:`Parameters` from their dict form: unknown names refused, a null budget is none.
+
+    >>> parameters_from_dict({"budget": None, "diameter_bound": 4}).budget
+    inf
+    """
+    names = {f.name for f in dataclasses.fields(Parameters)}
+    for key in data:
+        if key not in names:
+            raise InvalidProblemError(f"parameters.{key}", "unknown parameter")
+    values = dict(data)
+    if "budget" in values and values["budget"] is None:  # null: no budget
+        values["budget"] = math.inf
+    return Parameters(**values)
 
 
 def _dimension(regions: Any) -> int:
