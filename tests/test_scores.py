@@ -111,3 +111,15 @@ def test_decisions_do_not_depend_on_the_length_unit_or_the_origin(
     assert b.cost_before == pytest.approx(a.cost_before * factor, rel=rel)
     assert set(b.deleted_links) == set(a.deleted_links)
     assert set(b.added_links) == set(a.added_links)
+
+
+@pytest.mark.parametrize("reading", ["uniform", "interval"])
+@pytest.mark.parametrize(("x", "shorter"), [(0.49, 1.0), (0.5, 0.0), (0.51, 0.0)])
+def test_two_points_at_exactly_rho_m_r_are_not_shorter_under_either_reading(
+    reading: str, x: float, shorter: float
+) -> None:
+    # the confidence score is P(d < rho_m R): strict, which matters only for an atom
+    regions = pack_regions([Region.ball([0.0, 0.0, 0.0], 0.0), Region.ball([x, 0.0, 0.0], 0.0)])
+    s = link_scores(regions, np.array([[0, 1]]), 1.0, 0.5, 0.8, 1.0, reading=reading)
+    assert s.confidence_score[0] == shorter
+    assert s.risk_score[0] == (1.0 if x > 0.5 else 0.0)  # P(d > rho_m R | d <= R)

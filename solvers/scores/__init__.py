@@ -216,7 +216,7 @@ def link_scores(
         with np.errstate(divide="ignore", invalid="ignore"):
             risk = np.where(f_R > 0, 1.0 - f_rho / f_R, 1.0)
             risk_alpha = np.where(f_R > 0, 1.0 - f_alpha / f_R, 1.0)
-        confidence = f_rho
+        confidence = _strict_for_points(f_rho, regions, pairs, rho_m * R)
     elif reading == "interval":
         d_min, d_max = distance_interval(regions, pairs)
         greater, less = _interval_scores(d_min, d_max, R, np.array([rho_m, alpha]))
@@ -230,6 +230,24 @@ def link_scores(
         confidence_score=np.clip(confidence, 0.0, 1.0),
         estimated_cost=estimated_link_cost(risk, reach, rho_m, c_max),
     )
+
+
+def _strict_for_points(
+    f_rho: FloatArray, regions: PackedRegions, pairs: IntArray, limit: float
+) -> FloatArray:
+    """P(D < limit) from F(limit) = P(D <= limit): they differ only for two point regions.
+
+    The confidence score is strict (the link is shorter than rho_m R); for two points the
+    distance is an atom, and at exactly rho_m R the link is not shorter.
+    """
+    point = regions.radii.max(axis=1) == 0.0
+    both = point[pairs[:, 0]] & point[pairs[:, 1]]
+    if not both.any():
+        return f_rho
+    gap = regions.centres[pairs[both, 0], 0] - regions.centres[pairs[both, 1], 0]
+    out = f_rho.copy()
+    out[both] = (np.linalg.norm(gap, axis=1) < limit).astype(np.float64)
+    return out
 
 
 def _in_units_of_reach(regions: PackedRegions, reach: float) -> PackedRegions:
