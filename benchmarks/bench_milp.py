@@ -56,6 +56,13 @@ def bench_instances(n: int, tau: int | None, count: int) -> Iterator[Problem]:
         yield replace(problem, parameters=Parameters(diameter_bound=bound, cost_threshold=0.02))
 
 
+def write_rows(out: Path, kind: str, name: str, rows: list[dict[str, Any]]) -> None:
+    """Write ``{kind: name, "rows": rows}`` as JSON to ``out`` (folders made) and say so."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps({kind: name, "rows": rows}, indent=2))
+    print(f"wrote {out}")
+
+
 def run_case(
     n: int,
     tau: int | None,
@@ -132,9 +139,7 @@ def main() -> int:
             flush=True,
         )
     if args.out:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(json.dumps({"benchmark": "milp", "rows": rows}, indent=2))
-        print(f"wrote {args.out}")
+        write_rows(args.out, "benchmark", "milp", rows)
     return 0
 
 

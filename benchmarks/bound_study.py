@@ -24,7 +24,6 @@ these instances) and writes JSON.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from pathlib import Path
@@ -37,7 +36,7 @@ from scipy.sparse import coo_array, csc_array, csr_array, eye, hstack, vstack
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from benchmarks.bench_milp import bench_instances
+from benchmarks.bench_milp import bench_instances, write_rows
 from solvers import decide
 from solvers.decide import resolve_options, scored_context
 from solvers.methods.covering import _Search  # the study extends this very LP
@@ -202,9 +201,7 @@ def main() -> int:
             flush=True,
         )
     if args.out:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(json.dumps({"study": "hop-constrained flow bound", "rows": rows}))
-        print(f"wrote {args.out}")
+        write_rows(args.out, "study", "hop-constrained flow bound", rows)
     return 0
 
 

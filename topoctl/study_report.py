@@ -211,54 +211,66 @@ def _table1(summary: Sequence[Mapping[str, Any]]) -> list[str]:
     return out
 
 
+def _blocks(
+    summary: Sequence[Mapping[str, Any]],
+    key: str,
+    label: str,
+    block: Any,
+    always_label: bool = False,
+) -> list[str]:
+    """One table per value of ``key`` (``block(value, rows)``), labelled when several."""
+    out: list[str] = []
+    values = sorted({s[key] for s in summary})
+    for value in values:
+        if always_label or len(values) > 1:
+            out += [*([""] if out else []), f"{label} = {value}:", ""]
+        out += block(value, [s for s in summary if s[key] == value])
+    return out
+
+
 def _table2(summary: Sequence[Mapping[str, Any]]) -> list[str]:
     """Time against N, one block per tau_D; the paper's values at its tau_D = 8 only."""
-    out: list[str] = []
-    taus = sorted({s["tau_D"] for s in summary})
-    for tau in taus:
-        part = [s for s in summary if s["tau_D"] == tau]
-        sizes = sorted({s["n"] for s in part})
-        by = {(s["method"], s["n"]): s for s in part}
-        header = ["Method", *[f"N = {n}" for n in sizes]]
-        rows = []
-        for m in sorted({s["method"] for s in part}):
-            cells = []
-            for n in sizes:
-                s = by.get((m, n))
-                cells.append("-" if s is None else f"{_t(s['time_mean'])} ({_t(s['time_median'])})")
-            rows.append([f"{m} (ours, mean (median) s/run)", *cells])
-            given = PAPER["table2"].get(m, {}) if tau == _TABLE2_TAU else {}
-            if any(n in given for n in sizes):
-                rows.append([f"{m} (paper, s/run)", *[_t(given.get(n)) for n in sizes]])
-        if len(taus) > 1:
-            out += [*([""] if out else []), f"tau_D = {tau}:", ""]
-        out += _lines(header, rows)
-    return out
+    return _blocks(summary, "tau_D", "tau_D", _table2_block)
+
+
+def _table2_block(tau: int, part: Sequence[Mapping[str, Any]]) -> list[str]:
+    sizes = sorted({s["n"] for s in part})
+    by = {(s["method"], s["n"]): s for s in part}
+    header = ["Method", *[f"N = {n}" for n in sizes]]
+    rows = []
+    for m in sorted({s["method"] for s in part}):
+        cells = []
+        for n in sizes:
+            s = by.get((m, n))
+            cells.append("-" if s is None else f"{_t(s['time_mean'])} ({_t(s['time_median'])})")
+        rows.append([f"{m} (ours, mean (median) s/run)", *cells])
+        given = PAPER["table2"].get(m, {}) if tau == _TABLE2_TAU else {}
+        if any(n in given for n in sizes):
+            rows.append([f"{m} (paper, s/run)", *[_t(given.get(n)) for n in sizes]])
+    return _lines(header, rows)
 
 
 def _table3(summary: Sequence[Mapping[str, Any]]) -> list[str]:
     """Cost and time against tau_D, one block per N; the paper's values at its N = 50 only."""
-    out: list[str] = []
-    sizes = sorted({s["n"] for s in summary})
-    for n in sizes:
-        part = [s for s in summary if s["n"] == n]
-        taus = sorted({s["tau_D"] for s in part})
-        by = {(s["method"], s["tau_D"]): s for s in part}
-        header = ["Method", *[f"tau_D = {t}: {w}" for t in taus for w in ("time [s]", "cost")]]
-        rows = []
-        for m in sorted({s["method"] for s in part}):
-            cells = []
-            for t in taus:
-                s = by.get((m, t)) or {}
-                cells += [_t(s.get("time_mean")), _f(s.get("cost_mean"))]
-            rows.append([f"{m} (ours)", *cells])
-            given3 = PAPER["table3"].get(m, {}) if n == _TABLE3_N else {}
-            if any(t in given3 for t in taus):
-                paper = [given3.get(t, (None, None)) for t in taus]
-                rows.append([f"{m} (paper)", *[c for tm, co in paper for c in (_t(tm), _f(co))]])
-        out += [*([""] if out else []), f"N = {n}:", ""]
-        out += _lines(header, rows)
-    return out
+    return _blocks(summary, "n", "N", _table3_block, always_label=True)
+
+
+def _table3_block(n: int, part: Sequence[Mapping[str, Any]]) -> list[str]:
+    taus = sorted({s["tau_D"] for s in part})
+    by = {(s["method"], s["tau_D"]): s for s in part}
+    header = ["Method", *[f"tau_D = {t}: {w}" for t in taus for w in ("time [s]", "cost")]]
+    rows = []
+    for m in sorted({s["method"] for s in part}):
+        cells = []
+        for t in taus:
+            s = by.get((m, t)) or {}
+            cells += [_t(s.get("time_mean")), _f(s.get("cost_mean"))]
+        rows.append([f"{m} (ours)", *cells])
+        given = PAPER["table3"].get(m, {}) if n == _TABLE3_N else {}
+        if any(t in given for t in taus):
+            paper = [given.get(t, (None, None)) for t in taus]
+            rows.append([f"{m} (paper)", *[c for tm, co in paper for c in (_t(tm), _f(co))]])
+    return _lines(header, rows)
 
 
 def _generic(summary: Sequence[Mapping[str, Any]]) -> list[str]:
