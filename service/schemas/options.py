@@ -13,7 +13,8 @@ Examples
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from enum import StrEnum
+from typing import Annotated, Any
 
 from pydantic import ConfigDict, Field
 
@@ -21,7 +22,22 @@ from solvers import COMMON_OPTIONS, METHODS
 
 from .common import StrictModel
 
-__all__ = ["HIDDEN_OPTIONS", "MAX_SCORE_SAMPLES", "Options", "ScoringOptions"]
+__all__ = [
+    "CHOICE_OPTIONS",
+    "HIDDEN_OPTIONS",
+    "MAX_SCORE_SAMPLES",
+    "BudgetRule",
+    "CandidateOrder",
+    "CentralNodeRule",
+    "Formulation",
+    "KktSolver",
+    "LpSources",
+    "Objective",
+    "Options",
+    "Reading",
+    "ScoreMethod",
+    "ScoringOptions",
+]
 
 #: Core options the service does not expose: it always validates at the edge.
 HIDDEN_OPTIONS = frozenset({"validate"})
@@ -31,6 +47,92 @@ MAX_SCORE_SAMPLES = 65536
 
 #: The largest seed: the largest integer every JSON client (JavaScript included) holds exactly.
 _SEED_MAX = 2**53 - 1
+
+
+# One named enum per option with choices: the document then holds each set of choices once
+# (a component referenced by ScoringOptions and Options alike), so a generated client has one
+# type per choice set. Their values are the registry's choices (pinned by a test).
+
+
+class Reading(StrEnum):
+    """How a position-estimate region is read when a link is scored."""
+
+    UNIFORM = "uniform"
+    INTERVAL = "interval"
+
+
+class ScoreMethod(StrEnum):
+    """How the scores are evaluated."""
+
+    EXACT = "exact"
+    MONTECARLO = "montecarlo"
+
+
+class CentralNodeRule(StrEnum):
+    """Whether the central node is re-elected after the decision."""
+
+    REELECT = "reelect"
+    FIXED = "fixed"
+
+
+class CandidateOrder(StrEnum):
+    """The order in which the greedy tries deletion candidates."""
+
+    COST = "cost"
+    PAPER = "paper"
+
+
+class BudgetRule(StrEnum):
+    """When the greedy checks the cost budget."""
+
+    FINAL = "final"
+    PAPER = "paper"
+
+
+class Formulation(StrEnum):
+    """The milp method's model."""
+
+    AUTO = "auto"
+    COVERING = "covering"
+    CENTER = "center"
+    LAYERED = "layered"
+    LAYERED_PLAIN = "layered_plain"
+
+
+class Objective(StrEnum):
+    """What the exact methods optimise."""
+
+    COST = "cost"
+    KEEP_MOST = "keep_most"
+
+
+class LpSources(StrEnum):
+    """Which sources the relaxation's LP holds."""
+
+    AUTO = "auto"
+    ALL = "all"
+    GENERATE = "generate"
+
+
+class KktSolver(StrEnum):
+    """Clarabel's linear-system solver."""
+
+    FAER = "faer"
+    QDLDL = "qdldl"
+
+
+#: The option each enum holds the choices of.
+CHOICE_OPTIONS: dict[str, type[StrEnum]] = {
+    "reading": Reading,
+    "score_method": ScoreMethod,
+    "central_node_rule": CentralNodeRule,
+    "candidate_order": CandidateOrder,
+    "budget_rule": BudgetRule,
+    "formulation": Formulation,
+    "objective": Objective,
+    "lp_sources": LpSources,
+    "kkt_solver": KktSolver,
+}
 
 
 def _describe(name: str) -> str:
@@ -50,16 +152,24 @@ def _opt(name: str, note: str = "", **constraints: Any) -> Any:
     return Field(None, description=description, **constraints)
 
 
+# The models are strict, and a strict enum field takes only enum members, which no JSON body
+# holds: the choice fields read the enums from their string values.
+_FROM_VALUE = Field(strict=False)
+
+
 class ScoringOptions(StrictModel):
     """Options that change how links are scored, and the central node rule."""
 
-    model_config = ConfigDict(json_schema_extra={"examples": [{"seed": 0, "reading": "uniform"}]})
+    model_config = ConfigDict(
+        use_enum_values=True,
+        json_schema_extra={"examples": [{"seed": 0, "reading": "uniform"}]},
+    )
 
-    reading: Literal["uniform", "interval"] | None = _opt("reading")
-    score_method: Literal["exact", "montecarlo"] | None = _opt("score_method")
+    reading: Annotated[Reading, _FROM_VALUE] | None = _opt("reading")
+    score_method: Annotated[ScoreMethod, _FROM_VALUE] | None = _opt("score_method")
     score_samples: int | None = _opt("score_samples", ge=1, le=MAX_SCORE_SAMPLES)
     seed: int | None = _opt("seed", ge=0, le=_SEED_MAX)
-    central_node_rule: Literal["reelect", "fixed"] | None = _opt("central_node_rule")
+    central_node_rule: Annotated[CentralNodeRule, _FROM_VALUE] | None = _opt("central_node_rule")
 
 
 class Options(ScoringOptions):
@@ -69,13 +179,11 @@ class Options(ScoringOptions):
         json_schema_extra={"examples": [{"seed": 0, "candidate_order": "cost"}]}
     )
 
-    candidate_order: Literal["cost", "paper"] | None = _opt("candidate_order")
-    budget_rule: Literal["final", "paper"] | None = _opt("budget_rule")
+    candidate_order: Annotated[CandidateOrder, _FROM_VALUE] | None = _opt("candidate_order")
+    budget_rule: Annotated[BudgetRule, _FROM_VALUE] | None = _opt("budget_rule")
     max_swaps: int | None = _opt("max_swaps", ge=0)
-    formulation: Literal["auto", "covering", "center", "layered", "layered_plain"] | None = _opt(
-        "formulation"
-    )
-    objective: Literal["cost", "keep_most"] | None = _opt("objective")
+    formulation: Annotated[Formulation, _FROM_VALUE] | None = _opt("formulation")
+    objective: Annotated[Objective, _FROM_VALUE] | None = _opt("objective")
     tree: bool | None = _opt("tree")
     time_limit: float | None = _opt(
         "time_limit",
@@ -86,7 +194,7 @@ class Options(ScoringOptions):
     mip_rel_gap: float | None = _opt("mip_rel_gap", ge=0.0)
     aggregated: bool | None = _opt("aggregated")
     strict: bool | None = _opt("strict")
-    lp_sources: Literal["auto", "all", "generate"] | None = _opt("lp_sources")
+    lp_sources: Annotated[LpSources, _FROM_VALUE] | None = _opt("lp_sources")
     max_lp_size: int | None = _opt("max_lp_size", ge=1)
     lp_tolerance: float | None = _opt("lp_tolerance", ge=1e-12)
-    kkt_solver: Literal["faer", "qdldl"] | None = _opt("kkt_solver")
+    kkt_solver: Annotated[KktSolver, _FROM_VALUE] | None = _opt("kkt_solver")

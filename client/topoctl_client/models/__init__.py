@@ -4,6 +4,9 @@ from .ball import Ball
 from .ball_intersection_region import BallIntersectionRegion
 from .ball_region import BallRegion
 from .batch_item_result import BatchItemResult
+from .budget_rule import BudgetRule
+from .candidate_order import CandidateOrder
+from .central_node_rule import CentralNodeRule
 from .decision import Decision
 from .decision_batch_request import DecisionBatchRequest
 from .decision_batch_response import DecisionBatchResponse
@@ -15,38 +18,32 @@ from .estimator_constants import EstimatorConstants
 from .evaluate_request import EvaluateRequest
 from .evaluation import Evaluation
 from .field_error import FieldError
+from .formulation import Formulation
 from .http_validation_error import HTTPValidationError
+from .kkt_solver import KktSolver
 from .limit import Limit
 from .liveness import Liveness
+from .lp_sources import LpSources
 from .method_info import MethodInfo
 from .methods_response import MethodsResponse
+from .objective import Objective
 from .option_info import OptionInfo
 from .option_info_type import OptionInfoType
 from .options import Options
-from .options_budget_rule_type_0 import OptionsBudgetRuleType0
-from .options_candidate_order_type_0 import OptionsCandidateOrderType0
-from .options_central_node_rule_type_0 import OptionsCentralNodeRuleType0
-from .options_formulation_type_0 import OptionsFormulationType0
-from .options_kkt_solver_type_0 import OptionsKktSolverType0
-from .options_lp_sources_type_0 import OptionsLpSourcesType0
-from .options_objective_type_0 import OptionsObjectiveType0
-from .options_reading_type_0 import OptionsReadingType0
-from .options_score_method_type_0 import OptionsScoreMethodType0
 from .parameters import Parameters
 from .point import Point
 from .problem import Problem
 from .provenance import Provenance
 from .readiness import Readiness
 from .readiness_status import ReadinessStatus
+from .reading import Reading
 from .regions_request import RegionsRequest
 from .regions_request_on_inconsistent import RegionsRequestOnInconsistent
 from .regions_request_reports import RegionsRequestReports
 from .regions_response import RegionsResponse
 from .report import Report
+from .score_method import ScoreMethod
 from .scoring_options import ScoringOptions
-from .scoring_options_central_node_rule_type_0 import ScoringOptionsCentralNodeRuleType0
-from .scoring_options_reading_type_0 import ScoringOptionsReadingType0
-from .scoring_options_score_method_type_0 import ScoringOptionsScoreMethodType0
 from .status import Status
 from .timings import Timings
 from .validation_error import ValidationError
@@ -59,6 +56,9 @@ __all__ = (
     "BallIntersectionRegion",
     "BallRegion",
     "BatchItemResult",
+    "BudgetRule",
+    "CandidateOrder",
+    "CentralNodeRule",
     "Decision",
     "DecisionBatchRequest",
     "DecisionBatchResponse",
@@ -70,38 +70,32 @@ __all__ = (
     "EvaluateRequest",
     "Evaluation",
     "FieldError",
+    "Formulation",
     "HTTPValidationError",
+    "KktSolver",
     "Limit",
     "Liveness",
+    "LpSources",
     "MethodInfo",
     "MethodsResponse",
+    "Objective",
     "OptionInfo",
     "OptionInfoType",
     "Options",
-    "OptionsBudgetRuleType0",
-    "OptionsCandidateOrderType0",
-    "OptionsCentralNodeRuleType0",
-    "OptionsFormulationType0",
-    "OptionsKktSolverType0",
-    "OptionsLpSourcesType0",
-    "OptionsObjectiveType0",
-    "OptionsReadingType0",
-    "OptionsScoreMethodType0",
     "Parameters",
     "Point",
     "Problem",
     "Provenance",
     "Readiness",
     "ReadinessStatus",
+    "Reading",
     "RegionsRequest",
     "RegionsRequestOnInconsistent",
     "RegionsRequestReports",
     "RegionsResponse",
     "Report",
+    "ScoreMethod",
     "ScoringOptions",
-    "ScoringOptionsCentralNodeRuleType0",
-    "ScoringOptionsReadingType0",
-    "ScoringOptionsScoreMethodType0",
     "Status",
     "Timings",
     "ValidationError",

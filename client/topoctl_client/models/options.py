@@ -5,15 +5,15 @@ from typing import Any, Self, TypeVar, cast
 
 from attrs import define as _attrs_define
 
-from ..models.options_budget_rule_type_0 import OptionsBudgetRuleType0
-from ..models.options_candidate_order_type_0 import OptionsCandidateOrderType0
-from ..models.options_central_node_rule_type_0 import OptionsCentralNodeRuleType0
-from ..models.options_formulation_type_0 import OptionsFormulationType0
-from ..models.options_kkt_solver_type_0 import OptionsKktSolverType0
-from ..models.options_lp_sources_type_0 import OptionsLpSourcesType0
-from ..models.options_objective_type_0 import OptionsObjectiveType0
-from ..models.options_reading_type_0 import OptionsReadingType0
-from ..models.options_score_method_type_0 import OptionsScoreMethodType0
+from ..models.budget_rule import BudgetRule
+from ..models.candidate_order import CandidateOrder
+from ..models.central_node_rule import CentralNodeRule
+from ..models.formulation import Formulation
+from ..models.kkt_solver import KktSolver
+from ..models.lp_sources import LpSources
+from ..models.objective import Objective
+from ..models.reading import Reading
+from ..models.score_method import ScoreMethod
 from ..types import UNSET, Unset
 
 T = TypeVar("T", bound="Options")
@@ -26,23 +26,23 @@ class Options:
     Attributes:
         aggregated (bool | None | Unset): Aggregated linking rows (strong); False gives the plain hop-indexed LP.
             Methods: relaxation (default True).
-        budget_rule (None | OptionsBudgetRuleType0 | Unset): 'final': delete while the diameter bound holds and report
-            whether the final graph meets the budget; 'paper': accept a deletion only if the remaining estimated cost is
-            within budget - budget_margin (the listing's literal test). Methods: greedy (default 'final').
-        candidate_order (None | OptionsCandidateOrderType0 | Unset): Order of Part A's deletion candidates: 'cost'
-            (descending estimated cost, ties in node-index order) or 'paper' (the listing's node-index order: by i, then j).
-            Neither depends on the order the links are given in. Methods: greedy (default 'cost').
-        central_node_rule (None | OptionsCentralNodeRuleType0 | Unset): 'reelect' the central node after the decision
-            (Method A) or keep it 'fixed' (Method D). All methods; default 'reelect'.
-        formulation (None | OptionsFormulationType0 | Unset): 'auto' (center in tree mode, else covering, the optimal
-            tree, covering again), 'covering' (covering cuts and an arborescence, row generation), 'center' (tree mode only:
-            centre-based compact model), 'layered' (hop-indexed, aggregated linking rows) or 'layered_plain' (hop-indexed,
-            plain rows). Methods: milp (default 'auto').
-        kkt_solver (None | OptionsKktSolverType0 | Unset): Clarabel's sparse factorisation of the KKT system, on one
-            thread: 'faer' (about a quarter faster on the N = 200 LP) or 'qdldl' (Clarabel's default); same answers.
-            Methods: relaxation (default 'faer').
-        lp_sources (None | OptionsLpSourcesType0 | Unset): 'all' nodes as sources, 'generate' them from violations, or
-            'auto': all when the LP fits in max_lp_size variables. Methods: relaxation (default 'auto').
+        budget_rule (BudgetRule | None | Unset): 'final': delete while the diameter bound holds and report whether the
+            final graph meets the budget; 'paper': accept a deletion only if the remaining estimated cost is within budget -
+            budget_margin (the listing's literal test). Methods: greedy (default 'final').
+        candidate_order (CandidateOrder | None | Unset): Order of Part A's deletion candidates: 'cost' (descending
+            estimated cost, ties in node-index order) or 'paper' (the listing's node-index order: by i, then j). Neither
+            depends on the order the links are given in. Methods: greedy (default 'cost').
+        central_node_rule (CentralNodeRule | None | Unset): 'reelect' the central node after the decision (Method A) or
+            keep it 'fixed' (Method D). All methods; default 'reelect'.
+        formulation (Formulation | None | Unset): 'auto' (center in tree mode, else covering, the optimal tree, covering
+            again), 'covering' (covering cuts and an arborescence, row generation), 'center' (tree mode only: centre-based
+            compact model), 'layered' (hop-indexed, aggregated linking rows) or 'layered_plain' (hop-indexed, plain rows).
+            Methods: milp (default 'auto').
+        kkt_solver (KktSolver | None | Unset): Clarabel's sparse factorisation of the KKT system, on one thread: 'faer'
+            (about a quarter faster on the N = 200 LP) or 'qdldl' (Clarabel's default); same answers. Methods: relaxation
+            (default 'faer').
+        lp_sources (LpSources | None | Unset): 'all' nodes as sources, 'generate' them from violations, or 'auto': all
+            when the LP fits in max_lp_size variables. Methods: relaxation (default 'auto').
         lp_tolerance (float | None | Unset): Clarabel's gap and feasibility tolerance; null: 1e-6 with all sources, 1e-3
             under source generation (the bound stays valid either way, only weaker when loose). Methods: relaxation (default
             None).
@@ -52,13 +52,13 @@ class Options:
             mst_diameter (default 1000).
         mip_rel_gap (float | None | Unset): Relative optimality gap at which HiGHS may stop. Methods: milp (default
             1e-06).
-        objective (None | OptionsObjectiveType0 | Unset): 'cost': minimise the estimated cost kept; 'keep_most': delete
-            the fewest links within the budget. Methods: milp (default 'cost'), relaxation (default 'cost').
-        reading (None | OptionsReadingType0 | Unset): Reading of the score measure: 'uniform' or 'interval'. All
-            methods; default 'uniform'.
-        score_method (None | OptionsScoreMethodType0 | Unset): 'exact' closed forms (balls) / smoothed QMC estimates
-            (intersections of balls), or the paper's 'montecarlo'; reading='uniform' only (the interval reading is exact).
-            All methods; default 'exact'.
+        objective (None | Objective | Unset): 'cost': minimise the estimated cost kept; 'keep_most': delete the fewest
+            links within the budget. Methods: milp (default 'cost'), relaxation (default 'cost').
+        reading (None | Reading | Unset): Reading of the score measure: 'uniform' or 'interval'. All methods; default
+            'uniform'.
+        score_method (None | ScoreMethod | Unset): 'exact' closed forms (balls) / smoothed QMC estimates (intersections
+            of balls), or the paper's 'montecarlo'; reading='uniform' only (the interval reading is exact). All methods;
+            default 'exact'.
         score_samples (int | None | Unset): Samples per region (exact, intersections) or per link (montecarlo). All
             methods; default 512.
         seed (int | None | Unset): Seed of every random choice; same input and seed, same answer. All methods; default
@@ -73,19 +73,19 @@ class Options:
     """
 
     aggregated: bool | None | Unset = UNSET
-    budget_rule: None | OptionsBudgetRuleType0 | Unset = UNSET
-    candidate_order: None | OptionsCandidateOrderType0 | Unset = UNSET
-    central_node_rule: None | OptionsCentralNodeRuleType0 | Unset = UNSET
-    formulation: None | OptionsFormulationType0 | Unset = UNSET
-    kkt_solver: None | OptionsKktSolverType0 | Unset = UNSET
-    lp_sources: None | OptionsLpSourcesType0 | Unset = UNSET
+    budget_rule: BudgetRule | None | Unset = UNSET
+    candidate_order: CandidateOrder | None | Unset = UNSET
+    central_node_rule: CentralNodeRule | None | Unset = UNSET
+    formulation: Formulation | None | Unset = UNSET
+    kkt_solver: KktSolver | None | Unset = UNSET
+    lp_sources: LpSources | None | Unset = UNSET
     lp_tolerance: float | None | Unset = UNSET
     max_lp_size: int | None | Unset = UNSET
     max_swaps: int | None | Unset = UNSET
     mip_rel_gap: float | None | Unset = UNSET
-    objective: None | OptionsObjectiveType0 | Unset = UNSET
-    reading: None | OptionsReadingType0 | Unset = UNSET
-    score_method: None | OptionsScoreMethodType0 | Unset = UNSET
+    objective: None | Objective | Unset = UNSET
+    reading: None | Reading | Unset = UNSET
+    score_method: None | ScoreMethod | Unset = UNSET
     score_samples: int | None | Unset = UNSET
     seed: int | None | Unset = UNSET
     strict: bool | None | Unset = UNSET
@@ -102,7 +102,7 @@ class Options:
         budget_rule: None | str | Unset
         if isinstance(self.budget_rule, Unset):
             budget_rule = UNSET
-        elif isinstance(self.budget_rule, OptionsBudgetRuleType0):
+        elif isinstance(self.budget_rule, BudgetRule):
             budget_rule = self.budget_rule.value
         else:
             budget_rule = self.budget_rule
@@ -110,7 +110,7 @@ class Options:
         candidate_order: None | str | Unset
         if isinstance(self.candidate_order, Unset):
             candidate_order = UNSET
-        elif isinstance(self.candidate_order, OptionsCandidateOrderType0):
+        elif isinstance(self.candidate_order, CandidateOrder):
             candidate_order = self.candidate_order.value
         else:
             candidate_order = self.candidate_order
@@ -118,7 +118,7 @@ class Options:
         central_node_rule: None | str | Unset
         if isinstance(self.central_node_rule, Unset):
             central_node_rule = UNSET
-        elif isinstance(self.central_node_rule, OptionsCentralNodeRuleType0):
+        elif isinstance(self.central_node_rule, CentralNodeRule):
             central_node_rule = self.central_node_rule.value
         else:
             central_node_rule = self.central_node_rule
@@ -126,7 +126,7 @@ class Options:
         formulation: None | str | Unset
         if isinstance(self.formulation, Unset):
             formulation = UNSET
-        elif isinstance(self.formulation, OptionsFormulationType0):
+        elif isinstance(self.formulation, Formulation):
             formulation = self.formulation.value
         else:
             formulation = self.formulation
@@ -134,7 +134,7 @@ class Options:
         kkt_solver: None | str | Unset
         if isinstance(self.kkt_solver, Unset):
             kkt_solver = UNSET
-        elif isinstance(self.kkt_solver, OptionsKktSolverType0):
+        elif isinstance(self.kkt_solver, KktSolver):
             kkt_solver = self.kkt_solver.value
         else:
             kkt_solver = self.kkt_solver
@@ -142,7 +142,7 @@ class Options:
         lp_sources: None | str | Unset
         if isinstance(self.lp_sources, Unset):
             lp_sources = UNSET
-        elif isinstance(self.lp_sources, OptionsLpSourcesType0):
+        elif isinstance(self.lp_sources, LpSources):
             lp_sources = self.lp_sources.value
         else:
             lp_sources = self.lp_sources
@@ -174,7 +174,7 @@ class Options:
         objective: None | str | Unset
         if isinstance(self.objective, Unset):
             objective = UNSET
-        elif isinstance(self.objective, OptionsObjectiveType0):
+        elif isinstance(self.objective, Objective):
             objective = self.objective.value
         else:
             objective = self.objective
@@ -182,7 +182,7 @@ class Options:
         reading: None | str | Unset
         if isinstance(self.reading, Unset):
             reading = UNSET
-        elif isinstance(self.reading, OptionsReadingType0):
+        elif isinstance(self.reading, Reading):
             reading = self.reading.value
         else:
             reading = self.reading
@@ -190,7 +190,7 @@ class Options:
         score_method: None | str | Unset
         if isinstance(self.score_method, Unset):
             score_method = UNSET
-        elif isinstance(self.score_method, OptionsScoreMethodType0):
+        elif isinstance(self.score_method, ScoreMethod):
             score_method = self.score_method.value
         else:
             score_method = self.score_method
@@ -282,7 +282,7 @@ class Options:
 
         aggregated = _parse_aggregated(d.pop("aggregated", UNSET))
 
-        def _parse_budget_rule(data: object) -> None | OptionsBudgetRuleType0 | Unset:
+        def _parse_budget_rule(data: object) -> BudgetRule | None | Unset:
             if data is None:
                 return data
             if isinstance(data, Unset):
@@ -290,18 +290,16 @@ class Options:
             try:
                 if not isinstance(data, str):
                     raise TypeError()
-                budget_rule_type_0 = OptionsBudgetRuleType0(data)
+                budget_rule_type_0 = BudgetRule(data)
 
                 return budget_rule_type_0
             except (TypeError, ValueError, AttributeError, KeyError):
                 pass
-            return cast(None | OptionsBudgetRuleType0 | Unset, data)
+            return cast(BudgetRule | None | Unset, data)
 
         budget_rule = _parse_budget_rule(d.pop("budget_rule", UNSET))
 
-        def _parse_candidate_order(
-            data: object,
-        ) -> None | OptionsCandidateOrderType0 | Unset:
+        def _parse_candidate_order(data: object) -> CandidateOrder | None | Unset:
             if data is None:
                 return data
             if isinstance(data, Unset):
@@ -309,18 +307,16 @@ class Options:
             try:
                 if not isinstance(data, str):
                     raise TypeError()
-                candidate_order_type_0 = OptionsCandidateOrderType0(data)
+                candidate_order_type_0 = CandidateOrder(data)
 
                 return candidate_order_type_0
             except (TypeError, ValueError, AttributeError, KeyError):
                 pass
-            return cast(None | OptionsCandidateOrderType0 | Unset, data)
+            return cast(CandidateOrder | None | Unset, data)
 
         candidate_order = _parse_candidate_order(d.pop("candidate_order", UNSET))
 
-        def _parse_central_node_rule(
-            data: object,
-        ) -> None | OptionsCentralNodeRuleType0 | Unset:
+        def _parse_central_node_rule(data: object) -> CentralNodeRule | None | Unset:
             if data is None:
                 return data
             if isinstance(data, Unset):
@@ -328,16 +324,16 @@ class Options:
             try:
                 if not isinstance(data, str):
                     raise TypeError()
-                central_node_rule_type_0 = OptionsCentralNodeRuleType0(data)
+                central_node_rule_type_0 = CentralNodeRule(data)
 
                 return central_node_rule_type_0
             except (TypeError, ValueError, AttributeError, KeyError):
                 pass
-            return cast(None | OptionsCentralNodeRuleType0 | Unset, data)
+            return cast(CentralNodeRule | None | Unset, data)
 
         central_node_rule = _parse_central_node_rule(d.pop("central_node_rule", UNSET))
 
-        def _parse_formulation(data: object) -> None | OptionsFormulationType0 | Unset:
+        def _parse_formulation(data: object) -> Formulation | None | Unset:
             if data is None:
                 return data
             if isinstance(data, Unset):
@@ -345,16 +341,16 @@ class Options:
             try:
                 if not isinstance(data, str):
                     raise TypeError()
-                formulation_type_0 = OptionsFormulationType0(data)
+                formulation_type_0 = Formulation(data)
 
                 return formulation_type_0
             except (TypeError, ValueError, AttributeError, KeyError):
                 pass
-            return cast(None | OptionsFormulationType0 | Unset, data)
+            return cast(Formulation | None | Unset, data)
 
         formulation = _parse_formulation(d.pop("formulation", UNSET))
 
-        def _parse_kkt_solver(data: object) -> None | OptionsKktSolverType0 | Unset:
+        def _parse_kkt_solver(data: object) -> KktSolver | None | Unset:
             if data is None:
                 return data
             if isinstance(data, Unset):
@@ -362,16 +358,16 @@ class Options:
             try:
                 if not isinstance(data, str):
                     raise TypeError()
-                kkt_solver_type_0 = OptionsKktSolverType0(data)
+                kkt_solver_type_0 = KktSolver(data)
 
                 return kkt_solver_type_0
             except (TypeError, ValueError, AttributeError, KeyError):
                 pass
-            return cast(None | OptionsKktSolverType0 | Unset, data)
+            return cast(KktSolver | None | Unset, data)
 
         kkt_solver = _parse_kkt_solver(d.pop("kkt_solver", UNSET))
 
-        def _parse_lp_sources(data: object) -> None | OptionsLpSourcesType0 | Unset:
+        def _parse_lp_sources(data: object) -> LpSources | None | Unset:
             if data is None:
                 return data
             if isinstance(data, Unset):
@@ -379,12 +375,12 @@ class Options:
             try:
                 if not isinstance(data, str):
                     raise TypeError()
-                lp_sources_type_0 = OptionsLpSourcesType0(data)
+                lp_sources_type_0 = LpSources(data)
 
                 return lp_sources_type_0
             except (TypeError, ValueError, AttributeError, KeyError):
                 pass
-            return cast(None | OptionsLpSourcesType0 | Unset, data)
+            return cast(LpSources | None | Unset, data)
 
         lp_sources = _parse_lp_sources(d.pop("lp_sources", UNSET))
 
@@ -424,7 +420,7 @@ class Options:
 
         mip_rel_gap = _parse_mip_rel_gap(d.pop("mip_rel_gap", UNSET))
 
-        def _parse_objective(data: object) -> None | OptionsObjectiveType0 | Unset:
+        def _parse_objective(data: object) -> None | Objective | Unset:
             if data is None:
                 return data
             if isinstance(data, Unset):
@@ -432,16 +428,16 @@ class Options:
             try:
                 if not isinstance(data, str):
                     raise TypeError()
-                objective_type_0 = OptionsObjectiveType0(data)
+                objective_type_0 = Objective(data)
 
                 return objective_type_0
             except (TypeError, ValueError, AttributeError, KeyError):
                 pass
-            return cast(None | OptionsObjectiveType0 | Unset, data)
+            return cast(None | Objective | Unset, data)
 
         objective = _parse_objective(d.pop("objective", UNSET))
 
-        def _parse_reading(data: object) -> None | OptionsReadingType0 | Unset:
+        def _parse_reading(data: object) -> None | Reading | Unset:
             if data is None:
                 return data
             if isinstance(data, Unset):
@@ -449,16 +445,16 @@ class Options:
             try:
                 if not isinstance(data, str):
                     raise TypeError()
-                reading_type_0 = OptionsReadingType0(data)
+                reading_type_0 = Reading(data)
 
                 return reading_type_0
             except (TypeError, ValueError, AttributeError, KeyError):
                 pass
-            return cast(None | OptionsReadingType0 | Unset, data)
+            return cast(None | Reading | Unset, data)
 
         reading = _parse_reading(d.pop("reading", UNSET))
 
-        def _parse_score_method(data: object) -> None | OptionsScoreMethodType0 | Unset:
+        def _parse_score_method(data: object) -> None | ScoreMethod | Unset:
             if data is None:
                 return data
             if isinstance(data, Unset):
@@ -466,12 +462,12 @@ class Options:
             try:
                 if not isinstance(data, str):
                     raise TypeError()
-                score_method_type_0 = OptionsScoreMethodType0(data)
+                score_method_type_0 = ScoreMethod(data)
 
                 return score_method_type_0
             except (TypeError, ValueError, AttributeError, KeyError):
                 pass
-            return cast(None | OptionsScoreMethodType0 | Unset, data)
+            return cast(None | ScoreMethod | Unset, data)
 
         score_method = _parse_score_method(d.pop("score_method", UNSET))
 

@@ -5,11 +5,9 @@ from typing import Any, Self, TypeVar, cast
 
 from attrs import define as _attrs_define
 
-from ..models.scoring_options_central_node_rule_type_0 import (
-    ScoringOptionsCentralNodeRuleType0,
-)
-from ..models.scoring_options_reading_type_0 import ScoringOptionsReadingType0
-from ..models.scoring_options_score_method_type_0 import ScoringOptionsScoreMethodType0
+from ..models.central_node_rule import CentralNodeRule
+from ..models.reading import Reading
+from ..models.score_method import ScoreMethod
 from ..types import UNSET, Unset
 
 T = TypeVar("T", bound="ScoringOptions")
@@ -20,22 +18,22 @@ class ScoringOptions:
     """Options that change how links are scored, and the central node rule.
 
     Attributes:
-        central_node_rule (None | ScoringOptionsCentralNodeRuleType0 | Unset): 'reelect' the central node after the
-            decision (Method A) or keep it 'fixed' (Method D). All methods; default 'reelect'.
-        reading (None | ScoringOptionsReadingType0 | Unset): Reading of the score measure: 'uniform' or 'interval'. All
-            methods; default 'uniform'.
-        score_method (None | ScoringOptionsScoreMethodType0 | Unset): 'exact' closed forms (balls) / smoothed QMC
-            estimates (intersections of balls), or the paper's 'montecarlo'; reading='uniform' only (the interval reading is
-            exact). All methods; default 'exact'.
+        central_node_rule (CentralNodeRule | None | Unset): 'reelect' the central node after the decision (Method A) or
+            keep it 'fixed' (Method D). All methods; default 'reelect'.
+        reading (None | Reading | Unset): Reading of the score measure: 'uniform' or 'interval'. All methods; default
+            'uniform'.
+        score_method (None | ScoreMethod | Unset): 'exact' closed forms (balls) / smoothed QMC estimates (intersections
+            of balls), or the paper's 'montecarlo'; reading='uniform' only (the interval reading is exact). All methods;
+            default 'exact'.
         score_samples (int | None | Unset): Samples per region (exact, intersections) or per link (montecarlo). All
             methods; default 512.
         seed (int | None | Unset): Seed of every random choice; same input and seed, same answer. All methods; default
             0.
     """
 
-    central_node_rule: None | ScoringOptionsCentralNodeRuleType0 | Unset = UNSET
-    reading: None | ScoringOptionsReadingType0 | Unset = UNSET
-    score_method: None | ScoringOptionsScoreMethodType0 | Unset = UNSET
+    central_node_rule: CentralNodeRule | None | Unset = UNSET
+    reading: None | Reading | Unset = UNSET
+    score_method: None | ScoreMethod | Unset = UNSET
     score_samples: int | None | Unset = UNSET
     seed: int | None | Unset = UNSET
 
@@ -43,7 +41,7 @@ class ScoringOptions:
         central_node_rule: None | str | Unset
         if isinstance(self.central_node_rule, Unset):
             central_node_rule = UNSET
-        elif isinstance(self.central_node_rule, ScoringOptionsCentralNodeRuleType0):
+        elif isinstance(self.central_node_rule, CentralNodeRule):
             central_node_rule = self.central_node_rule.value
         else:
             central_node_rule = self.central_node_rule
@@ -51,7 +49,7 @@ class ScoringOptions:
         reading: None | str | Unset
         if isinstance(self.reading, Unset):
             reading = UNSET
-        elif isinstance(self.reading, ScoringOptionsReadingType0):
+        elif isinstance(self.reading, Reading):
             reading = self.reading.value
         else:
             reading = self.reading
@@ -59,7 +57,7 @@ class ScoringOptions:
         score_method: None | str | Unset
         if isinstance(self.score_method, Unset):
             score_method = UNSET
-        elif isinstance(self.score_method, ScoringOptionsScoreMethodType0):
+        elif isinstance(self.score_method, ScoreMethod):
             score_method = self.score_method.value
         else:
             score_method = self.score_method
@@ -96,9 +94,7 @@ class ScoringOptions:
     def from_dict(cls, src_dict: Mapping[str, Any]) -> Self:
         d = dict(src_dict)
 
-        def _parse_central_node_rule(
-            data: object,
-        ) -> None | ScoringOptionsCentralNodeRuleType0 | Unset:
+        def _parse_central_node_rule(data: object) -> CentralNodeRule | None | Unset:
             if data is None:
                 return data
             if isinstance(data, Unset):
@@ -106,16 +102,16 @@ class ScoringOptions:
             try:
                 if not isinstance(data, str):
                     raise TypeError()
-                central_node_rule_type_0 = ScoringOptionsCentralNodeRuleType0(data)
+                central_node_rule_type_0 = CentralNodeRule(data)
 
                 return central_node_rule_type_0
             except (TypeError, ValueError, AttributeError, KeyError):
                 pass
-            return cast(None | ScoringOptionsCentralNodeRuleType0 | Unset, data)
+            return cast(CentralNodeRule | None | Unset, data)
 
         central_node_rule = _parse_central_node_rule(d.pop("central_node_rule", UNSET))
 
-        def _parse_reading(data: object) -> None | ScoringOptionsReadingType0 | Unset:
+        def _parse_reading(data: object) -> None | Reading | Unset:
             if data is None:
                 return data
             if isinstance(data, Unset):
@@ -123,18 +119,16 @@ class ScoringOptions:
             try:
                 if not isinstance(data, str):
                     raise TypeError()
-                reading_type_0 = ScoringOptionsReadingType0(data)
+                reading_type_0 = Reading(data)
 
                 return reading_type_0
             except (TypeError, ValueError, AttributeError, KeyError):
                 pass
-            return cast(None | ScoringOptionsReadingType0 | Unset, data)
+            return cast(None | Reading | Unset, data)
 
         reading = _parse_reading(d.pop("reading", UNSET))
 
-        def _parse_score_method(
-            data: object,
-        ) -> None | ScoringOptionsScoreMethodType0 | Unset:
+        def _parse_score_method(data: object) -> None | ScoreMethod | Unset:
             if data is None:
                 return data
             if isinstance(data, Unset):
@@ -142,12 +136,12 @@ class ScoringOptions:
             try:
                 if not isinstance(data, str):
                     raise TypeError()
-                score_method_type_0 = ScoringOptionsScoreMethodType0(data)
+                score_method_type_0 = ScoreMethod(data)
 
                 return score_method_type_0
             except (TypeError, ValueError, AttributeError, KeyError):
                 pass
-            return cast(None | ScoringOptionsScoreMethodType0 | Unset, data)
+            return cast(None | ScoreMethod | Unset, data)
 
         score_method = _parse_score_method(d.pop("score_method", UNSET))
 

@@ -1,9 +1,9 @@
 from enum import StrEnum
 
 
-class OptionsObjectiveType0(StrEnum):
-    COST = "cost"
-    KEEP_MOST = "keep_most"
+class CentralNodeRule(StrEnum):
+    FIXED = "fixed"
+    REELECT = "reelect"
 
     def __str__(self) -> str:
         return str(self.value)

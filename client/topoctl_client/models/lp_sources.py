@@ -1,9 +1,10 @@
 from enum import StrEnum
 
 
-class OptionsReadingType0(StrEnum):
-    INTERVAL = "interval"
-    UNIFORM = "uniform"
+class LpSources(StrEnum):
+    ALL = "all"
+    AUTO = "auto"
+    GENERATE = "generate"
 
     def __str__(self) -> str:
         return str(self.value)

@@ -1,9 +1,9 @@
 from enum import StrEnum
 
 
-class OptionsCandidateOrderType0(StrEnum):
+class Objective(StrEnum):
     COST = "cost"
-    PAPER = "paper"
+    KEEP_MOST = "keep_most"
 
     def __str__(self) -> str:
         return str(self.value)

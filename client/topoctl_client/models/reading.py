@@ -1,7 +1,7 @@
 from enum import StrEnum
 
 
-class ScoringOptionsReadingType0(StrEnum):
+class Reading(StrEnum):
     INTERVAL = "interval"
     UNIFORM = "uniform"
 

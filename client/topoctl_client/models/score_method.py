@@ -1,7 +1,7 @@
 from enum import StrEnum
 
 
-class OptionsScoreMethodType0(StrEnum):
+class ScoreMethod(StrEnum):
     EXACT = "exact"
     MONTECARLO = "montecarlo"
 

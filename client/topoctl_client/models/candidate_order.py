@@ -1,9 +1,9 @@
 from enum import StrEnum
 
 
-class OptionsCentralNodeRuleType0(StrEnum):
-    FIXED = "fixed"
-    REELECT = "reelect"
+class CandidateOrder(StrEnum):
+    COST = "cost"
+    PAPER = "paper"
 
     def __str__(self) -> str:
         return str(self.value)

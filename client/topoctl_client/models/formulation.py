@@ -1,7 +1,7 @@
 from enum import StrEnum
 
 
-class OptionsFormulationType0(StrEnum):
+class Formulation(StrEnum):
     AUTO = "auto"
     CENTER = "center"
     COVERING = "covering"

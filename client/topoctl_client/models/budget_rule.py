@@ -1,7 +1,7 @@
 from enum import StrEnum
 
 
-class OptionsBudgetRuleType0(StrEnum):
+class BudgetRule(StrEnum):
     FINAL = "final"
     PAPER = "paper"
 

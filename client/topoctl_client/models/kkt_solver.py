@@ -1,7 +1,7 @@
 from enum import StrEnum
 
 
-class OptionsKktSolverType0(StrEnum):
+class KktSolver(StrEnum):
     FAER = "faer"
     QDLDL = "qdldl"
 

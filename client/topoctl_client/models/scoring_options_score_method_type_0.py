@@ -1,9 +1,0 @@
-from enum import StrEnum
-
-
-class ScoringOptionsScoreMethodType0(StrEnum):
-    EXACT = "exact"
-    MONTECARLO = "montecarlo"
-
-    def __str__(self) -> str:
-        return str(self.value)
