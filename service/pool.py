@@ -32,6 +32,7 @@ import contextlib
 import logging
 import math
 import multiprocessing
+import os
 import pickle
 from collections import deque
 from collections.abc import Callable, Sequence
@@ -337,10 +338,9 @@ class SolverPool:
     def _lost(self, worker: Worker) -> None:
         job, worker.job = worker.job, None
         if job is not None and not job.future.done():
-            code = worker.proc.exitcode
-            job.future.set_exception(
-                WorkerCrashed(f"solver worker {worker.pid} died (exit code {code})")
-            )
+            code = worker.proc.exitcode  # often not known yet: the pipe closes first
+            how = "its pipe closed" if code is None else f"exit code {code}"
+            job.future.set_exception(WorkerCrashed(f"solver worker {worker.pid} died ({how})"))
         if worker in self._workers:
             logger.warning("solver worker %d died; replacing it", worker.pid)
         self._discard(worker)
@@ -397,6 +397,11 @@ class SolverPool:
         warm = Job(b"", loop.create_future())
         worker = Worker(proc, conn, warm)
         loop.add_reader(worker.fd, self._on_readable, worker)
+        # uvloop's add_reader (uvicorn's default loop when uvloop is installed) makes the pipe
+        # non-blocking, and a message longer than the socket buffer (about 200 kB) then fails
+        # half-written with BlockingIOError. Messages are whole pickles read or written at
+        # once, to or from a worker that waits for them, so blocking mode costs no latency.
+        os.set_blocking(worker.fd, True)
         try:
             async with asyncio.timeout(self._warmup_timeout):
                 kind, payload, remote_tb = await warm.future

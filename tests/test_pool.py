@@ -92,6 +92,31 @@ def test_results_come_back(lp: LoopPool) -> None:
     assert lp.pool.busy == 0 and lp.pool.waiting == 0
 
 
+@pytest.mark.parametrize("loop_name", ["asyncio", "uvloop"])
+def test_messages_larger_than_the_pipe_buffer_go_both_ways(loop_name: str) -> None:
+    # uvicorn runs on uvloop when it is installed (uvicorn[standard]); its add_reader made the
+    # pipes non-blocking, so any call or reply over about 200 kB killed a healthy worker
+    import uvloop
+
+    factory = {"asyncio": asyncio.new_event_loop, "uvloop": uvloop.new_event_loop}[loop_name]
+    half = os.urandom(1 << 20)
+
+    async def go() -> tuple[Any, tuple[int, ...], tuple[int, ...]]:
+        pool = SolverPool(1, 1, warmup=None)
+        await pool.start()
+        try:
+            before = pool.pids
+            out = [await pool.run(pool_tasks.add, half, half, deadline=60.0) for _ in range(3)]
+            return out, before, pool.pids
+        finally:
+            await pool.stop()
+
+    with asyncio.Runner(loop_factory=factory) as runner:
+        replies, before, after = runner.run(go())
+    assert all(reply == half + half for reply in replies)
+    assert before == after  # the same worker served all three: none was lost
+
+
 def test_concurrent_calls_use_every_slot(lp: LoopPool) -> None:
     seen: list[tuple[int, int]] = []
 

@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import json
+import socket
+import time
 from collections.abc import Iterator
 from concurrent.futures import ThreadPoolExecutor
+from urllib.parse import urlsplit
 
 import httpx
 import pytest
@@ -47,3 +50,68 @@ def test_a_queued_request_gets_the_time_left_not_a_deadline_kill(one_slot_server
         assert "hard deadline" not in a["message"], a["message"]
         assert a["status"] in ("FEASIBLE", "OPTIMAL")
         assert a["deleted_links"]
+
+
+def _ready(url: str) -> dict[str, int]:
+    r = httpx.get(f"{url}/v1/health/ready", timeout=5.0)
+    return {k: r.json()[k] for k in ("busy", "waiting")}
+
+
+def _wait_for(url: str, state: dict[str, int], timeout: float) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if _ready(url) == state:
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def test_a_client_that_disconnects_gives_up_its_slot_and_its_place(one_slot_server: str) -> None:
+    par = Parameters(diameter_bound=8, cost_threshold=0.02)
+    problem = problem_to_dict(random_problem(50, seed=0, diameter_slack=None, parameters=par)[0])
+    # a minute of milp: the general N = 50 model is not closed in that time
+    body = json.dumps({"problem": problem, "method": "milp", "options": {"time_limit": 60}})
+    parts = urlsplit(one_slot_server)
+    head = (
+        f"POST /v1/decisions HTTP/1.1\r\nHost: {parts.netloc}\r\n"
+        f"Content-Type: application/json\r\nContent-Length: {len(body)}\r\n\r\n"
+    )
+    clients = []
+    try:
+        for expected in ({"busy": 1, "waiting": 0}, {"busy": 1, "waiting": 1}):
+            sock = socket.create_connection((parts.hostname, parts.port), timeout=10.0)
+            sock.sendall(head.encode() + body.encode())
+            clients.append(sock)
+            assert _wait_for(one_slot_server, expected, timeout=15.0), _ready(one_slot_server)
+    finally:
+        for sock in clients:
+            sock.close()
+    # both walked away: the queued call leaves the line, the running one's worker is
+    # replaced, instead of a minute of solving for nobody
+    assert _wait_for(one_slot_server, {"busy": 0, "waiting": 0}, timeout=10.0)
+    greedy = {"problem": problem, "method": "greedy"}
+    end = time.monotonic() + 15.0
+    while True:  # the replacement worker warms up; until then the pool answers 503
+        r = httpx.post(f"{one_slot_server}/v1/decisions", json=greedy, timeout=30.0)
+        if r.status_code != 503 or time.monotonic() > end:
+            break
+        time.sleep(0.1)
+    assert r.status_code == 200 and r.json()["status"] in ("FEASIBLE", "OPTIMAL")
+
+
+def test_batch_items_start_their_clocks_when_taken_up_and_report_the_wait(
+    one_slot_server: str,
+) -> None:
+    par = Parameters(diameter_bound=8, cost_threshold=0.02)
+    problem = problem_to_dict(random_problem(50, seed=0, diameter_slack=None, parameters=par)[0])
+    item = {"problem": problem, "method": "milp", "options": {"time_limit": 1.0}}
+    r = httpx.post(f"{one_slot_server}/v1/decisions/batch", json={"items": [item] * 3}, timeout=60)
+    assert r.status_code == 200
+    decisions = [it["decision"] for it in r.json()["items"]]
+    # one slot: the items run one after the other, each for its own whole second (the third
+    # would be past a deadline counted from the batch's arrival), and wall includes the wait
+    for d in decisions:
+        assert "hard deadline" not in d["message"] and d["status"] == "FEASIBLE", d["message"]
+        assert d["timings"]["wall"] >= d["timings"]["total"]
+    walls = [d["timings"]["wall"] for d in decisions]
+    assert walls == sorted(walls) and walls[2] >= 2.0

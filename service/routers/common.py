@@ -2,14 +2,25 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from typing import Any
+import asyncio
+import contextlib
+import logging
+from collections.abc import Awaitable, Callable
+from typing import Any, TypeVar
+
+from fastapi import Request
 
 from ..errors import EdgeError, Loc, field_loc
 from ..pool import DeadlineExceeded, SolverPool
 from ..schemas import ErrorMessage, Problem
 
-__all__ = ["ERRORS", "WORKER_ERRORS", "run_or_504", "worker_error"]
+__all__ = ["ERRORS", "WORKER_ERRORS", "run_or_504", "unless_disconnected", "worker_error"]
+
+T = TypeVar("T")
+logger = logging.getLogger(__name__)
+
+#: Seconds between two looks at whether the client is still connected.
+_DISCONNECT_POLL = 0.1
 
 _RETRY_AFTER = {
     "Retry-After": {
@@ -67,3 +78,36 @@ async def run_or_504(
     except DeadlineExceeded:
         raise EdgeError(504, f"the {what} overran the hard deadline of {deadline:g} s") from None
     return out
+
+
+async def unless_disconnected(request: Request, work: Awaitable[T]) -> T | None:
+    """Await ``work``, or cancel it and return None as soon as the client disconnects.
+
+    A solve nobody waits for would hold its slot (or its place in line) until its time limit;
+    cancelling the pool call drops a queued call and replaces a running worker.
+    """
+    task = asyncio.ensure_future(work)
+
+    async def watch() -> None:
+        while not await request.is_disconnected():
+            await asyncio.sleep(_DISCONNECT_POLL)
+
+    watcher = asyncio.ensure_future(watch())
+    try:
+        await asyncio.wait({task, watcher}, return_when=asyncio.FIRST_COMPLETED)
+    except asyncio.CancelledError:
+        task.cancel()
+        watcher.cancel()
+        raise
+    watcher.cancel()
+    if task.done():
+        return task.result()
+    task.cancel()
+    logger.warning(
+        "%s %s: the client disconnected; its solve was abandoned",
+        request.method,
+        request.url.path,
+    )
+    with contextlib.suppress(asyncio.CancelledError):
+        await task
+    return None

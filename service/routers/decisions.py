@@ -7,7 +7,7 @@ import logging
 import time
 from typing import Any
 
-from fastapi import APIRouter
+from fastapi import APIRouter, Request, Response
 
 from .. import tasks
 from ..config import Settings
@@ -33,7 +33,7 @@ from ..schemas import (
     Evaluation,
 )
 from ..schemas.decisions import InvalidItem
-from .common import ERRORS, WORKER_ERRORS, run_or_504, worker_error
+from .common import ERRORS, WORKER_ERRORS, run_or_504, unless_disconnected, worker_error
 
 __all__ = ["router"]
 
@@ -41,9 +41,20 @@ router = APIRouter(tags=["decisions"])
 logger = logging.getLogger(__name__)
 
 
-async def _decide(prepared: PreparedDecision, pool: SolverPool, loc: tuple[str | int, ...]) -> Any:
+async def _decide(
+    prepared: PreparedDecision,
+    pool: SolverPool,
+    loc: tuple[str | int, ...],
+    arrival: float | None = None,
+) -> Any:
+    """Solve one prepared decision; its clocks start now, ``wall`` from ``arrival``.
+
+    ``arrival`` (a ``time.perf_counter()`` reading) is the batch's: a batch item waits for
+    one of the batch's slots before its own time limit starts, and its wall time says so.
+    """
     start = time.perf_counter()
-    # the solver must be done by arrival + time_limit, however long the call waits in line
+    since = start if arrival is None else arrival
+    # the solver must be done by start + time_limit, however long the call waits in line
     limit = prepared.options.get("time_limit")
     finish_by = None if limit is None else time.monotonic() + float(limit)
     try:
@@ -56,15 +67,19 @@ async def _decide(prepared: PreparedDecision, pool: SolverPool, loc: tuple[str |
             deadline=prepared.deadline,
         )
     except DeadlineExceeded:
-        return deadline_decision(prepared, time.perf_counter() - start)
+        return deadline_decision(prepared, time.perf_counter() - since)
     except WorkerCrashed as exc:
         # A solver failure is a status of the answer, not a server error (the pool has
         # already started a replacement worker).
         logger.error("solver worker crashed during a %s decision: %s", prepared.method, exc)
-        return crashed_decision(prepared, time.perf_counter() - start, str(exc))
+        return crashed_decision(prepared, time.perf_counter() - since, str(exc))
     if not out["ok"]:
         raise worker_error(out["error"], loc)
-    return finish_decision(prepared, out["result"], time.perf_counter() - start)
+    return finish_decision(prepared, out["result"], time.perf_counter() - since)
+
+
+# The status code the access log shows for an answer nobody waited for (nginx's convention).
+_CLIENT_GONE = 499
 
 
 @router.post(
@@ -73,14 +88,20 @@ async def _decide(prepared: PreparedDecision, pool: SolverPool, loc: tuple[str |
     responses=ERRORS,
     summary="Decide which links to delete and add, and the next central node",
 )
-async def create_decision(body: DecisionRequest, settings: SettingsDep, pool: PoolDep) -> Any:
+async def create_decision(
+    body: DecisionRequest, request: Request, settings: SettingsDep, pool: PoolDep
+) -> Any:
     """Solve one decision period with the chosen method.
 
     A method's time limit (``options.time_limit``, capped by the server) is a status:
     FEASIBLE or NO_SOLUTION_FOUND with ``limit`` TIME. The server also enforces a hard
     deadline; when it passes, the answer is NO_SOLUTION_FOUND / TIME with nothing changed.
+    A client that disconnects abandons its solve (its worker is replaced, or it leaves the
+    line).
     """
-    return await _decide(prepare_decision(body, settings), pool, ("body",))
+    prepared = prepare_decision(body, settings)
+    answer = await unless_disconnected(request, _decide(prepared, pool, ("body",)))
+    return Response(status_code=_CLIENT_GONE) if answer is None else answer
 
 
 async def _batch_item(
@@ -89,6 +110,7 @@ async def _batch_item(
     settings: Settings,
     pool: SolverPool,
     gate: asyncio.Semaphore,
+    arrival: float,
 ) -> dict[str, Any]:
     loc = ("body", "items", index)
     answer: dict[str, Any] = {"index": index, "status_code": 200, "decision": None, "detail": None}
@@ -98,7 +120,7 @@ async def _batch_item(
     try:
         prepared = prepare_decision(item, settings, loc)
         async with gate:
-            answer["decision"] = await _decide(prepared, pool, loc)
+            answer["decision"] = await _decide(prepared, pool, loc, arrival)
     except EdgeError as exc:
         answer.update(status_code=exc.status_code, detail=exc.detail)
     except PoolError as exc:
@@ -117,7 +139,7 @@ async def _batch_item(
     summary="Decide many problems in one call, each answered with its own status",
 )
 async def create_decision_batch(
-    body: DecisionBatchRequest, settings: SettingsDep, pool: PoolDep
+    body: DecisionBatchRequest, request: Request, settings: SettingsDep, pool: PoolDep
 ) -> Any:
     """Validate and solve every item on its own; a bad item does not sink the others.
 
@@ -125,7 +147,10 @@ async def create_decision_batch(
     or 500 for an unexpected error) and either its decision or its error detail; a solver
     that crashed on an item is a decision with status NUMERICAL_ERROR, like a lone request.
     At most ``pool_size`` items of one batch are solved at a time, so that one batch does
-    not fill the waiting line. More than ``max_batch`` items is a 413 for the whole request.
+    not fill the waiting line; an item's time limit and hard deadline start when it is taken
+    up, and its ``timings.wall`` counts from the batch's arrival. A batch therefore takes up
+    to ceil(items / pool_size) times the longest item deadline. More than ``max_batch``
+    items is a 413 for the whole request; a client that disconnects abandons every item.
     """
     if len(body.items) > settings.max_batch:
         raise EdgeError(
@@ -133,11 +158,13 @@ async def create_decision_batch(
             f"the batch has {len(body.items)} items; this server takes at most "
             f"{settings.max_batch}",
         )
+    arrival = time.perf_counter()
     gate = asyncio.Semaphore(pool.size)
-    items = await asyncio.gather(
-        *(_batch_item(k, item, settings, pool, gate) for k, item in enumerate(body.items))
+    every_item = asyncio.gather(
+        *(_batch_item(k, it, settings, pool, gate, arrival) for k, it in enumerate(body.items))
     )
-    return {"items": items}
+    items = await unless_disconnected(request, every_item)
+    return Response(status_code=_CLIENT_GONE) if items is None else {"items": items}
 
 
 @router.post(

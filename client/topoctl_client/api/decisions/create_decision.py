@@ -93,6 +93,8 @@ def sync_detailed(
     A method's time limit (``options.time_limit``, capped by the server) is a status:
     FEASIBLE or NO_SOLUTION_FOUND with ``limit`` TIME. The server also enforces a hard
     deadline; when it passes, the answer is NO_SOLUTION_FOUND / TIME with nothing changed.
+    A client that disconnects abandons its solve (its worker is replaced, or it leaves the
+    line).
 
     Args:
         body (DecisionRequest): A problem, a method and its options.
@@ -128,6 +130,8 @@ def sync(
     A method's time limit (``options.time_limit``, capped by the server) is a status:
     FEASIBLE or NO_SOLUTION_FOUND with ``limit`` TIME. The server also enforces a hard
     deadline; when it passes, the answer is NO_SOLUTION_FOUND / TIME with nothing changed.
+    A client that disconnects abandons its solve (its worker is replaced, or it leaves the
+    line).
 
     Args:
         body (DecisionRequest): A problem, a method and its options.
@@ -158,6 +162,8 @@ async def asyncio_detailed(
     A method's time limit (``options.time_limit``, capped by the server) is a status:
     FEASIBLE or NO_SOLUTION_FOUND with ``limit`` TIME. The server also enforces a hard
     deadline; when it passes, the answer is NO_SOLUTION_FOUND / TIME with nothing changed.
+    A client that disconnects abandons its solve (its worker is replaced, or it leaves the
+    line).
 
     Args:
         body (DecisionRequest): A problem, a method and its options.
@@ -191,6 +197,8 @@ async def asyncio(
     A method's time limit (``options.time_limit``, capped by the server) is a status:
     FEASIBLE or NO_SOLUTION_FOUND with ``limit`` TIME. The server also enforces a hard
     deadline; when it passes, the answer is NO_SOLUTION_FOUND / TIME with nothing changed.
+    A client that disconnects abandons its solve (its worker is replaced, or it leaves the
+    line).
 
     Args:
         body (DecisionRequest): A problem, a method and its options.

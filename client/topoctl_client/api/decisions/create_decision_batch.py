@@ -89,7 +89,10 @@ def sync_detailed(
     or 500 for an unexpected error) and either its decision or its error detail; a solver
     that crashed on an item is a decision with status NUMERICAL_ERROR, like a lone request.
     At most ``pool_size`` items of one batch are solved at a time, so that one batch does
-    not fill the waiting line. More than ``max_batch`` items is a 413 for the whole request.
+    not fill the waiting line; an item's time limit and hard deadline start when it is taken
+    up, and its ``timings.wall`` counts from the batch's arrival. A batch therefore takes up
+    to ceil(items / pool_size) times the longest item deadline. More than ``max_batch``
+    items is a 413 for the whole request; a client that disconnects abandons every item.
 
     Args:
         body (DecisionBatchRequest): Many decision requests; each item is validated and answered
@@ -127,7 +130,10 @@ def sync(
     or 500 for an unexpected error) and either its decision or its error detail; a solver
     that crashed on an item is a decision with status NUMERICAL_ERROR, like a lone request.
     At most ``pool_size`` items of one batch are solved at a time, so that one batch does
-    not fill the waiting line. More than ``max_batch`` items is a 413 for the whole request.
+    not fill the waiting line; an item's time limit and hard deadline start when it is taken
+    up, and its ``timings.wall`` counts from the batch's arrival. A batch therefore takes up
+    to ceil(items / pool_size) times the longest item deadline. More than ``max_batch``
+    items is a 413 for the whole request; a client that disconnects abandons every item.
 
     Args:
         body (DecisionBatchRequest): Many decision requests; each item is validated and answered
@@ -160,7 +166,10 @@ async def asyncio_detailed(
     or 500 for an unexpected error) and either its decision or its error detail; a solver
     that crashed on an item is a decision with status NUMERICAL_ERROR, like a lone request.
     At most ``pool_size`` items of one batch are solved at a time, so that one batch does
-    not fill the waiting line. More than ``max_batch`` items is a 413 for the whole request.
+    not fill the waiting line; an item's time limit and hard deadline start when it is taken
+    up, and its ``timings.wall`` counts from the batch's arrival. A batch therefore takes up
+    to ceil(items / pool_size) times the longest item deadline. More than ``max_batch``
+    items is a 413 for the whole request; a client that disconnects abandons every item.
 
     Args:
         body (DecisionBatchRequest): Many decision requests; each item is validated and answered
@@ -196,7 +205,10 @@ async def asyncio(
     or 500 for an unexpected error) and either its decision or its error detail; a solver
     that crashed on an item is a decision with status NUMERICAL_ERROR, like a lone request.
     At most ``pool_size`` items of one batch are solved at a time, so that one batch does
-    not fill the waiting line. More than ``max_batch`` items is a 413 for the whole request.
+    not fill the waiting line; an item's time limit and hard deadline start when it is taken
+    up, and its ``timings.wall`` counts from the batch's arrival. A batch therefore takes up
+    to ceil(items / pool_size) times the longest item deadline. More than ``max_batch``
+    items is a 413 for the whole request; a client that disconnects abandons every item.
 
     Args:
         body (DecisionBatchRequest): Many decision requests; each item is validated and answered
