@@ -28,6 +28,7 @@ from .graph import bridges, is_connected
 
 __all__ = [
     "MAX_LENGTH",
+    "MAX_LINK_COST",
     "IndexedProblem",
     "Link",
     "Node",
@@ -38,6 +39,9 @@ __all__ = [
 
 #: Largest coordinate, radius or communication radius: squared distances stay finite.
 MAX_LENGTH = 1e150
+
+#: Largest link cost ``c_max R (1 - rho_m)``: a sum over any graph's links stays finite.
+MAX_LINK_COST = 1e150
 
 
 def budget_slack(link_cost: NDArray[np.float64]) -> float:
@@ -104,6 +108,8 @@ class Parameters:
             value = getattr(self, f.name)
             if isinstance(value, bool) or not isinstance(value, int | float):
                 raise InvalidProblemError(f"parameters.{f.name}", "must be a number")
+            if isinstance(value, int):  # exact (math.isnan overflows past 1e308)
+                continue
             if math.isnan(value) or (math.isinf(value) and f.name != "budget"):
                 raise InvalidProblemError(f"parameters.{f.name}", "must be a finite number")
         _check_range(
@@ -123,11 +129,12 @@ class Parameters:
         _check_range("budget_margin", self.budget_margin, low=0.0)
         _check_range("budget", self.budget, low=0.0)
         largest = self.max_link_cost
-        if not (math.isfinite(largest) and largest >= sys.float_info.min):
+        if not (sys.float_info.min <= largest <= MAX_LINK_COST):
             raise InvalidProblemError(
                 "parameters.c_max",
                 f"c_max * communication_radius * (1 - rho_m), the largest link cost, must be a"
-                f" positive finite number; it is {largest!r} (c_max {self.c_max!r},"
+                f" positive number at most {MAX_LINK_COST:g}; it is {largest!r} (c_max"
+                f" {self.c_max!r},"
                 f" communication_radius {self.communication_radius!r}, rho_m {self.rho_m!r})",
             )
 

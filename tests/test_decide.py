@@ -144,7 +144,7 @@ def test_a_bound_beyond_n_minus_1_decides_as_n_minus_1(method: str) -> None:
         return decide(replace(problem, parameters=par), method, **options)
 
     loose = with_bound(n - 1)
-    for bound in (n, 10**9, 2**63 - 1, 2**70):
+    for bound in (n, 10**9, 2**63 - 1, 2**70, 10**400):  # 10**400: no float holds it
         d = with_bound(bound)
         assert d.status == loose.status
         assert set(d.deleted_links) == set(loose.deleted_links)

@@ -81,6 +81,7 @@ def test_region_defects_name_their_field() -> None:
         ("c_max", -1.0),
         ("diameter_bound", 0),
         ("diameter_bound", 2.5),
+        ("c_max", 1e308),  # a sum of two link costs overflows
         ("budget", -1.0),
         ("budget_margin", math.nan),
         ("cost_threshold", math.inf),

@@ -120,10 +120,20 @@ CASES: dict[str, tuple[Callable[[dict[str, Any]], None], list[Any], str]] = {
     ),
     "empty region": (_disjoint_balls, [*PB, "regions", 3], "empty"),
     "disconnected base graph": (_isolated_node, [*PB, "links"], "not connected"),
-    "largest link cost overflows": (
-        lambda r: r["problem"]["parameters"].update(c_max=1e308, communication_radius=1e12),
+    "largest link cost underflows": (
+        lambda r: r["problem"]["parameters"].update(c_max=1e-300, communication_radius=1e-12),
         [*PB, "parameters", "c_max"],
         "largest link cost",
+    ),
+    "cost slope whose sums overflow": (  # was a 500 from relaxation, nonsense from greedy
+        lambda r: r["problem"]["parameters"].update(c_max=1e308),
+        [*PB, "parameters", "c_max"],
+        "less than or equal to 1000000000000",
+    ),
+    "diameter bound beyond a double": (  # was a 500 (OverflowError in the core)
+        lambda r: r["problem"]["parameters"].update(diameter_bound=10**400),
+        [*PB, "parameters", "diameter_bound"],
+        "less than or equal to 9007199254740991",
     ),
     "parameter out of range": (
         lambda r: r["problem"]["parameters"].update(rho_m=1.5),

@@ -29,6 +29,14 @@ __all__ = ["Parameters", "Problem", "to_core"]
 _DEFAULT = CoreParameters()
 
 
+#: Largest cost slope taken: with R at most MAX_LENGTH, sums of link costs stay finite.
+MAX_COST_SLOPE = 1e12
+
+#: Largest diameter bound taken (any bound above N - 1 reads as N - 1): exact in every JSON
+#: client (JavaScript included).
+MAX_DIAMETER_BOUND = 2**53 - 1
+
+
 class Parameters(StrictModel):
     """Thresholds of the decision (the paper's symbols in brackets); all optional."""
 
@@ -47,7 +55,10 @@ class Parameters(StrictModel):
         description="Fraction of R above which a link costs.",
     )
     c_max: float = Field(
-        default=_DEFAULT.c_max, gt=0.0, description="Cost slope of a stretched link."
+        default=_DEFAULT.c_max,
+        gt=0.0,
+        le=MAX_COST_SLOPE,
+        description="Cost slope of a stretched link.",
     )
     alpha: float = Field(
         default=_DEFAULT.alpha, gt=0.0, lt=1.0, description="Threshold of the risk score P>(alpha)."
@@ -61,6 +72,7 @@ class Parameters(StrictModel):
     diameter_bound: int = Field(
         default=_DEFAULT.diameter_bound,
         ge=1,
+        le=MAX_DIAMETER_BOUND,
         description="Largest admissible hop diameter after deletion [tau_D].",
     )
     cost_threshold: float = Field(
