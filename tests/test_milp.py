@@ -222,6 +222,24 @@ def test_milp_costs_no_more_than_greedy(n: int) -> None:
     assert d.bound is not None and d.bound <= d.cost_after_deletion + 1e-9
 
 
+@pytest.mark.parametrize("formulation", ["covering", "layered"])
+def test_optimal_under_a_loose_gap_is_optimal_within_it_and_says_how_far(
+    formulation: str,
+) -> None:
+    # OPTIMAL means optimal within mip_rel_gap (as in MathOpt); the gap must then be the
+    # proven one, and the bound a true lower bound on the optimum
+    par = Parameters(diameter_bound=8, cost_threshold=0.02)
+    problem, _ = random_problem(20, seed=2, diameter_slack=None, parameters=par)
+    exact = decide(problem, "milp", formulation="covering", time_limit=60.0)
+    assert exact.status is Status.OPTIMAL
+    loose = decide(problem, "milp", formulation=formulation, time_limit=60.0, mip_rel_gap=0.5)
+    check_invariants(problem, loose)
+    assert loose.status is Status.OPTIMAL and loose.gap is not None and loose.gap <= 0.5
+    assert loose.bound is not None and loose.objective is not None
+    assert loose.bound <= exact.objective * (1 + 1e-6) + 1e-9
+    assert loose.gap == pytest.approx((loose.objective - loose.bound) / loose.objective)
+
+
 def _graph_case(seed: int, n: int, extra: int) -> np.ndarray:
     rng = np.random.default_rng(seed)
     tree = [(int(rng.integers(0, v)), v) for v in range(1, n)]

@@ -130,7 +130,8 @@ class Decision(ResponseModel):
     budget_met: bool | None = Field(description="cost_after_deletion <= budget - margin.")
     method: str = Field(description="The method that decided (see GET /v1/methods).")
     status: Status = Field(
-        description="How the method ended: OPTIMAL (proven), FEASIBLE (meets every"
+        description="How the method ended: OPTIMAL (proven optimal within the method's"
+        " mip_rel_gap, default 1e-6; `gap` gives the proven distance), FEASIBLE (meets every"
         " constraint), INFEASIBLE, NO_SOLUTION_FOUND (nothing certified: nothing deleted),"
         " NUMERICAL_ERROR."
     )

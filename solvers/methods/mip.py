@@ -40,7 +40,11 @@ MIP_OPTIONS = {
         10.0, float, "Wall-clock limit in seconds over all solver rounds.", minimum=0.001
     ),
     "mip_rel_gap": OptionSpec(
-        1e-6, float, "Relative optimality gap at which HiGHS may stop.", minimum=0.0
+        1e-6,
+        float,
+        "Relative optimality gap at which the search stops; OPTIMAL then means optimal"
+        " within it (the decision's gap is the proven one).",
+        minimum=0.0,
     ),
 }
 
