@@ -118,6 +118,7 @@ def regions(payload: Mapping[str, Any]) -> dict[str, Any]:
     """
     try:
         table = {int(i): Report(pos, ts) for i, (pos, ts) in payload["reports"].items()}
+        inconsistent: list[int] = []
         found = estimate_regions(
             payload["central_node"],
             payload["central_position"],
@@ -130,7 +131,9 @@ def regions(payload: Mapping[str, Any]) -> dict[str, Any]:
             n_nodes=payload["n_nodes"],
             shrink_rounds=payload["shrink_rounds"],
             on_inconsistent=payload["on_inconsistent"],
+            inconsistent=inconsistent,
         )
     except TopoctlError as exc:
         return {"ok": False, "error": error_of(exc)}
-    return {"ok": True, "result": [region_to_dict(r) for r in found]}
+    regions = [region_to_dict(r) for r in found]
+    return {"ok": True, "result": {"regions": regions, "inconsistent": inconsistent}}

@@ -228,8 +228,8 @@ def _path_balls(
     parents: IntArray,
     depth: IntArray,
     raise_on_empty: bool,
-) -> tuple[FloatArray, FloatArray, IntArray]:
-    """Padded balls of every node's region, one BFS level at a time.
+) -> tuple[FloatArray, FloatArray, IntArray, NDArray[np.bool_]]:
+    """Padded balls of every node's region, one BFS level at a time, and who fell back.
 
     A node at depth k gets its parent's balls dilated by its hop radius plus its own
     Theorem 1 ball (k + 1 balls; unused slots repeat the own ball). Beyond
@@ -238,13 +238,15 @@ def _path_balls(
     non-emptiness cheaply: the parent's witness moved towards ``phat`` by at most ``r_hop``
     stays in every dilated ball, so only the new ball needs checking; the convex test of
     :func:`_exact_point` runs only when that fails. A node whose balls miss each other gets
-    its own ball alone, or ``InvalidProblemError`` when ``raise_on_empty``.
+    its own ball alone (flagged in the returned mask), or ``InvalidProblemError`` when
+    ``raise_on_empty``.
     """
     n_depth = max(int(depth.max()), 0)
     width = min(n_depth + 1, _MAX_PATH_BALLS)
     balls_c = np.repeat(phat[:, None], width, axis=1)
     balls_r = np.repeat(eps[:, None], width, axis=1)
     counts = np.ones(len(phat), dtype=np.int64)
+    fell_back = np.zeros(len(phat), dtype=bool)
     witness = phat.copy()
     for k in range(1, n_depth + 1):
         idx = np.flatnonzero(depth == k)
@@ -278,7 +280,8 @@ def _path_balls(
                     f"table[{i}]", "the report contradicts the path constraints (empty region)"
                 )
             balls_c[i], balls_r[i], counts[i], witness[i] = phat[i], eps[i], 1, phat[i]
-    return balls_c, balls_r, counts
+            fell_back[i] = True
+    return balls_c, balls_r, counts, fell_back
 
 
 # --- link shrinking --------------------------------------------------------------------------

@@ -168,6 +168,7 @@ def _tree_regions(
     kept_links: bool,
     on_inconsistent: OnInconsistent,
     prune: bool,
+    inconsistent: list[int] | None = None,
 ) -> list[Region]:
     ages = now - timestamps
     ages[central] = 0.0
@@ -179,9 +180,11 @@ def _tree_regions(
     first_r, hop_r = v * ages, v * hop_delays
     if kept_links:
         first_r, hop_r = np.minimum(first_r, big_r), np.minimum(hop_r, big_r)
-    balls_c, balls_r, counts = _path_balls(
+    balls_c, balls_r, counts, fell_back = _path_balls(
         phat, eps, first_r, hop_r, parents, depth, on_inconsistent == "raise"
     )
+    if inconsistent is not None:
+        inconsistent.extend(np.flatnonzero(fell_back).tolist())
     if prune:
         return _pruned_regions(balls_c, balls_r, counts)
     return [Region(balls_c[i, :k], balls_r[i, :k]) for i, k in enumerate(counts)]
@@ -340,6 +343,7 @@ def estimate_regions(
     n_nodes: int | None = None,
     shrink_rounds: int = 1,
     on_inconsistent: OnInconsistent = "fallback",
+    inconsistent: list[int] | None = None,
 ) -> list[Region]:
     """Position regions of every node ``0..n-1``, as the central node computes them.
 
@@ -360,6 +364,9 @@ def estimate_regions(
         One-hop communication delay, for all links or per link (unordered pairs).
     n_nodes : int, optional
         Number of nodes; by default one more than the largest index seen.
+    inconsistent : list, optional
+        When given, the indices of the nodes whose report contradicts the path constraints
+        (their region fell back to the Theorem 1 ball) are appended to it, in index order.
 
     Examples
     --------
@@ -415,6 +422,7 @@ def estimate_regions(
         True,
         on_inconsistent,
         True,
+        inconsistent,
     )
     if shrink:
         regions = shrink_regions(regions, link_arr, params.communication_radius, shrink_rounds)

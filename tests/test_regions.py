@@ -159,6 +159,33 @@ def test_one_hop_inconsistent_report() -> None:
         one_hop_region([0.0, 0.0], far, 2.0, PARAMS, on_inconsistent="raise")
 
 
+def test_estimate_regions_names_the_nodes_whose_report_contradicts_the_path() -> None:
+    # a chain 0-1-2-3 with reports 1 s old; node 2 reports itself 6 away from node 1, but a
+    # hop covers at most R = 1 plus the disturbance eps: its region would be empty, so it
+    # falls back (and node 3, 0.8 from it, is consistent with the fallback)
+    tab = ReportTable(0)
+    for node, x in ((1, 0.8), (2, 6.8), (3, 7.6)):
+        tab.record(node, [x, 0.0], 9.0)
+    links = [[0, 1], [1, 2], [2, 3]]
+    found: list[int] = []
+    regs = estimate_regions(0, [0.0, 0.0], tab, links, 10.0, PARAMS, 0.5, inconsistent=found)
+    assert found == [2]
+    eps = float(PARAMS.eps(1.0))
+    assert regs[2].n_balls == 1 and np.allclose(regs[2].centres[0], [6.8, 0.0])
+    assert regs[2].radii[0] == pytest.approx(eps)
+    with pytest.raises(InvalidProblemError, match=r"table\[2\]"):
+        estimate_regions(0, [0.0, 0.0], tab, links, 10.0, PARAMS, 0.5, on_inconsistent="raise")
+    # consistent reports: nothing listed, and the regions are those of a call without the list
+    tab = ReportTable(0)
+    for node, x in ((1, 0.8), (2, 1.6), (3, 2.4)):
+        tab.record(node, [x, 0.0], 9.0)
+    found = []
+    regs = estimate_regions(0, [0.0, 0.0], tab, links, 10.0, PARAMS, 0.5, inconsistent=found)
+    assert found == []
+    plain = estimate_regions(0, [0.0, 0.0], tab, links, 10.0, PARAMS, 0.5)
+    assert all(np.array_equal(a.radii, b.radii) for a, b in zip(regs, plain, strict=True))
+
+
 # --- pruning ----------------------------------------------------------------------------------
 
 

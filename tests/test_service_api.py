@@ -274,6 +274,20 @@ def test_regions_in_3d_with_per_link_delays_and_shrink(live_server: str) -> None
     assert r.json()["regions"] == [region_to_dict(x) for x in ref]
 
 
+def test_regions_list_the_nodes_whose_report_contradicts_the_path(live_server: str) -> None:
+    assert post(live_server, "/v1/regions", REGIONS_REQUEST).json()["inconsistent"] == []
+    request = copy.deepcopy(REGIONS_REQUEST)
+    # r2 claims to be 20 away from r1 one hop (R = 3) and 1 s ago: no such position exists
+    request["reports"]["r2"]["position"]["x"] = 22.0
+    r = post(live_server, "/v1/regions", request)
+    assert r.status_code == 200, r.text
+    assert r.json()["inconsistent"] == ["r2"]
+    assert r.json()["regions"][2]["kind"] == "ball"  # the Theorem 1 ball alone
+    r = post(live_server, "/v1/regions", {**request, "on_inconsistent": "raise"})
+    assert r.status_code == 422
+    assert r.json()["detail"][0]["loc"] == ["body", "reports", "r2"]
+
+
 def test_regions_name_a_report_from_the_future(live_server: str) -> None:
     request = copy.deepcopy(REGIONS_REQUEST)
     request["reports"]["r2"]["timestamp"] = 11.0

@@ -155,6 +155,7 @@ async def build_regions(body: RegionsRequest, settings: SettingsDep, pool: PoolD
     digest = input_hash(body.model_dump(mode="json"))
     return {
         "nodes": body.nodes,
-        "regions": out["result"],
+        "regions": out["result"]["regions"],
+        "inconsistent": [body.nodes[i] for i in out["result"]["inconsistent"]],
         "provenance": provenance(digest, None, "regions"),
     }

@@ -210,5 +210,6 @@ REGIONS_RESPONSE: dict[str, Any] = {
             ],
         },
     ],
+    "inconsistent": [],
     "provenance": {**PROVENANCE, "seed": None, "method": "regions"},
 }

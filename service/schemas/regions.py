@@ -85,4 +85,9 @@ class RegionsResponse(ResponseModel):
 
     nodes: list[NodeId]
     regions: list[Region]
+    inconsistent: list[NodeId] = Field(
+        description="Nodes whose report contradicts the path constraints (an empty region),"
+        " in the order of ``nodes``; with on_inconsistent 'fallback' their region is the"
+        " Theorem 1 ball alone. A sign of a faulty report, clock or estimator constant."
+    )
     provenance: Provenance

@@ -19,17 +19,27 @@ class RegionsResponse:
     """One region per node, in the order of ``nodes``.
 
     Attributes:
+        inconsistent (list[int | str]): Nodes whose report contradicts the path constraints (an empty region), in the
+            order of ``nodes``; with on_inconsistent 'fallback' their region is the Theorem 1 ball alone. A sign of a faulty
+            report, clock or estimator constant.
         nodes (list[int | str]):
         provenance (Provenance): What produced an answer, so that it can be reproduced.
         regions (list[BallIntersectionRegion | BallRegion]):
     """
 
+    inconsistent: list[int | str]
     nodes: list[int | str]
     provenance: Provenance
     regions: list[BallIntersectionRegion | BallRegion]
 
     def to_dict(self) -> dict[str, Any]:
         from ..models.ball_region import BallRegion
+
+        inconsistent = []
+        for inconsistent_item_data in self.inconsistent:
+            inconsistent_item: int | str
+            inconsistent_item = inconsistent_item_data
+            inconsistent.append(inconsistent_item)
 
         nodes = []
         for nodes_item_data in self.nodes:
@@ -53,6 +63,7 @@ class RegionsResponse:
 
         field_dict.update(
             {
+                "inconsistent": inconsistent,
                 "nodes": nodes,
                 "provenance": provenance,
                 "regions": regions,
@@ -68,6 +79,17 @@ class RegionsResponse:
         from ..models.provenance import Provenance
 
         d = dict(src_dict)
+        inconsistent = []
+        _inconsistent = d.pop("inconsistent")
+        for inconsistent_item_data in _inconsistent:
+
+            def _parse_inconsistent_item(data: object) -> int | str:
+                return cast(int | str, data)
+
+            inconsistent_item = _parse_inconsistent_item(inconsistent_item_data)
+
+            inconsistent.append(inconsistent_item)
+
         nodes = []
         _nodes = d.pop("nodes")
         for nodes_item_data in _nodes:
@@ -107,6 +129,7 @@ class RegionsResponse:
             regions.append(regions_item)
 
         regions_response = cls(
+            inconsistent=inconsistent,
             nodes=nodes,
             provenance=provenance,
             regions=regions,
