@@ -70,31 +70,23 @@ def test_request_and_response_schemas_carry_examples() -> None:
         assert schema.get("examples"), f"schema {name} has no example"
 
 
-def test_each_option_choice_set_is_one_component_with_the_registrys_values() -> None:
+def test_each_option_choice_set_is_one_shared_component() -> None:
     # a choice set written inline in both ScoringOptions and Options became two enum classes
-    # in the generated client (options_reading_type_0 and scoring_options_reading_type_0)
-    from solvers import COMMON_OPTIONS, METHODS
-
+    # in the generated client (options_reading_type_0 and scoring_options_reading_type_0);
+    # the choices themselves are pinned to the registry by tests/test_options_schema.py
     schemas = document()["components"]["schemas"]
-    # an option taken by several methods offers the union of their choices (in registry
-    # order); each method checks its own when a request is prepared
-    with_choices: dict[str, list[Any]] = {}
-    for options in [COMMON_OPTIONS, *(spec.options for spec in METHODS.values())]:
-        for name, option in options.items():
-            if option.choices is not None:
-                known = with_choices.setdefault(name, [])
-                known += [c for c in option.choices if c not in known]
-    assert with_choices, "the registry lists no option with choices"
-    for model in ("Options", "ScoringOptions"):
+
+    def refs(model: str) -> dict[str, str]:
+        out = {}
         for name, prop in schemas[model]["properties"].items():
-            refs = [a["$ref"] for a in prop.get("anyOf", []) if "$ref" in a]
-            if name not in with_choices:
-                assert not refs and "enum" not in prop, f"{model}.{name}"
-                continue
-            (ref,) = refs
-            component = schemas[ref.rsplit("/", 1)[1]]
-            assert component["enum"] == with_choices[name], f"{model}.{name}"
-    assert set(with_choices) <= set(schemas["Options"]["properties"])
+            assert "enum" not in prop and all("enum" not in a for a in prop.get("anyOf", []))
+            for ref in (a["$ref"] for a in prop.get("anyOf", []) if "$ref" in a):
+                out[name] = ref
+        return out
+
+    scoring, every = refs("ScoringOptions"), refs("Options")
+    assert scoring and scoring.items() <= every.items()
+    assert all("enum" in schemas[ref.rsplit("/", 1)[1]] for ref in every.values())
     models = ROOT / "client" / "topoctl_client" / "models"
     assert not sorted(p.name for p in models.glob("*options_*_type_0.py"))
 

@@ -7,6 +7,7 @@ with the same choices and lower limits, and none is required.
 
 from __future__ import annotations
 
+import enum
 import typing
 
 from service.schemas.options import HIDDEN_OPTIONS, Options
@@ -22,10 +23,15 @@ def _declared() -> dict[str, typing.Any]:
     return specs
 
 
-def _literal_values(annotation: typing.Any) -> set[typing.Any] | None:
+def _choice_values(annotation: typing.Any) -> set[typing.Any] | None:
+    """The values of the enum (or literal) in ``annotation`` (``X | None``), else None."""
     for arg in typing.get_args(annotation):
+        if typing.get_origin(arg) is typing.Annotated:
+            arg = typing.get_args(arg)[0]
         if typing.get_origin(arg) is typing.Literal:
             return set(typing.get_args(arg))
+        if isinstance(arg, type) and issubclass(arg, enum.Enum):
+            return {member.value for member in arg}
     return None
 
 
@@ -36,9 +42,9 @@ def test_every_registered_option_is_a_field_with_its_choices() -> None:
         assert name in fields, f"option {name!r} of the registry is missing from Options"
         assert not fields[name].is_required()
         choices = {c for spec in specs if spec.choices for c in spec.choices}
-        literal = _literal_values(fields[name].annotation)
+        given = _choice_values(fields[name].annotation)
         if choices:
-            assert literal == choices, f"{name}: schema {literal} vs registry {choices}"
+            assert given == choices, f"{name}: schema {given} vs registry {choices}"
         minimum = max((s.minimum for s in specs if s.minimum is not None), default=None)
         if minimum is not None:
             bounds = [b.get("minimum", b.get("exclusiveMinimum")) for b in schema[name]["anyOf"]]

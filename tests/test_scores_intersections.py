@@ -235,12 +235,17 @@ def test_sampling_is_deterministic_and_handles_points() -> None:
 
 
 def test_hopeless_rejection_raises() -> None:
-    # Three balls meeting only in a sliver around the triangle's circumcentre.
+    # Three balls around the triangle's circumcentre. At 1 - 1e-11 of the circumradius they
+    # meet only within the validation tolerance (no point of the region exists in floating
+    # point); at 1 + 1e-15 the needle they bound is thinner than rounding. Every proposal
+    # (box or lens) then accepts too little. (At 1 + 1e-7 the box samples the needle.)
     s = 1.0
     circum = s / np.sqrt(3)
-    thin = balls([[0, 0, 0], [s, 0, 0], [s / 2, s * np.sqrt(3) / 2, 0]], [circum * (1 + 1e-7)] * 3)
-    with pytest.raises(InvalidProblemError, match="rejection"):
-        sample_regions(pack_regions([thin]), 64)
+    for factor in (1 - 1e-11, 1 + 1e-15):
+        thin = balls([[0, 0, 0], [s, 0, 0], [s / 2, s * np.sqrt(3) / 2, 0]], [circum * factor] * 3)
+        thin.validate()
+        with pytest.raises(InvalidProblemError, match="too thin to sample"):
+            sample_regions(pack_regions([thin]), 64)
 
 
 # --------------------------------------------------------------------------------------------

@@ -8,10 +8,13 @@ point), then sampled by kind:
 * lens (two balls): the axial coordinate inverts the volume marginal (two spherical caps,
   a cubic with a trigonometric root in 3-D; two circular segments, a Kepler-type equation
   solved by Newton in 2-D), then a uniform point of the cross-section (disk or chord);
-* three or more balls: rejection from the smallest lens of two of its balls. Slot ``k`` first
-  tries the ``k``-th quasi-random point, rejected slots are refilled by i.i.d. pseudo-random
-  proposals until every slot is accepted. The result is exactly uniform (a marginally uniform
-  first try followed by independent tries), the count is exact and nothing is self-normalised.
+* three or more balls: rejection from the smaller (in volume) of two proposals containing the
+  region: the smallest lens of two of its balls, or an oriented box whose extents are certified
+  upper bounds of the region's support function (:mod:`.proposals`); the choice depends on the
+  geometry only. Slot ``k`` first tries the ``k``-th quasi-random point mapped into the
+  proposal, rejected slots are refilled by i.i.d. pseudo-random proposals until every slot is
+  accepted. The result is exactly uniform (a marginally uniform first try followed by
+  independent tries), the count is exact and nothing is self-normalised.
 
 Quasi-random mode uses one Sobol sequence with ``dim`` coordinates per region, randomised by a
 linear matrix scramble and a digital shift (each point is then uniform, see :mod:`.sobol`), so
@@ -37,6 +40,7 @@ from .planning import (
     _lens_size,
     plan_regions,
 )
+from .proposals import box_proposals
 from .sobol import region_uniforms
 
 __all__ = ["sample_regions"]
@@ -103,16 +107,32 @@ def _cap_height(r: float, size: float, dim: int) -> float:
 
 
 @_jit
-def _map_lenses(frame: FloatArray, prm: FloatArray, owner: IntArray, u: FloatArray) -> FloatArray:
-    """Map uniforms u (N, dim) onto the lenses ``owner`` (frame (L, 4, dim), prm (L, 6)).
+def _map_proposals(
+    frame: FloatArray,
+    prm: FloatArray,
+    box: FloatArray,
+    use_box: NDArray[np.bool_],
+    owner: IntArray,
+    u: FloatArray,
+) -> FloatArray:
+    """Map uniforms u (N, dim) onto the proposals of regions ``owner``: lens or box.
 
-    frame rows: centre a, unit axis a -> b, two unit vectors across (only the first in 2-D);
-    prm: radius a, radius b, centre distance, lens size, size of the cap of ball b, all in
-    units of the length scale prm[:, 5] (so that tiny lenses do not underflow).
+    Lenses (frame (L, 4, dim), prm (L, 6)): frame rows are centre a, unit axis a -> b, two unit
+    vectors across (only the first in 2-D); prm holds radius a, radius b, centre distance, lens
+    size, size of the cap of ball b, all in units of the length scale prm[:, 5] (so that tiny
+    lenses do not underflow). Boxes (L, dim + 1, dim), used where ``use_box``: a corner, then
+    the edge vectors (orthogonal), so that the map is affine and volume-preserving.
     """
     n, dim = u.shape
     out = np.empty((n, dim))
     for k in range(n):
+        if use_box[owner[k]]:
+            b = box[owner[k]]
+            for t in range(dim):
+                out[k, t] = b[0, t]
+                for j in range(dim):
+                    out[k, t] += u[k, j] * b[1 + j, t]
+            continue
         f, p = frame[owner[k]], prm[owner[k]]
         ra, rb, d, size, size_b, scale = p[0], p[1], p[2], p[3], p[4], p[5]
         v = u[k, 0] * size
@@ -183,6 +203,29 @@ def _lens_frames(
     return frame, prm
 
 
+class _Proposals:
+    """Per region the smaller of its proposal lens and its oriented box.
+
+    Both contain the region, so their acceptance rates share the numerator vol(region) and the
+    smaller proposal accepts more; the choice depends on the geometry only, never on draws.
+    """
+
+    def __init__(self, cen: FloatArray, rad: FloatArray, nb: IntArray, ia: IntArray, ib: IntArray):
+        lr = np.arange(len(cen))
+        self.frame, self.prm = _lens_frames(cen[lr, ia], rad[lr, ia], cen[lr, ib], rad[lr, ib])
+        box = box_proposals(cen, rad, nb)
+        lens_volume = self.prm[:, 3] * self.prm[:, 5] ** cen.shape[2]
+        self.use_box = box.volume < lens_volume
+        corner = box.origin + np.einsum("nj,njd->nd", box.lo, box.frame)
+        edges = (box.hi - box.lo)[:, :, None] * box.frame
+        self.box = np.where(
+            self.use_box[:, None, None], np.concatenate([corner[:, None], edges], 1), 0.0
+        )
+
+    def map(self, owner: IntArray, u: FloatArray) -> FloatArray:
+        return _map_proposals(self.frame, self.prm, self.box, self.use_box, owner, u)
+
+
 def _reject_fill(
     regions: PackedRegions,
     rows: IntArray,
@@ -190,7 +233,7 @@ def _reject_fill(
     first: FloatArray,
     rng: np.random.Generator,
 ) -> FloatArray:
-    """Exact-count rejection sampling of regions ``rows`` from their proposal lenses.
+    """Exact-count rejection sampling of regions ``rows`` from their proposals (lens or box).
 
     Slot k first tries ``first[:, k]``; every rejected slot then takes the first accepted of
     fresh i.i.d. proposals (batches sized by the region's observed acceptance rate).
@@ -200,10 +243,9 @@ def _reject_fill(
     cen = np.ascontiguousarray(regions.centres[rows])
     rad = np.ascontiguousarray(regions.radii[rows])
     nb = np.ascontiguousarray(regions.n_balls[rows], dtype=np.int64)
-    ia, ib = plan.ball_a[rows], plan.ball_b[rows]
-    frame, prm = _lens_frames(cen[lr, ia], rad[lr, ia], cen[lr, ib], rad[lr, ib])
+    proposals = _Proposals(cen, rad, nb, plan.ball_a[rows], plan.ball_b[rows])
     owner = np.repeat(lr, n_samples)
-    pts = _map_lenses(frame, prm, owner, first.reshape(-1, dim))
+    pts = proposals.map(owner, first.reshape(-1, dim))
     ok = _inside_all(cen, rad, nb, owner, pts)
     accepted = np.bincount(owner[ok], minlength=n_rows)
     tries = np.full(n_rows, n_samples, dtype=np.int64)
@@ -226,7 +268,7 @@ def _reject_fill(
             batch = np.maximum(1, batch * 4_000_000 // batch.sum())
         slot = np.repeat(todo, batch)
         cand_reg = owner[slot]
-        cand = _map_lenses(frame, prm, cand_reg, rng.random((len(slot), dim)))
+        cand = proposals.map(cand_reg, rng.random((len(slot), dim)))
         good = _inside_all(cen, rad, nb, cand_reg, cand)
         filled, first_hit = np.unique(slot[good], return_index=True)
         pts[filled] = cand[good][first_hit]
@@ -283,9 +325,9 @@ def sample_regions(
         rb = regions.radii[rows[sel], plan.ball_b[sel]]
         frame, prm = _lens_frames(ca[sel], ra[sel], cb, rb)
         owner = np.repeat(np.arange(int(sel.sum())), n_samples)
-        out[sel] = _map_lenses(frame, prm, owner, u[sel].reshape(-1, dim)).reshape(
-            -1, n_samples, dim
-        )
+        no_box, boxes = np.zeros(len(frame), dtype=np.bool_), np.zeros((len(frame), dim + 1, dim))
+        pts = _map_proposals(frame, prm, boxes, no_box, owner, u[sel].reshape(-1, dim))
+        out[sel] = pts.reshape(-1, n_samples, dim)
     sel = plan.kind == KIND_REJECT
     if sel.any():
         out[sel] = _reject_fill(regions, rows[sel], plan, u[sel], rng_rej)
