@@ -99,7 +99,8 @@ async def create_decision(
     A client that disconnects abandons its solve (its worker is replaced, or it leaves the
     line).
     """
-    prepared = prepare_decision(body, settings)
+    # the core's validation and the input hash take 70-140 ms at 1000 nodes: off the loop
+    prepared = await asyncio.to_thread(prepare_decision, body, settings)
     answer = await unless_disconnected(request, _decide(prepared, pool, ("body",)))
     return Response(status_code=_CLIENT_GONE) if answer is None else answer
 
@@ -118,7 +119,7 @@ async def _batch_item(
         answer.update(status_code=422, detail=pydantic_errors(item.errors, loc))
         return answer
     try:
-        prepared = prepare_decision(item, settings, loc)
+        prepared = await asyncio.to_thread(prepare_decision, item, settings, loc)
         async with gate:
             answer["decision"] = await _decide(prepared, pool, loc, arrival)
     except EdgeError as exc:
@@ -181,7 +182,7 @@ async def evaluate_decision(body: EvaluateRequest, settings: SettingsDep, pool: 
 
     E_d must be base links and E_f candidate links, each given once (either orientation).
     """
-    prepared = prepare_evaluation(body, settings)
+    prepared = await asyncio.to_thread(prepare_evaluation, body, settings)
     out = await run_or_504(
         pool,
         "evaluation",

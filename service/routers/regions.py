@@ -7,6 +7,7 @@ request alone is checked here, before queueing, with the field named.
 
 from __future__ import annotations
 
+import asyncio
 from typing import Any
 
 from fastapi import APIRouter
@@ -142,7 +143,7 @@ async def build_regions(body: RegionsRequest, settings: SettingsDep, pool: PoolD
     error bound of the estimator give an intersection of balls that contains the node's
     position now, under the estimator's premises (see :mod:`solvers.regions`).
     """
-    payload = regions_payload(body, settings)
+    payload = await asyncio.to_thread(regions_payload, body, settings)
     out = await run_or_504(pool, "estimator", settings.default_deadline, tasks.regions, payload)
     if not out["ok"]:
         error = out["error"]
