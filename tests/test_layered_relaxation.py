@@ -19,6 +19,7 @@ from solvers.graph import hop_distances
 from solvers.methods.layered import build_layered, source_sizes
 from solvers.methods.layered_solve import initial_sources, repair_keep, solve_layered
 from solvers.methods.mip import fixed_links
+from solvers.methods.mst import spanning_tree_mask
 from solvers.methods.relaxation import lagrangian_bound
 from solvers.scores import link_scores
 
@@ -377,3 +378,103 @@ def test_relaxation_does_not_start_an_lp_it_cannot_finish_in_time() -> None:
     assert d.diameter_after_deletion <= problem.parameters.diameter_bound
     assert d.bound is not None and d.objective is not None and d.bound <= d.objective
     assert wall < 3.0  # it used to take 4-5 s: set-up and initial point ran past the limit
+
+
+def reference_repair(
+    n: int,
+    links: NDArray[np.int64],
+    cost: NDArray[np.float64],
+    keep: NDArray[np.bool_],
+    fixed: NDArray[np.bool_],
+    tau: int,
+    max_pairs: int = 256,
+) -> NDArray[np.bool_] | None:
+    """The add-back rule of repair_keep with a fresh BFS (networkx) after every addition."""
+    keep = keep | fixed
+    eps = 1e-6 + 1e-3 * float(np.mean(cost))
+    while True:
+        lengths = dict(nx.all_pairs_shortest_path_length(nx_graph(n, links[keep])))
+        dist = np.full((n, n), n, dtype=np.int64)
+        for i, row in lengths.items():
+            for j, d in row.items():
+                dist[i, j] = min(d, n)
+        pi, pj = np.nonzero(np.triu(dist > tau, 1))
+        if pi.size == 0:
+            return keep
+        cand = np.flatnonzero(~keep)
+        if pi.size > max_pairs:
+            pick = np.linspace(0, pi.size - 1, max_pairs).astype(np.int64)
+            pi, pj = pi[pick], pj[pick]
+        a, b = links[cand, 0], links[cand, 1]
+        via = np.minimum(dist[pi][:, a] + dist[pj][:, b], dist[pi][:, b] + dist[pj][:, a]) + 1
+        gain = np.maximum(dist[pi, pj][:, None] - via, 0).sum(axis=0)
+        if gain.max() <= 0:
+            return None  # the all-links restore, not reached by the masks below
+        keep[cand[int(np.argmax(gain / (cost[cand] + eps)))]] = True
+
+
+def test_repair_keep_adds_back_as_with_a_fresh_bfs_each_time() -> None:
+    # the incremental distance update must pick the same links as recomputing every time
+    rng = np.random.default_rng(8)
+    for _ in range(12):
+        n = int(rng.integers(8, 40))
+        links = random_graph(n, int(rng.integers(n // 2, 2 * n)), rng)
+        tau = nx.diameter(nx_graph(n, links)) + int(rng.integers(0, 2))
+        cost = rng.random(len(links))
+        fixed = fixed_links(n, links, cost, keep_zero_cost=True)
+        # a spanning tree plus random links: connected, so some link shortens every pair
+        start = spanning_tree_mask(n, links, cost) | (rng.random(len(links)) < 0.2)
+        want = reference_repair(n, links, cost, start.copy(), fixed, tau, max_pairs=16)
+        assert want is not None
+        # repair_keep adds back, then prunes; started from the reference's added-back graph
+        # (which meets the bound) it only prunes: equal answers mean equal additions
+        got = repair_keep(n, links, cost, start.copy(), fixed, tau, max_pairs=16)
+        again = repair_keep(n, links, cost, want, fixed, tau, max_pairs=16)
+        assert got is not None and again is not None and np.array_equal(got, again)
+
+
+def test_repair_keep_stops_at_its_deadline() -> None:
+    rng = np.random.default_rng(5)
+    n = 30
+    links = random_graph(n, 40, rng)
+    tau = nx.diameter(nx_graph(n, links))
+    cost = rng.random(len(links))
+    fixed = fixed_links(n, links, cost, keep_zero_cost=True)
+    past = time.perf_counter() - 1.0
+    # an unfinished repair is abandoned ...
+    assert repair_keep(n, links, cost, fixed.copy(), fixed, tau, deadline=past) is None
+    # ... and a graph that already meets the bound is returned unpruned (it is certified)
+    everything = np.ones(len(links), dtype=bool)
+    assert repair_keep(n, links, cost, everything, fixed, tau, deadline=past).all()
+    # a deadline that is not reached changes nothing
+    later = time.perf_counter() + 600.0
+    for start in (fixed.copy(), everything):
+        with_deadline = repair_keep(n, links, cost, start.copy(), fixed, tau, deadline=later)
+        assert np.array_equal(with_deadline, repair_keep(n, links, cost, start.copy(), fixed, tau))
+
+
+@pytest.mark.parametrize(("n", "time_limit"), [(600, 1.0), (300, 2.5)])
+def test_relaxation_on_a_large_team_answers_within_its_time_limit(
+    n: int, time_limit: float
+) -> None:
+    # N = 500 with a 2 s limit used to take 6-10 s (the repairs of the rounded LP answers
+    # and of the spanning tree ignored the clock, each re-running all-pairs BFS per added
+    # link); now every phase looks at the clock, and the answer is still certified
+    problem, _ = random_problem(n, seed=2)
+    costs = base_costs(problem)
+    t = time.perf_counter()
+    d = decide(problem, "relaxation", time_limit=time_limit)
+    wall = time.perf_counter() - t
+    assert d.status in (Status.FEASIBLE, Status.OPTIMAL), d.message
+    if n == 600:  # Clarabel needs several seconds on this LP: the limit must stop it
+        assert d.limit is Limit.TIME, d.message
+    g = check_decision(problem, d)
+    kept_cost = sum(
+        costs[k]
+        for k, e in enumerate(problem.indexed().links.tolist())
+        if g.has_edge(*(problem.nodes[i] for i in e))
+    )
+    assert d.budget_met and kept_cost <= problem.parameters.budget
+    assert d.objective == pytest.approx(kept_cost, rel=1e-9)
+    assert d.bound is not None and d.bound <= d.objective + 1e-9
+    assert wall < time_limit + 10.0  # very generous: the point is seconds, not tens of them

@@ -281,14 +281,26 @@ def source_sizes(
     [13]
     """
     tau = int(diameter_bound)
-    d = np.asarray(dist, dtype=np.int64)
-    is_src = d == 0
-    n_y = np.where(is_src, 0, np.maximum(tau - d, 0)).sum(axis=1)
+    # a distance beyond tau gives no variable either way, so clipping to tau + 1 changes no
+    # count and lets the (sources x arcs) arrays be int16: less memory traffic at large N
+    small = np.int16 if tau + 2 <= np.iinfo(np.int16).max else np.int32
+    d = np.minimum(np.asarray(dist), tau + 1).astype(small)
     tails = np.concatenate([links[:, 0], links[:, 1]])
     heads = np.concatenate([links[:, 1], links[:, 0]])
-    k_min = np.maximum(d[:, tails] + 1, d[:, heads])
-    layers = np.maximum(tau - k_min + 1, 0)
-    if strict:
-        layers = np.where(is_src[:, tails], np.minimum(layers, 1), layers)
-    n_f = np.where(is_src[:, heads], 0, layers).sum(axis=1)
-    return np.asarray(n_y + n_f, dtype=np.int64)
+    out = np.zeros(d.shape[0], dtype=np.int64)
+    step = max(1, _SIZE_CELLS // max(tails.size, 1))  # rows per block, a few MB at most
+    for lo in range(0, d.shape[0], step):
+        block = d[lo : lo + step]
+        is_src = block == 0
+        n_y = np.where(is_src, 0, np.maximum(tau - block, 0)).sum(axis=1, dtype=np.int64)
+        k_min = np.maximum(block[:, tails] + 1, block[:, heads])
+        layers = np.maximum(tau + 1 - k_min, 0).astype(small)
+        if strict:
+            layers = np.where(is_src[:, tails], np.minimum(layers, 1), layers)
+        n_f = np.where(is_src[:, heads], 0, layers).sum(axis=1, dtype=np.int64)
+        out[lo : lo + step] = n_y + n_f
+    return out
+
+
+# cells of a (sources x arcs) block in source_sizes
+_SIZE_CELLS = 1 << 20

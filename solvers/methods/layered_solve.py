@@ -28,7 +28,7 @@ from .base import base_graph_too_wide
 from .layered import build_layered
 from .mip import FormulationResult, certify, solve_highs
 
-__all__ = ["initial_sources", "repair_keep", "solve_layered"]
+__all__ = ["fit_sources", "initial_sources", "repair_keep", "solve_layered", "violated_nodes"]
 
 
 def initial_sources(n: int, dist: NDArray[np.integer]) -> NDArray[np.int64]:
@@ -57,6 +57,7 @@ def repair_keep(
     diameter_bound: int,
     max_pairs: int = 256,
     priority: NDArray[np.float64] | None = None,
+    deadline: float | None = None,
 ) -> NDArray[np.bool_] | None:
     """Turn a keep-mask into a feasible one: add links back, then delete greedily.
 
@@ -67,6 +68,10 @@ def repair_keep(
     deleted in descending ``priority`` (default: the cost) while connectivity and the
     diameter bound hold (Part A of Algorithm 1 on the repaired graph). Returns None when
     the base graph itself violates the bound.
+
+    ``deadline`` (a :func:`time.perf_counter` value) is checked between additions and
+    between blocks of deletions: past it, an unfinished repair returns None and an
+    unfinished pruning returns the graph as pruned so far (it meets the bound).
 
     Examples
     --------
@@ -79,33 +84,64 @@ def repair_keep(
     tau = int(diameter_bound)
     keep = keep | fixed
     eps = 1e-6 + 1e-3 * float(np.mean(cost)) if cost.size else 1.0
-    while True:
-        dist = np.minimum(hop_distances(n, links[keep]).astype(np.int64), n)
-        pi, pj = np.nonzero(np.triu(dist > tau, 1))
-        if pi.size == 0:
-            break
+    # capped distances stay <= n and their pairwise sums <= 2n + 1: int16 when that fits
+    # halves the memory traffic of the gain arrays; the values are the same exact integers
+    small = np.int16 if 2 * n + 2 <= np.iinfo(np.int16).max else np.int32
+    dist, pi, pj = _capped_distances(n, links[keep], tau, small)
+    while pi.size:
+        if deadline is not None and time.perf_counter() > deadline:
+            return None
         cand = np.flatnonzero(~keep)
         if cand.size == 0:
             return None
-        if pi.size > max_pairs:
-            pick = np.linspace(0, pi.size - 1, max_pairs).astype(np.int64)
-            pi, pj = pi[pick], pj[pick]
+        si, sj = pi, pj
+        if si.size > max_pairs:
+            pick = np.linspace(0, si.size - 1, max_pairs).astype(np.int64)
+            si, sj = si[pick], sj[pick]
         a, b = links[cand, 0], links[cand, 1]
-        di, dj = dist[pi], dist[pj]
+        di, dj = dist[si], dist[sj]
         via = np.minimum(di[:, a] + dj[:, b], di[:, b] + dj[:, a]) + 1
-        gain = np.maximum(dist[pi, pj][:, None] - via, 0).sum(axis=0)
+        gain = np.maximum(dist[si, sj][:, None] - via, 0).sum(axis=0, dtype=np.int64)
         if gain.max() > 0:
-            keep[cand[int(np.argmax(gain / (cost[cand] + eps)))]] = True
+            e = int(cand[int(np.argmax(gain / (cost[cand] + eps)))])
+            keep[e] = True
+            # adding a link only shortens paths: exact update through its two ends, and
+            # the violating pairs (still in row-major order) are a subset of the old ones
+            u, v = links[e]
+            through = np.minimum(dist[:, u, None] + dist[v], dist[:, v, None] + dist[u]) + 1
+            np.minimum(dist, through, out=dist)
+            still = dist[pi, pj] > tau
+            pi, pj = pi[still], pj[still]
             continue
         # no single link shortens a sampled pair (rare): restore them all, then prune
         keep[:] = True
+        dist, pi, pj = _capped_distances(n, links, tau, small)
     de = DecrementalEccentricity(n, links[keep])
     order = np.flatnonzero(keep & ~fixed)
     weight = cost if priority is None else priority
     order = order[np.argsort(-weight[order], kind="stable")]
-    if order.size:
-        keep[order[de.try_delete_many(links[order], tau)]] = False
+    # deleting in blocks makes the same decisions as one pass (each test sees the graph
+    # left by the ones before) and lets the deadline be checked in between
+    for start in range(0, order.size, _PRUNE_BLOCK):
+        if deadline is not None and time.perf_counter() > deadline:
+            break
+        block = order[start : start + _PRUNE_BLOCK]
+        keep[block[de.try_delete_many(links[block], tau)]] = False
     return keep
+
+
+# links tested per compiled pruning call between two looks at the clock (about 10 ms of
+# work at N = 1000)
+_PRUNE_BLOCK = 128
+
+
+def _capped_distances(
+    n: int, kept: NDArray[np.int64], tau: int, dtype: type[np.signedinteger[Any]]
+) -> tuple[NDArray[np.signedinteger[Any]], NDArray[np.intp], NDArray[np.intp]]:
+    """Hop distances capped at ``n`` and the pairs ``i < j`` beyond ``tau``, row-major."""
+    dist = np.minimum(hop_distances(n, kept), n).astype(dtype)
+    pi, pj = np.nonzero(np.triu(dist > tau, 1))
+    return dist, pi, pj
 
 
 @dataclass
@@ -321,3 +357,37 @@ def _bfs_tree(n: int, links: NDArray[np.int64], root: int) -> NDArray[np.bool_]:
     child = np.flatnonzero(pred >= 0)
     tree_pairs = {(int(min(v, pred[v])), int(max(v, pred[v]))) for v in child}
     return np.array([(int(min(a, b)), int(max(a, b))) in tree_pairs for a, b in links])
+
+
+def violated_nodes(n: int, kept: NDArray[np.int64], tau: int) -> NDArray[np.int64]:
+    """Nodes with eccentricity above ``tau`` in ``kept``, the most far-off pairs first.
+
+    >>> violated_nodes(4, np.array([[0, 1], [1, 2], [2, 3]]), 2).tolist()
+    [0, 3]
+    """
+    far = (hop_distances(n, kept) > tau).sum(axis=1)
+    order = np.argsort(-far, kind="stable")
+    return order[far[order] > 0]
+
+
+def fit_sources(
+    candidates: NDArray[np.int64],
+    sources: NDArray[np.int64],
+    sizes: NDArray[np.int64],
+    cap: int,
+) -> NDArray[np.int64]:
+    """``sources`` plus the candidates, in order, that keep the LP within ``cap``.
+
+    The first candidate is always taken when ``sources`` is empty, so no round is empty.
+
+    >>> fit_sources(np.array([2, 0, 1]), np.zeros(0, np.int64), np.array([5, 4, 9]), 14).tolist()
+    [0, 2]
+    """
+    chosen = set(sources.tolist())
+    total = int(sizes[sources].sum()) if sources.size else 0
+    for v in candidates.tolist():
+        if v in chosen or (chosen and total + int(sizes[v]) > cap):
+            continue
+        chosen.add(v)
+        total += int(sizes[v])
+    return np.array(sorted(chosen), dtype=np.int64)

@@ -39,7 +39,7 @@ from ..graph import hop_distances
 from .base import DecisionContext, MethodResult, OptionSpec, base_graph_too_wide
 from .greedy import confident_additions
 from .layered import LayeredModel, build_layered, source_sizes
-from .layered_solve import initial_sources, repair_keep
+from .layered_solve import fit_sources, initial_sources, repair_keep, violated_nodes
 from .mip import certify, fixed_links, optimal_spanning_tree
 from .mst import spanning_tree_mask
 
@@ -87,9 +87,10 @@ RELAXATION_OPTIONS = {
     "time_limit": OptionSpec(
         10.0,
         float,
-        "Wall-clock limit in seconds over all LP rounds. Clarabel checks it between its "
-        "iterations; an LP round whose set-up and first iteration would not fit in the time "
-        "left (estimated from its compile time) is not started. Compiling is not interrupted.",
+        "Wall-clock limit in seconds of the method (scoring excluded). Clarabel checks it "
+        "between its iterations; an LP round whose set-up and first iterations would not fit "
+        "in the time left (estimated from its compile time and size) is not started; "
+        "rounding and repair look at the clock between steps.",
         minimum=0.001,
     ),
 }
@@ -171,6 +172,7 @@ def relaxation(ctx: DecisionContext) -> MethodResult:
     tau = int(pb.parameters.diameter_bound)
     limit = pb.parameters.budget - pb.parameters.budget_margin
     t0 = time.perf_counter()
+    deadline = t0 + float(opts["time_limit"])
     added = confident_additions(ctx)
     base_dist = hop_distances(n, links)
     before = int(base_dist.max()) if n else 0
@@ -199,9 +201,20 @@ def relaxation(ctx: DecisionContext) -> MethodResult:
             extra={"lp_bound": None, "mst_bound": mst_bound, "sources": [], "rounds": 0},
         )
     scale = float(pb.parameters.max_link_cost)
+    # the spanning tree, repaired, competes with the rounded LP answers; repaired first so
+    # that a limit which stops the LP leaves it in hand, offered last so that ties still
+    # go to the LP answers
+    tree_keep = repair_keep(n, links, cost, tree, fixed, tau, deadline=deadline)
     run = _lp_rounds(n, links, cost, tau, fixed, limit, base_dist, opts, t0, mst_bound, scale)
-    # the spanning tree, repaired, competes with the rounded LP answers
-    run.offer(repair_keep(n, links, cost, tree, fixed, tau), cost)
+    run.offer(tree_keep, cost)
+    if run.keep is None:
+        # the clock stopped every repair: the cheap path, greedy deletions from the base
+        # graph (it meets the bound), pruned for at most a short grace past the deadline
+        grace = max(deadline, time.perf_counter()) + _GRACE
+        all_links = np.ones(len(links), dtype=bool)
+        run.offer(repair_keep(n, links, cost, all_links, fixed, tau, deadline=grace), cost)
+        run.limit = Limit.TIME
+        run.note += "; time limit reached while repairing: greedy deletions from the base graph"
     bound = max(run.bound, mst_bound)
     # a valid lower bound above the budget proves that no graph fits (an infeasible LP
     # stopped early shows itself this way: its duals grow without end)
@@ -276,13 +289,15 @@ def _lp_rounds(
     if mode == "all":
         sources = np.arange(n)
     else:
-        sources = _fit(initial_sources(n, base_dist), np.zeros(0, np.int64), sizes, size_cap)
+        sources = fit_sources(initial_sources(n, base_dist), np.zeros(0, np.int64), sizes, size_cap)
     tol = opts["lp_tolerance"]
     tol = float(tol) if tol is not None else (1e-6 if mode == "all" else 1e-3)
+    time_limit = float(opts["time_limit"])
+    deadline = t0 + time_limit
     run = _LPRun(mode)
     while True:
         run.sources = sources.tolist()
-        remaining = float(opts["time_limit"]) - (time.perf_counter() - t0)
+        remaining = time_limit - (time.perf_counter() - t0)
         if remaining <= 0.0:
             run.limit = Limit.TIME
             return run
@@ -316,17 +331,21 @@ def _lp_rounds(
         t_solve = time.perf_counter()
         run.build_seconds += t_solve - t_build
         remaining -= t_solve - t_build
-        # Clarabel checks its time limit only between iterations (see _SETUP_PER_COMPILE)
-        needed = _SETUP_PER_COMPILE * (t_solve - t_compile)
-        if remaining < needed:
+        # Clarabel checks its time limit only between iterations (see _SETUP_PER_COMPILE):
+        # it gets the time left less about one iteration and a reserve for the repairs
+        block = int(data["A"].nnz) / max(len(sources), 1)
+        needed = _setup_per_compile(block) * (t_solve - t_compile)
+        clarabel_limit = remaining - needed * _ITERATION_SHARE - _REPAIR_RESERVE * time_limit
+        if clarabel_limit < needed:
             run.limit = Limit.TIME
             run.note = (
                 f"; an LP of {model.problem.size_metrics.num_scalar_variables} variables"
                 f" was not started ({max(remaining, 0.0):.3g} s left, about"
-                f" {needed:.3g} s needed for Clarabel's set-up and first iteration)"
+                f" {remaining - clarabel_limit + needed:.3g} s needed for Clarabel's set-up,"
+                " first iterations and the repairs)"
             )
             return run
-        settings["time_limit"] = remaining
+        settings["time_limit"] = clarabel_limit
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", UserWarning)
@@ -347,54 +366,48 @@ def _lp_rounds(
         if model.problem.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
             run.limit = Limit.OTHER
             if model.problem.status == cp.USER_LIMIT:  # CVXPY's word for time or iterations
-                out_of_time = time.perf_counter() - t_solve >= remaining * 0.99
+                out_of_time = time.perf_counter() - t_solve >= clarabel_limit * 0.99
                 run.limit = Limit.TIME if out_of_time else Limit.ITERATION
         if model.x.value is None:
             return run
         x_lp = np.asarray(model.x.value, dtype=np.float64)
         for threshold in _THRESHOLDS:
-            run.offer(repair_keep(n, links, cost, (x_lp >= threshold) | fixed, fixed, tau), cost)
+            rounded = (x_lp >= threshold) | fixed
+            run.offer(repair_keep(n, links, cost, rounded, fixed, tau, deadline=deadline), cost)
         proven = run.value - max(run.bound, floor) <= 1e-9 * abs(run.value)
         if mode == "all" or run.limit is not Limit.NONE or proven:
             return run
-        grown = _fit(_violated(n, links[(x_lp >= 0.5) | fixed], tau), sources, sizes, size_cap)
+        grown = fit_sources(
+            violated_nodes(n, links[(x_lp >= 0.5) | fixed], tau), sources, sizes, size_cap
+        )
         if grown.size == sources.size:
             return run
         sources = grown
 
 
 # Clarabel's set-up, initial point and first iteration, in units of the CVXPY compile time
-# of the same LP: measured 6-8 (all-sources layered LPs at N = 30-100, 35k-300k variables,
-# faer, one thread; e.g. N = 100: compile 0.65 s, set-up 2.2 s, initial point 1.9 s). None
-# of it can be interrupted, so a round with less time left than this is not started.
+# of the same LP: 6-8 for all-sources LPs at N = 30-100 (e.g. N = 100: compile 0.65 s,
+# set-up 2.2 s, initial point 1.9 s), but the factorisation outgrows the compile as one
+# source's block (the blocks meet only in x) gets larger: 9.4, 15, 25 for one source at
+# N = 200, 500, 1000 (68k, 226k, 415k nonzeros), about 0.04 sqrt(nonzeros per source);
+# 0.05 leaves a margin.
+# None of it can be interrupted, so a round with less time left than this is not started.
 _SETUP_PER_COMPILE = 8.0
+_SETUP_PER_SQRT_BLOCK = 0.05
+# one interior-point iteration, as a share of the above (set-up : initial point : first
+# iteration measured about 1 : 3.5 : 5.5 at N = 1000, one source): Clarabel may overrun
+# its limit by it (seen: 1.7 s past a 2 s limit), so its limit is cut by that much
+_ITERATION_SHARE = 0.6
+# share of the time limit kept for rounding and repair after the last LP round
+_REPAIR_RESERVE = 0.05
+# seconds past the deadline allowed for the greedy fallback's pruning
+_GRACE = 0.2
+
+
+def _setup_per_compile(nonzeros_per_source: float) -> float:
+    """Clarabel's uninterruptible start as a multiple of the compile time (see above)."""
+    return max(_SETUP_PER_COMPILE, _SETUP_PER_SQRT_BLOCK * math.sqrt(nonzeros_per_source))
+
 
 # Rounding thresholds tried on each LP answer; the cheapest repaired graph is kept.
 _THRESHOLDS = (0.5, 0.25, 0.75)
-
-
-def _violated(n: int, kept: NDArray[np.int64], tau: int) -> NDArray[np.int64]:
-    """Nodes with eccentricity above ``tau`` in ``kept``, the most far-off pairs first."""
-    far = (hop_distances(n, kept) > tau).sum(axis=1)
-    order = np.argsort(-far, kind="stable")
-    return order[far[order] > 0]
-
-
-def _fit(
-    candidates: NDArray[np.int64],
-    sources: NDArray[np.int64],
-    sizes: NDArray[np.int64],
-    cap: int,
-) -> NDArray[np.int64]:
-    """``sources`` plus the candidates, in order, that keep the LP within ``cap``.
-
-    The first candidate is always taken when ``sources`` is empty, so no round is empty.
-    """
-    chosen = set(sources.tolist())
-    total = int(sizes[sources].sum()) if sources.size else 0
-    for v in candidates.tolist():
-        if v in chosen or (chosen and total + int(sizes[v]) > cap):
-            continue
-        chosen.add(v)
-        total += int(sizes[v])
-    return np.array(sorted(chosen), dtype=np.int64)
