@@ -5,6 +5,7 @@ from __future__ import annotations
 import asyncio
 import logging
 import time
+from collections.abc import Sequence
 from typing import Any
 
 from fastapi import APIRouter, Request, Response
@@ -105,22 +106,39 @@ async def create_decision(
     return Response(status_code=_CLIENT_GONE) if answer is None else answer
 
 
+def _prepare_items(
+    items: Sequence[DecisionRequest | InvalidItem], settings: Settings
+) -> list[PreparedDecision | dict[str, Any]]:
+    """Each item prepared for solving, or its answer when it is already settled (an error)."""
+    out: list[PreparedDecision | dict[str, Any]] = []
+    for index, item in enumerate(items):
+        loc = ("body", "items", index)
+        answer: dict[str, Any] = {"index": index, "decision": None}
+        if isinstance(item, InvalidItem):
+            out.append({**answer, "status_code": 422, "detail": pydantic_errors(item.errors, loc)})
+            continue
+        try:
+            out.append(prepare_decision(item, settings, loc))
+        except EdgeError as exc:
+            out.append({**answer, "status_code": exc.status_code, "detail": exc.detail})
+        except Exception as exc:  # a bug on one item must not sink the others
+            logger.exception("unexpected error preparing batch item %d", index, exc_info=exc)
+            detail = f"internal error: {type(exc).__name__}"
+            out.append({**answer, "status_code": 500, "detail": detail})
+    return out
+
+
 async def _batch_item(
     index: int,
-    item: DecisionRequest | InvalidItem,
-    settings: Settings,
+    prepared: PreparedDecision,
     pool: SolverPool,
     gate: asyncio.Semaphore,
     arrival: float,
 ) -> dict[str, Any]:
     loc = ("body", "items", index)
     answer: dict[str, Any] = {"index": index, "status_code": 200, "decision": None, "detail": None}
-    if isinstance(item, InvalidItem):
-        answer.update(status_code=422, detail=pydantic_errors(item.errors, loc))
-        return answer
     try:
-        prepared = await asyncio.to_thread(prepare_decision, item, settings, loc)
-        async with gate:
+        async with gate:  # FIFO: the items are taken up in their order
             answer["decision"] = await _decide(prepared, pool, loc, arrival)
     except EdgeError as exc:
         answer.update(status_code=exc.status_code, detail=exc.detail)
@@ -129,6 +147,10 @@ async def _batch_item(
     except Exception as exc:  # a bug on one item must not sink the others
         logger.exception("unexpected error on batch item %d", index, exc_info=exc)
         answer.update(status_code=500, detail=f"internal error: {type(exc).__name__}")
+    return answer
+
+
+async def _settled(answer: dict[str, Any]) -> dict[str, Any]:
     return answer
 
 
@@ -160,9 +182,14 @@ async def create_decision_batch(
             f"{settings.max_batch}",
         )
     arrival = time.perf_counter()
+    # the core's validation runs off the event loop, the items one after the other
+    prepared = await asyncio.to_thread(_prepare_items, body.items, settings)
     gate = asyncio.Semaphore(pool.size)
     every_item = asyncio.gather(
-        *(_batch_item(k, it, settings, pool, gate, arrival) for k, it in enumerate(body.items))
+        *(
+            _settled(p) if isinstance(p, dict) else _batch_item(k, p, pool, gate, arrival)
+            for k, p in enumerate(prepared)
+        )
     )
     items = await unless_disconnected(request, every_item)
     return Response(status_code=_CLIENT_GONE) if items is None else {"items": items}
