@@ -7,7 +7,35 @@ import subprocess
 import sys
 from pathlib import Path
 
-from topoctl.compare import VARIANTS, compare, summarise, write_results
+from topoctl.compare import VARIANTS, compare, format_table, summarise, write_results
+
+
+def _no_constant(name: str) -> None:
+    raise ValueError(f"not strict JSON: {name}")
+
+
+def _topoctl(*args: str, timeout: float = 60.0) -> subprocess.CompletedProcess[str]:
+    cmd = [sys.executable, "-m", "topoctl", *args]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, check=False)
+
+
+def test_compare_refuses_no_methods_and_an_unwritable_out_before_any_work() -> None:
+    res = _topoctl("compare", "--methods", ",")
+    assert res.returncode == 2 and "argument --methods" in res.stderr
+    # /proc refuses new folders: the error comes at once, not after the whole comparison
+    res = _topoctl("compare", "--sizes", "50", "--seeds", "30", "--out", "/proc/nope/x")
+    assert res.returncode == 2 and "argument --out" in res.stderr and "|" not in res.stdout
+
+
+def test_a_gap_over_fewer_instances_than_the_row_says_how_many() -> None:
+    rows = [
+        {"n": 9, "tau_D": 3, "seed": s, "variant": "v", "status": st, "cost": c, "gap": g,
+         "diameter": 3, "seconds": 0.1}
+        for s, st, c, g in ((0, "FEASIBLE", 2.0, 0.25), (1, "INFEASIBLE", 5.0, None))
+    ]  # fmt: skip
+    (summary,) = summarise(rows)
+    assert summary["instances"] == 2 and summary["gap_instances"] == 1
+    assert "| 25.0% (1 of 2) |" in format_table([summary])
 
 
 def test_compare_rows_are_consistent() -> None:
@@ -51,8 +79,13 @@ def test_compare_command_writes_csv_and_json(tmp_path: Path) -> None:
     )
     assert res.returncode == 0, res.stderr
     assert "| 10 | 5 | greedy_cost |" in res.stdout
-    data = json.loads(out.with_suffix(".json").read_text())
+    data = json.loads(out.with_suffix(".json").read_text(), parse_constant=_no_constant)
     assert {r["variant"] for r in data["rows"]} == {"greedy_cost", "mst_B"}
+    # enough to rerun it: the arguments, the code and the libraries
+    run = data["run"]
+    assert run["command"] == "topoctl compare"
+    assert run["arguments"]["methods"] == ["greedy_cost", "mst_B"]
+    assert run["arguments"]["seeds"] == 1 and run["versions"]["numpy"]
     assert out.with_suffix(".csv").read_text().startswith("n,")
     res = subprocess.run(
         [sys.executable, "-m", "topoctl", "compare", "--methods", "simplex"],

@@ -200,7 +200,12 @@ def test_cli_prints_the_table(tmp_path: Path, capsys: pytest.CaptureFixture[str]
     assert "| B | 1 |" in printed and "| C | 1 |" in printed
     doc = json.loads((tmp_path / "table1.json").read_text())
     assert doc["setup"]["configs"][0]["gain"] == 1.5
-    assert main(["study", "table1", "--methods", "E", "--no-progress"]) == 2
+    for bad in ("E", ","):  # an unknown method, or none at all (it ran the defaults)
+        with pytest.raises(SystemExit) as stop:
+            main(["study", "table1", "--methods", bad, "--no-progress"])
+        assert stop.value.code == 2
+    assert capsys.readouterr().err.count("argument --methods") == 2
+    assert doc["setup"]["run"]["arguments"]["methods"] == ["B", "C"]
 
 
 def test_table1_of_several_setups_names_each_row() -> None:

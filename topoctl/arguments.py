@@ -9,10 +9,10 @@ from __future__ import annotations
 import argparse
 import json
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
-__all__ = ["int_at_least", "int_list", "name_value", "port", "seconds"]
+__all__ = ["int_at_least", "int_list", "name_list", "name_value", "port", "seconds"]
 
 
 def name_value(text: str) -> tuple[str, Any]:
@@ -68,6 +68,28 @@ def int_list(minimum: int) -> Callable[[str], list[int]]:
         return [one(v) for v in items]
 
     parse.__name__ = f"list of integers >= {minimum}"
+    return parse
+
+
+def name_list(choices: Sequence[str], what: str = "name") -> Callable[[str], list[str]]:
+    """A type for a non-empty comma-separated list of names among ``choices``.
+
+    >>> name_list(["A", "B", "C"])("C,A")
+    ['C', 'A']
+    """
+
+    def parse(text: str) -> list[str]:
+        names = [v.strip() for v in text.split(",") if v.strip()]
+        if not names:
+            raise argparse.ArgumentTypeError(f"expected comma-separated {what}s, got {text!r}")
+        unknown = [v for v in names if v not in choices]
+        if unknown:
+            raise argparse.ArgumentTypeError(
+                f"unknown {what}(s) {', '.join(unknown)}; known: {', '.join(choices)}"
+            )
+        return names
+
+    parse.__name__ = f"list of {what}s"
     return parse
 
 

@@ -31,8 +31,9 @@ from solvers.errors import TopoctlError
 from solvers.examples import example_problem
 from solvers.interchange import decision_to_dict, problem_from_dict, problem_to_dict
 from topoctl import service_commands, study
-from topoctl.arguments import int_at_least, int_list, name_value, seconds
-from topoctl.compare import VARIANTS, compare, format_table, summarise, write_results
+from topoctl.arguments import int_at_least, int_list, name_list, name_value, seconds
+from topoctl.compare import VARIANTS, compare, format_table, summarise, unwritable, write_results
+from topoctl.run_record import run_record
 
 __all__ = ["main"]
 
@@ -100,15 +101,24 @@ def build_parser() -> argparse.ArgumentParser:
         )
         p.add_argument("--json", action="store_true", help="print the decision as JSON")
     sub.add_parser("example", help="print the built-in example problem as JSON")
-    cmp = sub.add_parser("compare", help="run every method on generated instances")
+    cmp = sub.add_parser(
+        "compare",
+        help="run every method on generated instances",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
     add = cmp.add_argument
-    add("--sizes", type=int_list(2), default=[20, 50], help="comma-separated team sizes N >= 2")
-    add("--tau", type=int_list(1), default=[5, 8, 10, 15], help="comma-separated bounds >= 1")
+    add("--sizes", type=int_list(2), default="20,50", help="comma-separated team sizes N >= 2")
+    add("--tau", type=int_list(1), default="5,8,10,15", help="comma-separated bounds >= 1")
     add("--seeds", type=int_at_least(1), default=3, help="instances per (N, tau_D)")
     add("--first-seed", type=int_at_least(0), default=0, help="seed of the first instance")
-    add("--methods", default=",".join(VARIANTS), help="comma-separated variants")
+    add(
+        "--methods",
+        type=name_list(list(VARIANTS), "variant"),
+        default=",".join(VARIANTS),  # parsed by the type, shown as typed in --help
+        help="comma-separated variants",
+    )
     add("--workers", type=int_at_least(1), default=2, help="worker processes")
-    add("--time-limit", type=seconds, default=10.0, help="seconds per exact solve")
+    add("--time-limit", type=seconds, default=10.0, help="seconds per milp or relaxation solve")
     add("--out", type=Path, default=None, help="write OUT.csv and OUT.json")
     service_commands.add_parsers(sub)
     study.add_parser(sub)
@@ -116,25 +126,23 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _compare(args: argparse.Namespace) -> int:
-    variants = [v for v in args.methods.split(",") if v]
-    unknown = [v for v in variants if v not in VARIANTS]
-    if unknown:
-        print(
-            f"topoctl: error: unknown variant(s) {unknown}; known: {list(VARIANTS)}",
-            file=sys.stderr,
-        )
-        return 2
+    if args.out is not None:  # before the work, not after it
+        problem = unwritable(args.out)
+        if problem:
+            print(f"topoctl: error: argument --out: {problem}", file=sys.stderr)
+            return 2
+    record = run_record("topoctl compare", vars(args))
     rows = compare(
         args.sizes,
         args.tau,
         range(args.first_seed, args.first_seed + args.seeds),
-        variants,
+        args.methods,
         workers=args.workers,
         time_limit=args.time_limit,
     )
     print(format_table(summarise(rows)))
     if args.out:
-        for path in write_results(rows, args.out):
+        for path in write_results(rows, args.out, record):
             print(f"wrote {path}")
     return 0
 

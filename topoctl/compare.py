@@ -11,9 +11,9 @@ largest bound proven for the unrestricted problem on that instance (from ``milp`
 from __future__ import annotations
 
 import csv
-import json
 import multiprocessing
 import statistics
+import tempfile
 import time
 from collections.abc import Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -24,8 +24,9 @@ from typing import Any
 from solvers import METHODS, Parameters, decide
 from solvers.examples import random_problem
 from solvers.graph import diameter, hop_distances
+from topoctl.run_record import write_strict_json
 
-__all__ = ["VARIANTS", "compare", "summarise"]
+__all__ = ["VARIANTS", "compare", "format_table", "summarise", "unwritable", "write_results"]
 
 #: Variant name -> (registered method, options). Method B is ``mst``, Method C ``mst_diameter``.
 VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
@@ -95,6 +96,16 @@ def _run(job: Job) -> list[dict[str, Any]]:
     return rows
 
 
+def _warm_up(variants: tuple[str, ...]) -> None:
+    """Run every variant once on a tiny team, so no job pays the one-time loading.
+
+    The first decision in a process loads numba's cached kernels and the solvers' modules
+    (about 16 ms against 2 ms for a greedy decision at N = 20); unwarmed, each worker's first
+    job carried it.
+    """
+    _run(Job(8, 3, 0, variants, 1.0))
+
+
 def compare(
     sizes: Sequence[int],
     diameter_bounds: Sequence[int],
@@ -114,14 +125,24 @@ def compare(
     # forkserver, not fork: a forked child of a process that has run Clarabel (whose thread
     # pool does not survive fork) can deadlock.
     context = multiprocessing.get_context("forkserver")
-    with ProcessPoolExecutor(max_workers=max(1, workers), mp_context=context) as pool:
+    with ProcessPoolExecutor(
+        max_workers=max(1, workers),
+        mp_context=context,
+        initializer=_warm_up,
+        initargs=(tuple(variants),),
+    ) as pool:
         for result in pool.map(_run, jobs):
             rows.extend(result)
     return rows
 
 
 def summarise(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
-    """Medians per (N, tau_D, variant), with status counts."""
+    """Medians per (N, tau_D, variant), with status counts.
+
+    Cost, diameter and seconds are medians over every instance (an INFEASIBLE or
+    NO_SOLUTION_FOUND row has the cost of what it returned); the gap is the median over the
+    instances that have one (a feasible answer and a bound), counted in ``gap_instances``.
+    """
     groups: dict[tuple[int, int, str], list[dict[str, Any]]] = {}
     for r in rows:
         groups.setdefault((r["n"], r["tau_D"], r["variant"]), []).append(r)
@@ -139,6 +160,7 @@ def summarise(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
                 "instances": len(items),
                 "cost": statistics.median(r["cost"] for r in items),
                 "gap": statistics.median(gaps) if gaps else None,
+                "gap_instances": len(gaps),
                 "diameter": statistics.median(r["diameter"] for r in items),
                 "seconds": statistics.median(r["seconds"] for r in items),
                 "statuses": ", ".join(f"{k} {v}" for k, v in sorted(statuses.items())),
@@ -155,6 +177,8 @@ def format_table(summary: Sequence[dict[str, Any]]) -> str:
     ]
     for s in summary:
         gap = "-" if s["gap"] is None else f"{round(100 * s['gap'], 1) + 0.0:.1f}%"  # no -0.0
+        if s["gap"] is not None and s["gap_instances"] < s["instances"]:
+            gap += f" ({s['gap_instances']} of {s['instances']})"
         lines.append(
             f"| {s['n']} | {s['tau_D']} | {s['variant']} | {s['instances']} | {s['cost']:.3f} "
             f"| {gap} | {s['diameter']:g} | {s['seconds']:.3f} | {s['statuses']} |"
@@ -162,11 +186,25 @@ def format_table(summary: Sequence[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def write_results(rows: Sequence[dict[str, Any]], out: Path) -> tuple[Path, Path]:
-    """Write the rows as ``out.csv`` and rows plus summary as ``out.json``.
+def unwritable(out: Path) -> str | None:
+    """Why ``out.csv`` and ``out.json`` could not be written, or None when they can."""
+    folder = out.parent
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=folder):
+            pass
+    except OSError as exc:
+        return f"cannot write into {folder}: {exc.strerror or exc}"
+    return None
+
+
+def write_results(
+    rows: Sequence[dict[str, Any]], out: Path, run: dict[str, Any] | None = None
+) -> tuple[Path, Path]:
+    """Write the rows as ``out.csv`` and the run record, rows and summary as ``out.json``.
 
     ``.csv`` or ``.json`` at the end of ``out`` is dropped; any other dot is part of the name
-    (``run.v1`` writes ``run.v1.csv``).
+    (``run.v1`` writes ``run.v1.csv``). The JSON is strict (no NaN or Infinity).
     """
     out.parent.mkdir(parents=True, exist_ok=True)
     stem = out.with_suffix("") if out.suffix in (".csv", ".json") else out
@@ -175,5 +213,5 @@ def write_results(rows: Sequence[dict[str, Any]], out: Path) -> tuple[Path, Path
         writer = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else ["n"])
         writer.writeheader()
         writer.writerows(rows)
-    json_path.write_text(json.dumps({"rows": list(rows), "summary": summarise(rows)}, indent=2))
+    write_strict_json(json_path, {"run": run, "rows": list(rows), "summary": summarise(rows)})
     return csv_path, json_path

@@ -26,7 +26,8 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from topoctl.arguments import int_at_least, int_list, name_value
+from topoctl.arguments import int_at_least, int_list, name_list, name_value
+from topoctl.run_record import run_record
 from topoctl.study_exec import RunJob, execute, run_job
 from topoctl.study_report import markdown_table, summarise, write_study
 
@@ -192,6 +193,12 @@ def run_study(
             "python": sys.version.split()[0], "machine": platform.machine(),
             "cpus": os.cpu_count(),
         }  # fmt: skip
+        setup["run"] = run_record(
+            f"topoctl study {study}",
+            {"runs": runs, "sizes": sizes, "taus": taus, "methods": methods, "steps": steps,
+             "seed": seed, "workers": workers, "scheduler": scheduler, "via": via,
+             "overrides": dict(overrides or {})},
+        )  # fmt: skip
         files = write_study(out, study, setup, records, summary, table)
         if figure:
             from topoctl.study_figure import write_figures
@@ -213,7 +220,12 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--runs", type=int_at_least(1), default=None, help="runs per (N, tau, method)")
     p.add_argument("--n", type=int_list(2), default=None, help="comma-separated team sizes N")
     p.add_argument("--tau", type=int_list(1), default=None, help="comma-separated bounds tau_D")
-    p.add_argument("--methods", default=None, help=f"comma-separated, from {','.join(METHODS)}")
+    p.add_argument(
+        "--methods",
+        type=name_list(METHODS, "method"),
+        default=None,
+        help=f"comma-separated, from {','.join(METHODS)}",
+    )
     p.add_argument("--steps", type=int_at_least(1), default=None, help="steps per run")
     p.add_argument(
         "--seed", type=int_at_least(0), default=0, help="seed of the study (run r: (seed, r))"
@@ -235,11 +247,10 @@ def add_parser(sub: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the study the parsed ``args`` describe; print its table and files."""
-    methods = [m for m in args.methods.split(",") if m] if args.methods else None
     out = args.out if args.out is not None else Path("study-results") / args.name
     try:
         outcome = run_study(
-            args.name, runs=args.runs, sizes=args.n, taus=args.tau, methods=methods,
+            args.name, runs=args.runs, sizes=args.n, taus=args.tau, methods=args.methods,
             steps=args.steps, seed=args.seed, workers=args.workers, scheduler=args.scheduler,
             via=args.via, overrides=dict(args.overrides or []), out=out,
             progress=not args.no_progress,
