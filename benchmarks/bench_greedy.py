@@ -11,7 +11,6 @@ the same run; the ratio compares the two implementations on the same instances.
 from __future__ import annotations
 
 import argparse
-import json
 import platform
 import resource
 import statistics
@@ -31,6 +30,8 @@ from benchmarks.reference_greedy import montecarlo_scores, reference_greedy
 from solvers import Problem, decide
 from solvers.examples import estimator_problem, random_problem
 from solvers.scores import link_scores
+from topoctl.arguments import int_at_least, int_list
+from topoctl.run_record import run_record, write_strict_json
 
 SIZES = (20, 30, 40, 50, 60, 100, 200, 500, 1000)
 
@@ -123,19 +124,21 @@ def score_errors(problem: Problem, reference_samples: int) -> dict[str, float]:
     return out
 
 
-def main() -> int:
+def main(argv: list[str] | None = None) -> int:
+    """Parse the flags, time the sizes, check the score errors, print, write ``--out``."""
     ap = argparse.ArgumentParser(description=" ".join(__doc__.split("\n\n")[0].split()))
     add = ap.add_argument
     add("--regions", choices=("ball", "paper"), default="ball", help="region model")
-    add("--sizes", default=",".join(map(str, SIZES)), help="team sizes N, comma-separated")
-    add("--instances", type=int, default=3, help="instances per size")
-    add("--repeats", type=int, default=5, help="timed repeats per instance (median)")
-    add("--reference-max", type=int, default=100, help="largest N timed with the reference")
-    add("--reference-samples", type=int, default=1000, help="Monte Carlo samples, reference")
-    add("--error-size", type=int, default=60, help="N of the score-error check")
-    add("--error-samples", type=int, default=200_000, help="Monte Carlo samples, error check")
+    add("--sizes", type=int_list(2), default=list(SIZES), help="team sizes N, comma-separated")
+    add("--instances", type=int_at_least(1), default=3, help="instances per size")
+    add("--repeats", type=int_at_least(1), default=5, help="timed repeats per instance (median)")
+    add("--reference-max", type=int_at_least(0), default=100, help="largest N timed, reference")
+    add("--reference-samples", type=int_at_least(1), default=1000, help="MC samples, reference")
+    add("--error-size", type=int_at_least(2), default=60, help="N of the score-error check")
+    add("--error-samples", type=int_at_least(1), default=200_000, help="MC samples, error check")
     add("--out", type=Path, default=None, help="write the rows as JSON here")
-    args = ap.parse_args()
+    args = ap.parse_args(argv)
+    run = run_record("benchmarks/bench_greedy.py", vars(args))
 
     rows: list[dict[str, Any]] = []
     header = (
@@ -144,7 +147,7 @@ def main() -> int:
     )
     print(f"greedy decision time, {args.regions} regions (medians)")
     print(header)
-    for n in (int(s) for s in args.sizes.split(",")):
+    for n in args.sizes:
         fast, scoring, ref, deleted = [], [], [], []
         links = cands = 0
         for inst in range(args.instances):
@@ -187,6 +190,7 @@ def main() -> int:
         print(f"  {key:18s} {value:.2e}")
     result = {
         "benchmark": "greedy",
+        "run": run,
         "regions": args.regions,
         "rows": rows,
         "score_errors": errors,
@@ -200,7 +204,7 @@ def main() -> int:
     }
     if args.out:
         args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(json.dumps(result, indent=2))
+        write_strict_json(args.out, result)
         print(f"wrote {args.out}")
     return 0
 

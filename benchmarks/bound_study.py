@@ -41,6 +41,8 @@ from solvers import decide
 from solvers.decide import resolve_options, scored_context
 from solvers.methods.covering import _Search  # the study extends this very LP
 from solvers.methods.mip import fixed_links
+from topoctl.arguments import int_at_least, int_list
+from topoctl.run_record import run_record
 
 Vec = NDArray[np.float64]
 
@@ -180,13 +182,22 @@ def study(problem: Any, rounds: int) -> dict[str, Any]:
     }
 
 
-def main() -> int:
+def main(argv: list[str] | None = None) -> int:
+    """Parse the flags, run the study on the chosen instances, write ``--out``."""
     ap = argparse.ArgumentParser(description=" ".join(__doc__.split("\n\n")[0].split()))
-    ap.add_argument("--seeds", default="0,4", help="indices among the benchmark's instances")
-    ap.add_argument("--rounds", type=int, default=25, help="separation rounds (default 25)")
+    ap.add_argument(
+        "--seeds",
+        type=int_list(0),
+        default=[0, 4],
+        help="indices among the benchmark's instances, comma-separated (default 0,4)",
+    )
+    ap.add_argument(
+        "--rounds", type=int_at_least(0), default=25, help="separation rounds (default 25)"
+    )
     ap.add_argument("--out", type=Path, default=None, help="write the rows as JSON here")
-    args = ap.parse_args()
-    wanted = sorted({int(s) for s in args.seeds.split(",")})
+    args = ap.parse_args(argv)
+    run = run_record("benchmarks/bound_study.py", vars(args))
+    wanted = sorted(set(args.seeds))
     rows = []
     for index, problem in enumerate(bench_instances(50, 8, max(wanted) + 1)):
         if index not in wanted:
@@ -194,14 +205,14 @@ def main() -> int:
         print(f"instance {index} (N = 50, tau_D = 8)", flush=True)
         row = {"instance": index, **study(problem, args.rounds)}
         rows.append(row)
+        tree = "-" if row["optimal_tree"] is None else f"{row['optimal_tree']:.4f}"
         print(
             f"instance {index}: covering LP {row['covering_lp_bound']:.4f}, flow bound "
-            f"{row['flow_bound']:.4f}, optimal tree {row['optimal_tree']:.4f} "
-            f"({row['tree_status']})",
+            f"{row['flow_bound']:.4f}, optimal tree {tree} ({row['tree_status']})",
             flush=True,
         )
     if args.out:
-        write_rows(args.out, "study", "hop-constrained flow bound", rows)
+        write_rows(args.out, "study", "hop-constrained flow bound", rows, run)
     return 0
 
 

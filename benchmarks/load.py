@@ -20,6 +20,8 @@ clients share the machine's cores with the server, so their own CPU use is repor
 and the whole machine's ("other" = machine - client - server: other processes' load during
 the run, which makes it noisy). CPU is also given in milliseconds per request: the clients,
 the server process (HTTP, validation, dispatch) and its children (the solver workers).
+A statistic with nothing to measure (latencies of a phase without answers, CPU shares of a
+phase without requests) is null in the JSON and "-" in the table.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ import contextlib
 import ipaddress
 import itertools
 import json
+import math
 import os
 import socket
 import sys
@@ -43,6 +46,9 @@ from typing import Any
 from urllib.parse import urlsplit
 
 import httpx
+
+from topoctl.arguments import int_at_least
+from topoctl.run_record import run_record, write_strict_json
 
 from .procstats import MemorySampler, machine_busy, server_pid
 
@@ -101,15 +107,16 @@ class PhaseResult:
     requests: int = 0
     wall_s: float = 0.0
     rate_rps: float = 0.0
-    p50_ms: float = float("nan")
-    p99_ms: float = float("nan")
-    max_ms: float = float("nan")
+    # None when nothing was measured (no answer; no request for the CPU statistics)
+    p50_ms: float | None = None
+    p99_ms: float | None = None
+    max_ms: float | None = None
     errors: dict[str, int] = field(default_factory=dict)
-    client_cpu_pct: float = 0.0  # of one core
+    client_cpu_pct: float | None = None  # of one core
     server_cpu_pct: float | None = None  # of one core, all server processes together
-    machine_cpu_pct: float = 0.0  # of one core, every process on the machine
+    machine_cpu_pct: float | None = None  # of one core, every process on the machine
     other_cpu_pct: float | None = None  # machine - client - server: a noisy run shows here
-    client_ms_per_request: float = 0.0  # CPU
+    client_ms_per_request: float | None = None  # CPU
     server_main_ms_per_request: float | None = None  # CPU of the uvicorn process
     server_workers_ms_per_request: float | None = None  # CPU of its children (solvers)
     target_rate_rps: float | None = None
@@ -238,20 +245,29 @@ def _phase(
     tree1, main1 = sampler.cpu_seconds() if sampler else (0.0, 0.0)
     server, main = tree1 - tree0, main1 - main0
     ms = sorted(1000 * x for x in tally.latencies)
-    per_request = 1000 / max(tally.sent, 1)  # seconds in total -> ms per request
+    # Without a request the phase ends at once: CPU shares of that instant (thousands of
+    # per cent from timer granularity) and CPU per request mean nothing, so they stay None.
+    measured = tally.sent > 0 and wall > 0
+    share = 100 / wall if measured else None  # seconds in total -> % of one core
+    per_request = 1000 / tally.sent if measured else None  # seconds in total -> ms/request
+    served = sampler is not None and measured
+
+    def scaled(seconds_total: float, factor: float | None, known: bool = True) -> float | None:
+        return seconds_total * factor if factor is not None and known else None
+
     result = PhaseResult(
         name=name,
         requests=tally.sent,
         wall_s=wall,
-        rate_rps=tally.sent / wall,
+        rate_rps=tally.sent / wall if wall > 0 else 0.0,
         errors=dict(tally.errors),
-        client_cpu_pct=100 * cpu / wall,
-        server_cpu_pct=100 * server / wall if sampler else None,
-        machine_cpu_pct=100 * machine / wall,
-        other_cpu_pct=100 * (machine - cpu - server) / wall if sampler else None,
-        client_ms_per_request=cpu * per_request,
-        server_main_ms_per_request=main * per_request if sampler else None,
-        server_workers_ms_per_request=(server - main) * per_request if sampler else None,
+        client_cpu_pct=scaled(cpu, share),
+        server_cpu_pct=scaled(server, share, served),
+        machine_cpu_pct=scaled(machine, share),
+        other_cpu_pct=scaled(machine - cpu - server, share, served),
+        client_ms_per_request=scaled(cpu, per_request),
+        server_main_ms_per_request=scaled(main, per_request, served),
+        server_workers_ms_per_request=scaled(server - main, per_request, served),
         target_rate_rps=limits[2],
     )
     if ms:
@@ -265,7 +281,7 @@ def _phase(
 
 def run_load(url: str, args: argparse.Namespace, pid: int | None) -> dict[str, Any]:
     """Warm up, then run the latency and the throughput phase; return the report."""
-    bodies = build_bodies(args.nodes, args.seeds, json.loads(args.options))
+    bodies = build_bodies(args.nodes, args.seeds, args.options)
     answers: dict[int, Any] = {}
     sampler = MemorySampler(pid, args.interval) if pid is not None else None
     # One connection per client, opened once: keep-alive across the phases, and the
@@ -300,7 +316,9 @@ def run_load(url: str, args: argparse.Namespace, pid: int | None) -> dict[str, A
     memory = sampler.summary(steady_from) if sampler else None
     errors = sum(sum(p.errors.values()) for p in phases)
     checks = {
-        "p50 <= 5 ms (latency phase)": latency.p50_ms <= TARGETS["p50_ms"],
+        "p50 <= 5 ms (latency phase)": (
+            latency.p50_ms is not None and latency.p50_ms <= TARGETS["p50_ms"]
+        ),
         ">= 300 requests/s (throughput phase)": throughput.rate_rps >= TARGETS["throughput_rps"],
         "0 errors": errors == 0,
     }
@@ -312,6 +330,7 @@ def run_load(url: str, args: argparse.Namespace, pid: int | None) -> dict[str, A
         rss = memory["rss"]
         checks["memory flat"] = rss["steady_growth_mib"] < max(4.0, 0.01 * rss["steady_start_mib"])
     return {
+        "run": run_record("benchmarks.load", vars(args)),
         "url": url,
         "mode": args.mode,
         "server_pid": pid,
@@ -338,7 +357,7 @@ def print_report(report: dict[str, Any]) -> None:
 
     for p in report["phases"]:
         row = (p["name"], p["requests"], f"{p['wall_s']:.2f}", f"{p['rate_rps']:.0f}",
-               f"{p['p50_ms']:.2f}", f"{p['p99_ms']:.2f}", f"{p['max_ms']:.2f}",
+               num(p["p50_ms"], 2), num(p["p99_ms"], 2), num(p["max_ms"], 2),
                sum(p["errors"].values()), num(p["client_cpu_pct"]), num(p["server_cpu_pct"]),
                num(p["machine_cpu_pct"]), num(p["other_cpu_pct"]),
                num(p["client_ms_per_request"], 2), num(p["server_main_ms_per_request"], 2),
@@ -373,27 +392,54 @@ def _server(url: str | None, env: dict[str, str]) -> Iterator[str]:
         yield started
 
 
+def _json_object(text: str) -> dict[str, Any]:
+    """A type for a JSON object (the options of every request)."""
+    with contextlib.suppress(json.JSONDecodeError):
+        if isinstance(value := json.loads(text), dict):
+            return value
+    raise argparse.ArgumentTypeError(f"expected a JSON object, got {text!r}")
+
+
+def _setting(text: str) -> str:
+    """A type for ``KEY=VALUE`` (a setting of the started server)."""
+    if not text.split("=", 1)[0].strip() or "=" not in text:
+        raise argparse.ArgumentTypeError(f"expected KEY=VALUE, got {text!r}")
+    return text
+
+
+def _positive(text: str, at_most: float = math.inf) -> float:
+    """A type for a positive finite number, at most ``at_most``."""
+    with contextlib.suppress(ValueError):
+        if math.isfinite(value := float(text)) and 0 < value <= at_most:
+            return value
+    limit = "" if at_most == math.inf else f" at most {at_most:g}"
+    raise argparse.ArgumentTypeError(f"expected a positive finite number{limit}, got {text!r}")
+
+
+def _phase_cap(text: str) -> float:
+    return _positive(text, at_most=600)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Parse the command line, run the load, print the table, write ``--out``."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--url", help="a running server (loopback only); default: start one")
-    parser.add_argument("--env", action="append", default=[], metavar="KEY=VALUE",
-                        help="setting of the started server, e.g. TOPOCTL_POOL_SIZE=2")  # fmt: skip
-    parser.add_argument("--clients", type=int, default=8)
-    parser.add_argument("--mode", choices=("asyncio", "threads"), default="asyncio",
-                        help="clients as threads (sync httpx) or asyncio tasks")  # fmt: skip
-    parser.add_argument("--rate", type=float, default=300.0, help="latency phase, requests/s")
-    parser.add_argument("--requests", type=int, default=3000, help="cap per phase")
-    parser.add_argument("--seconds", type=float, default=10.0, help="cap per phase")
-    parser.add_argument("--warmup", type=int, default=200, help="unmeasured requests first")
-    parser.add_argument("--nodes", type=int, default=20)
-    parser.add_argument("--seeds", type=int, default=4, help="distinct problems")
-    parser.add_argument("--options", default="{}", help="JSON options of every request")
-    parser.add_argument("--interval", type=float, default=0.5, help="memory sampling, s")
-    parser.add_argument("--out", type=Path, help="write the report as JSON here")
+    add = parser.add_argument
+    add("--url", help="a running server (loopback only); default: start one")
+    add("--env", action="append", type=_setting, default=[], metavar="KEY=VALUE",
+        help="setting of the started server, e.g. TOPOCTL_POOL_SIZE=2")  # fmt: skip
+    add("--clients", type=int_at_least(1), default=8)
+    add("--mode", choices=("asyncio", "threads"), default="asyncio",
+        help="clients as threads (sync httpx) or asyncio tasks")  # fmt: skip
+    add("--rate", type=_positive, default=300.0, help="latency phase, requests/s (> 0)")
+    add("--requests", type=int_at_least(1), default=3000, help="cap per phase")
+    add("--seconds", type=_phase_cap, default=10.0, help="cap per phase (at most 600)")
+    add("--warmup", type=int_at_least(0), default=200, help="unmeasured requests first")
+    add("--nodes", type=int_at_least(2), default=20)
+    add("--seeds", type=int_at_least(1), default=4, help="distinct problems")
+    add("--options", type=_json_object, default={}, help="JSON options of every request")
+    add("--interval", type=_positive, default=0.5, help="memory sampling, s")
+    add("--out", type=Path, help="write the report as JSON here")
     args = parser.parse_args(argv)
-    if args.requests < 1 or not 0 < args.seconds <= 600 or args.clients < 1:
-        parser.error("--requests >= 1, 0 < --seconds <= 600 and --clients >= 1")
     env = dict(item.split("=", 1) for item in args.env)
     with _server(args.url, env) as url:
         pid = server_pid(urlsplit(url).port or 80)
@@ -401,7 +447,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     print_report(report)
     if args.out is not None:
         args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(json.dumps(report, indent=2) + "\n")
+        write_strict_json(args.out, report)
     return 0 if all(report["checks"].values()) else 1
 
 
