@@ -54,6 +54,7 @@ COMMON_OPTIONS: dict[str, OptionSpec] = {
         int,
         "Samples per region (exact, intersections) or per link (montecarlo).",
         minimum=1,
+        maximum=2**20,  # memory grows as samples x links: 2**20 is ~25 MB a link
     ),
     "seed": OptionSpec(
         0, int, "Seed of every random choice; same input and seed, same answer.", minimum=0
@@ -272,6 +273,14 @@ def _finish(
         if problem_found:
             said = f" (the method said: {message})" if message else ""
             status, message = Status.NO_SOLUTION_FOUND, problem_found + said
+    if status is Status.NO_SOLUTION_FOUND and par.diameter_bound < diameter_before < UNREACHABLE:
+        # deleting links never shortens a path (Method B, which ignores the bound, ends here)
+        said = f" (the method said: {message})" if message else ""
+        status = Status.INFEASIBLE
+        message = (
+            f"the base graph has diameter {diameter_before}, above diameter_bound"
+            f" {par.diameter_bound}; no deletion can meet the bound{said}"
+        )
     if status is Status.NO_SOLUTION_FOUND and diameter_before < UNREACHABLE:
         cheapest = float(cost[spanning_tree_mask(n, links, cost)].sum())
         if cheapest > limit + budget_slack(cost):  # costs are >= 0: nothing costs less

@@ -108,6 +108,10 @@ def evaluate(
     solvers.errors.InvalidProblemError: deleted_links[1]: repeats a link
     """
     opts = _options(options)
+    if not isinstance(problem, Problem):
+        raise InvalidProblemError(
+            "problem", f"must be a solvers.Problem, got {type(problem).__name__}"
+        )
     problem.validate()
     idx = problem.indexed()
     deleted = _select(problem, deleted_links, idx.links, "deleted_links", "a base link")
@@ -196,6 +200,8 @@ def _select(
     keys = {int(i) * n + int(j): k for k, (i, j) in enumerate(rows)}
     base_keys = set() if base is None else {int(i) * n + int(j) for i, j in base}
     mask = np.zeros(len(rows), dtype=bool)
+    if isinstance(proposed, str | bytes) or not isinstance(proposed, Sequence | np.ndarray):
+        raise InvalidProblemError(field, f"must be a sequence of links, got {proposed!r}")
     for k, link in enumerate(proposed):
         where = f"{field}[{k}]"
         if not isinstance(link, Sequence) or isinstance(link, str) or len(link) != 2:

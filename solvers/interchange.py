@@ -105,11 +105,17 @@ def region_from_dict(data: Mapping[str, Any], field: str, dim: int | None = None
 
 
 def problem_to_dict(problem: Problem) -> dict[str, Any]:
+    """The JSON-ready dict form of ``problem`` (the inverse of :func:`problem_from_dict`)."""
+
+    # numpy labels (np.int64(3)) as the Python values JSON holds
+    def label(v: Any) -> Any:
+        return v.item() if isinstance(v, np.generic) else v
+
     return {
-        "nodes": list(problem.nodes),
-        "links": [list(e) for e in problem.links],
-        "candidate_links": [list(e) for e in problem.candidate_links],
-        "central_node": problem.central_node,
+        "nodes": [label(v) for v in problem.nodes],
+        "links": [[label(v) for v in e] for e in problem.links],
+        "candidate_links": [[label(v) for v in e] for e in problem.candidate_links],
+        "central_node": label(problem.central_node),
         "regions": [region_to_dict(r) for r in problem.regions],
         "parameters": _parameters_to_dict(problem.parameters),
     }
@@ -141,13 +147,15 @@ def problem_from_dict(data: Mapping[str, Any]) -> Problem:
     for key in ("nodes", "links", "candidate_links", "regions"):
         if key in data and not isinstance(data[key], list | tuple):
             raise InvalidProblemError(key, f"must be a list, got {type(data[key]).__name__}")
-    if not isinstance(data.get("parameters") or {}, Mapping):
-        kind = type(data["parameters"]).__name__
-        raise InvalidProblemError("parameters", f"must be an object, got {kind}")
+    given = data.get("parameters")
+    if given is None:  # absent or null: every default
+        given = {}
+    if not isinstance(given, Mapping):  # [] or 0 are errors, not the defaults
+        raise InvalidProblemError("parameters", f"must be an object, got {type(given).__name__}")
     regions_in = data["regions"]
     dim = _dimension(regions_in)
     regions = [region_from_dict(r, f"regions[{k}]", dim) for k, r in enumerate(regions_in)]
-    parameters = parameters_from_dict(data.get("parameters") or {})
+    parameters = parameters_from_dict(given)
     links = [_link(e, f"links[{k}]") for k, e in enumerate(data["links"])]
     cands = [
         _link(e, f"candidate_links[{k}]") for k, e in enumerate(data.get("candidate_links", []))

@@ -98,6 +98,10 @@ class Parameters:
     budget: float = math.inf
 
     def __post_init__(self) -> None:
+        for f in fields(self):  # numpy scalars (np.int64(3), np.float64(0.5)) as Python numbers
+            value = getattr(self, f.name)
+            if isinstance(value, np.generic) and isinstance(value.item(), int | float):
+                object.__setattr__(self, f.name, value.item())
         bound: Any = self.diameter_bound
         if isinstance(bound, float) and bound.is_integer():  # 3.0 is the hop count 3
             object.__setattr__(self, "diameter_bound", int(bound))
@@ -109,6 +113,8 @@ class Parameters:
             if isinstance(value, bool) or not isinstance(value, int | float):
                 raise InvalidProblemError(f"parameters.{f.name}", "must be a number")
             if isinstance(value, int):  # exact (math.isnan overflows past 1e308)
+                if f.name != "diameter_bound" and abs(value) > sys.float_info.max:
+                    raise InvalidProblemError(f"parameters.{f.name}", "must be a finite number")
                 continue
             if math.isnan(value) or (math.isinf(value) and f.name != "budget"):
                 raise InvalidProblemError(f"parameters.{f.name}", "must be a finite number")
@@ -149,6 +155,22 @@ class Parameters:
         3.0
         """
         return self.c_max * self.communication_radius * (1.0 - self.rho_m)
+
+
+def _as_link_tuples(name: str, links: Any) -> tuple[tuple[Any, ...], ...]:
+    """``links`` as a tuple of pairs; anything else is an error naming the entry."""
+    try:
+        items = list(links)
+    except TypeError:
+        raise InvalidProblemError(
+            name, f"must be a sequence of node pairs, got {links!r}"
+        ) from None
+    out = []
+    for k, e in enumerate(items):
+        if isinstance(e, str | bytes) or not isinstance(e, Sequence | np.ndarray):
+            raise InvalidProblemError(f"{name}[{k}]", f"must be a pair of nodes, got {e!r}")
+        out.append(tuple(e))
+    return tuple(out)
 
 
 def _check_range(
@@ -214,8 +236,8 @@ class Problem:
             except KeyError as exc:
                 raise InvalidProblemError("regions", f"no region for node {exc.args[0]!r}") from exc
         object.__setattr__(self, "nodes", tuple(self.nodes))
-        object.__setattr__(self, "links", tuple(tuple(e) for e in self.links))
-        object.__setattr__(self, "candidate_links", tuple(tuple(e) for e in self.candidate_links))
+        for name in ("links", "candidate_links"):
+            object.__setattr__(self, name, _as_link_tuples(name, getattr(self, name)))
         object.__setattr__(self, "regions", tuple(regions))
 
     @cached_property
@@ -230,6 +252,10 @@ class Problem:
         common dimension, links between known distinct nodes without duplicates, candidate
         links likewise, a known central node, and a connected base graph.
         """
+        if not isinstance(self.parameters, Parameters):
+            raise InvalidProblemError(
+                "parameters", f"must be a Parameters, got {type(self.parameters).__name__}"
+            )
         self.parameters.validate()
         if len(self.nodes) == 0:
             raise InvalidProblemError("nodes", "at least one node is required")
@@ -260,6 +286,11 @@ class Problem:
     def _check_region_shapes(self) -> None:
         """Every region well formed, all in one dimension."""
         regions = self.regions
+        for k, reg in enumerate(regions):
+            if not isinstance(reg, Region):
+                raise InvalidProblemError(
+                    f"regions[{k}]", f"must be a Region, got {type(reg).__name__}"
+                )
         dim = regions[0].dim
         for k, reg in enumerate(regions):
             c, r = reg.centres, reg.radii
@@ -270,6 +301,10 @@ class Problem:
                 raise InvalidProblemError(
                     f"regions[{k}]", f"dimension {reg.dim} differs from regions[0] ({dim})"
                 )
+        if dim not in (2, 3):
+            raise InvalidProblemError(
+                "regions[0].centres", f"regions must be planar or 3-D, got dimension {dim}"
+            )
 
     def _check_region_values(self, packed: PackedRegions) -> None:
         """Finite centres and radii >= 0 (vectorised); non-empty multi-ball regions."""

@@ -419,3 +419,28 @@ def test_deletions_do_not_depend_on_the_order_links_are_listed() -> None:
             frozenset(e) for e in backward.deleted_links
         }
         assert forward.deleted_links == ((0, 1),)  # the listing's first pair (i, j) = (0, 1)
+
+
+def test_a_base_graph_beyond_the_bound_is_infeasible_for_every_method() -> None:
+    # Method B ignores the bound and returns its tree; it said NO_SOLUTION_FOUND here
+    problem, _ = random_problem(12, seed=2)
+    too_tight = replace(problem, parameters=replace(problem.parameters, diameter_bound=1))
+    for method in sorted(METHODS):
+        d = decide(too_tight, method)
+        assert d.status is Status.INFEASIBLE, (method, d.message)
+        assert "no deletion can meet the bound" in d.message
+        if method != "mst":
+            assert d.deleted_links == ()
+
+
+def test_evaluate_and_options_refuse_bad_arguments_by_name() -> None:
+    problem, _ = random_problem(8, seed=1)
+    with pytest.raises(InvalidProblemError) as info:
+        evaluate("x", [])  # type: ignore[arg-type]
+    assert info.value.field == "problem"
+    with pytest.raises(InvalidProblemError) as info:
+        evaluate(problem, None)  # type: ignore[arg-type]
+    assert info.value.field == "deleted_links"
+    # memory grows with samples x links: a request for 10**12 tried to allocate 437 TiB
+    with pytest.raises(UnknownOptionError, match="score_samples"):
+        decide(problem, score_method="montecarlo", score_samples=10**12)

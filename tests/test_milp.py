@@ -353,3 +353,23 @@ def test_keep_most_stopped_early_still_keeps_everything_when_it_may() -> None:
     problem, _ = random_problem(30, 0, diameter_slack=1)
     d = decide(problem, "milp", objective="keep_most", time_limit=0.001)
     assert d.feasible and d.deleted_links == ()
+
+
+def test_an_infeasible_budget_is_stated_in_the_problems_units() -> None:
+    # the model solves in units of the largest link cost (0.4 here): the message said 2.5
+    problem, _ = random_problem(12, seed=2)
+    assert problem.parameters.max_link_cost == pytest.approx(0.4)
+    tight = replace(problem, parameters=replace(problem.parameters, budget=1.0))
+    for options in ({}, {"tree": True}, {"formulation": "layered"}):
+        d = decide(tight, "milp", time_limit=5.0, **options)
+        assert d.status is Status.INFEASIBLE and "budget - budget_margin (1)" in d.message
+
+
+def test_a_search_stopped_before_any_bound_still_bounds_by_the_spanning_tree() -> None:
+    par = Parameters(diameter_bound=8, cost_threshold=0.02)
+    problem, _ = random_problem(50, seed=0, diameter_slack=None, parameters=par)
+    d = decide(problem, "milp", time_limit=0.001)
+    mst = decide(problem, "mst")  # Method B: a minimum spanning tree, the cheapest graph
+    assert d.bound == pytest.approx(mst.cost_after_deletion)
+    if d.objective is not None:
+        assert d.bound <= d.objective and d.gap is not None

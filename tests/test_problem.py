@@ -136,3 +136,45 @@ def test_lengths_whose_squares_overflow_are_rejected() -> None:
     assert field_of(replace(problem, regions=huge)) == "regions[0]"
     wide = replace(problem.parameters, communication_radius=1e151)
     assert field_of(line_problem(parameters=wide)) == "parameters.communication_radius"
+
+
+def test_malformed_inputs_are_errors_naming_the_field_not_bare_exceptions() -> None:
+    # each was a TypeError / AttributeError / OverflowError, or passed validation
+    line_1d = [Region.ball([0.7 * k], 0.05) for k in range(4)]
+    assert field_of(line_problem(regions=line_1d)) == "regions[0].centres"
+    with pytest.raises(InvalidProblemError) as info:
+        line_problem(links=[5, (1, 2)])
+    assert info.value.field == "links[0]"
+    assert field_of(line_problem(regions=["x"] * 4)) == "regions[0]"
+    assert field_of(line_problem(parameters={"p": 0.1})) == "parameters"
+    with pytest.raises(InvalidProblemError, match=r"parameters\.c_max"):
+        Parameters(c_max=10**400).validate()
+
+
+def test_numpy_scalars_are_numbers() -> None:
+    par = Parameters(diameter_bound=np.int64(3), rho_m=np.float64(0.5))  # type: ignore[arg-type]
+    par.validate()
+    assert type(par.diameter_bound) is int and par.diameter_bound == 3
+    assert type(par.rho_m) is float and par.rho_m == 0.5
+
+
+def test_the_dict_form_refuses_parameters_that_are_not_an_object_and_takes_numpy_labels() -> None:
+    import json
+
+    from solvers.interchange import problem_from_dict, problem_to_dict
+
+    data = problem_to_dict(line_problem())
+    for bad in ([], 0, "", False):  # were silently the defaults
+        with pytest.raises(InvalidProblemError) as info:
+            problem_from_dict({**data, "parameters": bad})
+        assert info.value.field == "parameters"
+    assert problem_from_dict({**data, "parameters": None}).parameters == Parameters()
+    labels = [np.int64(k) for k in range(4)]
+    pb = line_problem(
+        nodes=labels,
+        links=[(labels[0], labels[1]), (labels[1], labels[2]), (labels[2], labels[3])],
+        candidate_links=[(labels[0], labels[2])],
+        central_node=labels[1],
+    )
+    text = json.dumps(problem_to_dict(pb), allow_nan=False)  # was a TypeError
+    assert problem_from_dict(json.loads(text)).nodes == (0, 1, 2, 3)

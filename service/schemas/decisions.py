@@ -132,7 +132,8 @@ class Decision(ResponseModel):
     status: Status = Field(
         description="How the method ended: OPTIMAL (proven optimal within the method's"
         " mip_rel_gap, default 1e-6; `gap` gives the proven distance), FEASIBLE (meets every"
-        " constraint), INFEASIBLE, NO_SOLUTION_FOUND (nothing certified: nothing deleted),"
+        " constraint), INFEASIBLE (no decision can meet them), NO_SOLUTION_FOUND (none found:"
+        " exact methods delete nothing, heuristics return their best effort; see message),"
         " NUMERICAL_ERROR."
     )
     limit: Limit = Field(description="The limit that stopped the method (NONE if none did).")

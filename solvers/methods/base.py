@@ -40,6 +40,7 @@ class OptionSpec:
     doc: str
     choices: tuple[Any, ...] | None = None
     minimum: float | None = None
+    maximum: float | None = None
 
     def check(self, value: Any) -> str | None:
         """An error message when ``value`` is not acceptable, else None."""
@@ -54,6 +55,8 @@ class OptionSpec:
             return f"must be one of {list(self.choices)}, got {value!r}"
         if self.minimum is not None and isinstance(value, int | float) and value < self.minimum:
             return f"must be >= {self.minimum}, got {value!r}"
+        if self.maximum is not None and isinstance(value, int | float) and value > self.maximum:
+            return f"must be <= {self.maximum}, got {value!r}"
         return None
 
     def _kind_name(self) -> str:

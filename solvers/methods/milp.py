@@ -44,7 +44,7 @@ from .center import solve_center_tree
 from .covering import solve_covering
 from .greedy import confident_additions, greedy
 from .mip import MIP_OPTIONS, FormulationResult, certify, fixed_links, optimal_spanning_tree
-from .mst import mst_diameter
+from .mst import mst_diameter, spanning_tree_mask
 
 __all__ = ["FORMULATIONS", "MILP_OPTIONS", "milp"]
 
@@ -164,6 +164,11 @@ def milp(ctx: DecisionContext) -> MethodResult:
     if status is Status.INFEASIBLE and not message:
         message = "the budget is below the cheapest graph meeting the diameter bound"
     value = _value(keep, cost, objective) if keep is not None else None
+    bound = None if status is Status.INFEASIBLE else res.bound
+    if bound is None and status is not Status.INFEASIBLE and objective == "cost":
+        # stopped before the solver proved any bound: no connected graph costs less than a
+        # minimum spanning tree (costs are >= 0), as the relaxation reports too
+        bound = float(cost[spanning_tree_mask(n, links, cost)].sum())
     extra = dict(res.extra)
     cuts = int(extra.get("diameter_cuts", 0)) + int(extra.get("directed_cuts", 0))
     extra.update(formulation=formulation, rounds=res.rounds, cuts=cuts)
@@ -174,7 +179,7 @@ def milp(ctx: DecisionContext) -> MethodResult:
         limit=Limit.NONE if status is Status.OPTIMAL else limit,
         message=message,
         objective=value,
-        bound=res.bound if status is not Status.INFEASIBLE else None,
+        bound=bound,
         build_seconds=res.compile_seconds,
         solve_seconds=res.solve_seconds,
         diameter_before=diameter_before,
@@ -218,6 +223,10 @@ def _solve(
             time_limit=time_limit,
             mip_rel_gap=gap,
         )
+    if res.status is Status.INFEASIBLE and math.isfinite(budget):
+        # the formulations state the budget they solved with, in units of the largest cost
+        shown = res.message.replace(f"({budget:.6g})", f"({budget_limit:.6g})")
+        res = replace(res, message=shown)
     if objective != "cost":
         return res
     return replace(
