@@ -444,3 +444,5 @@ def test_evaluate_and_options_refuse_bad_arguments_by_name() -> None:
     # memory grows with samples x links: a request for 10**12 tried to allocate 437 TiB
     with pytest.raises(UnknownOptionError, match="score_samples"):
         decide(problem, score_method="montecarlo", score_samples=10**12)
+    with pytest.raises(UnknownOptionError, match="mip_rel_gap"):  # any answer is within 100%
+        decide(problem, "milp", mip_rel_gap=2.0)

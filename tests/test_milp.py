@@ -362,7 +362,7 @@ def test_an_infeasible_budget_is_stated_in_the_problems_units() -> None:
     tight = replace(problem, parameters=replace(problem.parameters, budget=1.0))
     for options in ({}, {"tree": True}, {"formulation": "layered"}):
         d = decide(tight, "milp", time_limit=5.0, **options)
-        assert d.status is Status.INFEASIBLE and "budget - budget_margin (1)" in d.message
+        assert d.status is Status.INFEASIBLE and "budget - budget_margin = 1)" in d.message
 
 
 def test_a_search_stopped_before_any_bound_still_bounds_by_the_spanning_tree() -> None:

@@ -49,6 +49,11 @@ def test_every_registered_option_is_a_field_with_its_choices() -> None:
         if minimum is not None:
             bounds = [b.get("minimum", b.get("exclusiveMinimum")) for b in schema[name]["anyOf"]]
             assert minimum in bounds, f"{name}: registry minimum {minimum}, schema {bounds}"
+        maximum = min((s.maximum for s in specs if s.maximum is not None), default=None)
+        if maximum is not None:  # the schema may cap lower (the service's own limits)
+            tops = [b.get("maximum", b.get("exclusiveMaximum")) for b in schema[name]["anyOf"]]
+            top = min((t for t in tops if t is not None), default=None)
+            assert top is not None and top <= maximum, f"{name}: registry {maximum}, schema {tops}"
 
 
 def test_options_has_no_field_the_registry_does_not_declare() -> None:

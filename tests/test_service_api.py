@@ -318,6 +318,8 @@ def test_methods_list_the_registry(live_server: str) -> None:
             spec = specs[option["name"]]
             assert option["choices"] == (None if spec.choices is None else list(spec.choices))
             assert option["minimum"] == spec.minimum
+            if option["name"] not in ("time_limit", "score_samples"):  # the server's own caps
+                assert option["maximum"] == spec.maximum
             if option["name"] != "time_limit":
                 assert option["default"] == spec.default
     milp = {o["name"]: o for o in methods["milp"]["options"]}

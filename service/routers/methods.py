@@ -26,7 +26,7 @@ def _option(name: str, spec: OptionSpec, settings: Settings) -> dict[str, Any]:
     kinds = spec.kind if isinstance(spec.kind, tuple) else (spec.kind,)
     concrete = [k for k in kinds if k is not type(None)]
     default = spec.default
-    maximum = _MAXIMUM.get(name)
+    maximum = _MAXIMUM.get(name, spec.maximum)
     if name == "time_limit":
         default, maximum = settings.default_time_limit, settings.max_time_limit
     return {

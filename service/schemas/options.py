@@ -191,7 +191,7 @@ class Options(ScoringOptions):
         note="The server caps it at its max_time_limit (listed by GET /v1/methods; default"
         " 120 s) and echoes the value used in the answer's options.",
     )
-    mip_rel_gap: float | None = _opt("mip_rel_gap", ge=0.0)
+    mip_rel_gap: float | None = _opt("mip_rel_gap", ge=0.0, le=1.0)
     aggregated: bool | None = _opt("aggregated")
     strict: bool | None = _opt("strict")
     lp_sources: Annotated[LpSources, _FROM_VALUE] | None = _opt("lp_sources")

@@ -167,7 +167,7 @@ def solve_center_tree(
     if out.status is Status.INFEASIBLE:
         what = f"no spanning tree meets diameter_bound {diameter_bound}"
         if np.isfinite(budget_limit):
-            what += f" within budget - budget_margin ({budget_limit:.6g})"
+            what += " within the budget"  # its value is the caller's to state, in its units
         return _infeasible(what, compile_s, solve_s)
     keep: NDArray[np.bool_] | None = out.x
     if keep is not None and not certify(n, links, keep, cost, budget_limit).ok(diameter_bound):

@@ -236,7 +236,7 @@ class _Search:
         what = "spanning tree" if self.tree else "kept graph"
         budget = ""
         if self.budget_rhs is not None:
-            budget = f" within budget - budget_margin ({self.budget_limit:.6g})"
+            budget = " within the budget"  # its value is the caller's to state, in its units
         self.message = f"no {what} meets diameter_bound {self.inst.bound}{budget}"
         if budget:
             self.message += "; the budget is below the cheapest graph meeting the bound"

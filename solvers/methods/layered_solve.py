@@ -298,8 +298,8 @@ def solve_layered(
         if out.status is Status.INFEASIBLE:
             return state.finish(
                 Status.INFEASIBLE,
-                message="no kept graph meets the diameter bound within budget - "
-                f"budget_margin ({budget_limit:.6g})",
+                # the budget's value is the caller's to state: this model may be scaled
+                message="no kept graph meets the diameter bound within the budget",
             )
         if out.x is None:
             return state.stop(out.limit, out.message)

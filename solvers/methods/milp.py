@@ -224,9 +224,8 @@ def _solve(
             mip_rel_gap=gap,
         )
     if res.status is Status.INFEASIBLE and math.isfinite(budget):
-        # the formulations state the budget they solved with, in units of the largest cost
-        shown = res.message.replace(f"({budget:.6g})", f"({budget_limit:.6g})")
-        res = replace(res, message=shown)
+        # the formulations solve in units of the largest link cost: the value in the problem's
+        res = replace(res, message=f"{res.message} (budget - budget_margin = {budget_limit:.6g})")
     if objective != "cost":
         return res
     return replace(

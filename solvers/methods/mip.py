@@ -45,6 +45,7 @@ MIP_OPTIONS = {
         "Relative optimality gap at which the search stops; OPTIMAL then means optimal"
         " within it (the decision's gap is the proven one).",
         minimum=0.0,
+        maximum=1.0,  # at a relative gap of 1 any feasible decision would count as optimal
     ),
 }
 
