@@ -236,6 +236,15 @@ def test_bad_decision_request_is_422_naming_the_field(live_server: str, case: st
     assert_422(post(live_server, "/v1/decisions", request_with(edit)), loc, fragment)
 
 
+def test_a_bad_label_is_one_error_not_one_per_member_of_the_union(live_server: str) -> None:
+    for bad, fragment in ((True, "a boolean"), (None, "null"), ("x" * 300, "256 characters")):
+        r = post(live_server, "/v1/decisions", request_with(
+            lambda req, bad=bad: req["problem"]["nodes"].__setitem__(0, bad)))  # fmt: skip
+        first = assert_422(r, [*PB, "nodes", 0], fragment)
+        assert len(r.json()["detail"]) == 1, r.json()["detail"]
+        assert first["type"] == "node_label"
+
+
 def test_nan_sent_as_the_raw_literal(live_server: str) -> None:
     text = json.dumps(DECISION_REQUEST).replace('"radius": 0.05', '"radius": NaN', 1)
     assert "NaN" in text

@@ -15,7 +15,16 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, StrictInt, StrictStr, TypeAdapter
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    StrictInt,
+    StrictStr,
+    TypeAdapter,
+)
+from pydantic_core import PydanticCustomError
 
 __all__ = [
     "MAX_LENGTH",
@@ -45,10 +54,44 @@ class StrictModel(BaseModel):
 #: Integer labels stay within what every JSON client holds exactly (JavaScript: 2**53 - 1).
 _LABEL_INT = 2**53 - 1
 
+_LABEL_STR = 256
+
+
+_JSON_KINDS = {
+    bool: "a boolean",
+    float: "a number",
+    type(None): "null",
+    list: "an array",
+    dict: "an object",
+}
+
+
+def _one_label_error(value: Any) -> Any:
+    """One error for a bad label, instead of one per member of the union (int, str)."""
+    if isinstance(value, bool) or not isinstance(value, int | str):
+        kind = _JSON_KINDS.get(type(value), type(value).__name__)
+        raise PydanticCustomError(
+            "node_label", "a valid node label is an integer or a string, got {kind}", {"kind": kind}
+        )
+    if isinstance(value, int) and abs(value) > _LABEL_INT:
+        raise PydanticCustomError(
+            "node_label",
+            "an integer label should be greater than or equal to -{m} and less than or equal"
+            " to {m} (exact in every JSON client)",
+            {"m": _LABEL_INT},
+        )
+    if isinstance(value, str) and len(value) > _LABEL_STR:
+        raise PydanticCustomError(
+            "node_label", "a string label should have at most {m} characters", {"m": _LABEL_STR}
+        )
+    return value
+
+
 #: A node label: an integer or a string (robot ids), the same in every part of a request.
 NodeId = Annotated[
     Annotated[StrictInt, Field(ge=-_LABEL_INT, le=_LABEL_INT)]
-    | Annotated[StrictStr, Field(max_length=256)],
+    | Annotated[StrictStr, Field(max_length=_LABEL_STR)],
+    BeforeValidator(_one_label_error),
     Field(
         description="A node label: an integer (|label| <= 2**53 - 1) or a string of at most"
         ' 256 characters. 1 and "1" are different labels.',
