@@ -19,7 +19,6 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import os
-import platform
 import sys
 import time
 from collections.abc import Mapping, Sequence
@@ -186,13 +185,18 @@ def run_study(
     files: list[Path] = []
     if out is not None:
         setup = {
-            "study": study, "runs": n_runs, "sizes": sorted({n for n, _ in configs}),
-            "taus": sorted({t for _, t in configs}), "methods": list(chosen), "seed": seed,
-            "workers": workers, "scheduler": scheduler, "via": via, "seconds": seconds,
+            "study": study,
+            "runs": n_runs,
+            "sizes": sorted({n for n, _ in configs}),
+            "taus": sorted({t for _, t in configs}),
+            "methods": list(chosen),
+            "seed": seed,
+            "workers": workers,
+            "scheduler": scheduler,
+            "via": via,
+            "seconds": seconds,
             "configs": [configs[k] for k in sorted(configs)],
-            "python": sys.version.split()[0], "machine": platform.machine(),
-            "cpus": os.cpu_count(),
-        }  # fmt: skip
+        }  # fmt: skip  (python, machine and cpus: in the run record)
         setup["run"] = run_record(
             f"topoctl study {study}",
             {"runs": runs, "sizes": sizes, "taus": taus, "methods": methods, "steps": steps,

@@ -106,37 +106,42 @@ async def create_decision(
     return Response(status_code=_CLIENT_GONE) if answer is None else answer
 
 
+def _item_answer(index: int, status_code: int = 200, detail: Any = None) -> dict[str, Any]:
+    """A batch item's result without a decision (yet)."""
+    return {"index": index, "status_code": status_code, "decision": None, "detail": detail}
+
+
 def _prepare_items(
     items: Sequence[DecisionRequest | InvalidItem], settings: Settings
 ) -> list[PreparedDecision | dict[str, Any]]:
-    """Each item prepared for solving, or its answer when it is already settled (an error)."""
+    """Each item prepared for solving, or its result when it is already settled (an error)."""
     out: list[PreparedDecision | dict[str, Any]] = []
     for index, item in enumerate(items):
         loc = ("body", "items", index)
-        answer: dict[str, Any] = {"index": index, "decision": None}
         if isinstance(item, InvalidItem):
-            out.append({**answer, "status_code": 422, "detail": pydantic_errors(item.errors, loc)})
+            out.append(_item_answer(index, 422, pydantic_errors(item.errors, loc)))
             continue
         try:
             out.append(prepare_decision(item, settings, loc))
         except EdgeError as exc:
-            out.append({**answer, "status_code": exc.status_code, "detail": exc.detail})
+            out.append(_item_answer(index, exc.status_code, exc.detail))
         except Exception as exc:  # a bug on one item must not sink the others
             logger.exception("unexpected error preparing batch item %d", index, exc_info=exc)
-            detail = f"internal error: {type(exc).__name__}"
-            out.append({**answer, "status_code": 500, "detail": detail})
+            out.append(_item_answer(index, 500, f"internal error: {type(exc).__name__}"))
     return out
 
 
 async def _batch_item(
     index: int,
-    prepared: PreparedDecision,
+    prepared: PreparedDecision | dict[str, Any],
     pool: SolverPool,
     gate: asyncio.Semaphore,
     arrival: float,
 ) -> dict[str, Any]:
+    if isinstance(prepared, dict):  # settled while preparing
+        return prepared
     loc = ("body", "items", index)
-    answer: dict[str, Any] = {"index": index, "status_code": 200, "decision": None, "detail": None}
+    answer = _item_answer(index)
     try:
         async with gate:  # FIFO: the items are taken up in their order
             answer["decision"] = await _decide(prepared, pool, loc, arrival)
@@ -147,10 +152,6 @@ async def _batch_item(
     except Exception as exc:  # a bug on one item must not sink the others
         logger.exception("unexpected error on batch item %d", index, exc_info=exc)
         answer.update(status_code=500, detail=f"internal error: {type(exc).__name__}")
-    return answer
-
-
-async def _settled(answer: dict[str, Any]) -> dict[str, Any]:
     return answer
 
 
@@ -186,10 +187,7 @@ async def create_decision_batch(
     prepared = await asyncio.to_thread(_prepare_items, body.items, settings)
     gate = asyncio.Semaphore(pool.size)
     every_item = asyncio.gather(
-        *(
-            _settled(p) if isinstance(p, dict) else _batch_item(k, p, pool, gate, arrival)
-            for k, p in enumerate(prepared)
-        )
+        *(_batch_item(k, p, pool, gate, arrival) for k, p in enumerate(prepared))
     )
     items = await unless_disconnected(request, every_item)
     return Response(status_code=_CLIENT_GONE) if items is None else {"items": items}
