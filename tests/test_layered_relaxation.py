@@ -373,11 +373,13 @@ def test_relaxation_does_not_start_an_lp_it_cannot_finish_in_time() -> None:
     d = decide(problem, "relaxation", lp_sources="all", time_limit=0.3)
     wall = time.perf_counter() - t
     assert d.status is Status.FEASIBLE and d.limit is Limit.TIME, d.message
-    assert "was not started" in d.message
+    assert "was not built" in d.message  # estimated from its size before compiling it
     assert d.diameter_after_deletion is not None
     assert d.diameter_after_deletion <= problem.parameters.diameter_bound
     assert d.bound is not None and d.objective is not None and d.bound <= d.objective
-    assert wall < 3.0  # it used to take 4-5 s: set-up and initial point ran past the limit
+    # it used to take 4-5 s (set-up and initial point ran past the limit), then 1.5-1.9 s
+    # (the model was compiled before being refused)
+    assert wall < 0.3 + 1.0
 
 
 def reference_repair(
@@ -477,4 +479,4 @@ def test_relaxation_on_a_large_team_answers_within_its_time_limit(
     assert d.budget_met and kept_cost <= problem.parameters.budget
     assert d.objective == pytest.approx(kept_cost, rel=1e-9)
     assert d.bound is not None and d.bound <= d.objective + 1e-9
-    assert wall < time_limit + 10.0  # very generous: the point is seconds, not tens of them
+    assert wall < time_limit + 3.0  # it used to take 6-10 s; generous for a loaded machine

@@ -16,10 +16,10 @@ asked), else source generation: start from the ends of a diameter path and the c
 many as fit), and after each round add the nodes whose eccentricity in the rounded graph
 exceeds tau_D, the most violated first, while the LP stays within ``max_lp_size``.
 
-Rounding and repair: keep the links with ``x >= 0.5`` and the fixed ones (bridges and
-zero-cost links), add back deleted links until the graph is connected with diameter
+Rounding and repair: for each threshold ``t`` of 0.5, 0.25 and 0.75, keep the links with
+``x >= t`` and the fixed ones (bridges and zero-cost links), add back deleted links until the graph is connected with diameter
 ``<= tau_D`` and delete greedily by descending cost while that holds
-(:func:`~solvers.methods.layered_solve.repair_keep`). The candidate order and cost threshold of
+(:func:`~solvers.methods.layered_solve.repair_keep`); the cheapest repaired graph is kept. The candidate order and cost threshold of
 Algorithm 1 do not apply (every link may be deleted); additions follow the confidence rule.
 """
 
@@ -156,7 +156,7 @@ class _LPRun:
 def relaxation(ctx: DecisionContext) -> MethodResult:
     """The LP bound and a rounded, repaired decision (see the module docstring).
 
-    ``extra`` reports ``lp_bound`` (the Lagrangian bound of the LP), ``mst_bound``,
+    Its details report ``lp_bound`` (the Lagrangian bound of the LP), ``mst_bound``,
     ``sources``, ``source_mode`` ("all" or "generate") and ``rounds``.
 
     Examples
@@ -295,11 +295,24 @@ def _lp_rounds(
     time_limit = float(opts["time_limit"])
     deadline = t0 + time_limit
     run = _LPRun(mode)
+    compile_rate = _COMPILE_SECONDS_PER_VARIABLE  # refined by each round's measurement
     while True:
         run.sources = sources.tolist()
         remaining = time_limit - (time.perf_counter() - t0)
         if remaining <= 0.0:
             run.limit = Limit.TIME
+            return run
+        # building and compiling cannot be interrupted either: a round whose estimated
+        # compile and Clarabel start do not fit in the time left is not built at all
+        variables = int(sizes[sources].sum()) + len(links)
+        compile_guess = compile_rate * variables
+        start_guess = compile_guess * (1.0 + _ITERATION_SHARE * _SETUP_PER_COMPILE)
+        if remaining < start_guess + _REPAIR_RESERVE * time_limit:
+            run.limit = Limit.TIME
+            run.note = (
+                f"; an LP of about {variables} variables was not built ({remaining:.3g} s left,"
+                f" about {start_guess:.3g} s needed to compile it and start Clarabel)"
+            )
             return run
         t_build = time.perf_counter()
         model = build_layered(
@@ -330,6 +343,7 @@ def _lp_rounds(
             data, chain, inverse = model.problem.get_problem_data(cp.CLARABEL, solver_opts=settings)
         t_solve = time.perf_counter()
         run.build_seconds += t_solve - t_build
+        compile_rate = max(compile_rate, (t_solve - t_build) / max(variables, 1))
         remaining -= t_solve - t_build
         # Clarabel checks its time limit only between iterations (see _SETUP_PER_COMPILE):
         # it gets the time left less about one iteration and a reserve for the repairs
@@ -385,6 +399,9 @@ def _lp_rounds(
         sources = grown
 
 
+# Building and compiling the LP, per variable: 2.1-3.8 us at N = 30-100 here, 6.2 us for the
+# 2.8M variables of all sources at N = 200; the low end, so that no round is refused that fits
+_COMPILE_SECONDS_PER_VARIABLE = 2e-6
 # Clarabel's set-up, initial point and first iteration, in units of the CVXPY compile time
 # of the same LP: 6-8 for all-sources LPs at N = 30-100 (e.g. N = 100: compile 0.65 s,
 # set-up 2.2 s, initial point 1.9 s), but the factorisation outgrows the compile as one
