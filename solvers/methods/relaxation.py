@@ -17,10 +17,11 @@ many as fit), and after each round add the nodes whose eccentricity in the round
 exceeds tau_D, the most violated first, while the LP stays within ``max_lp_size``.
 
 Rounding and repair: for each threshold ``t`` of 0.5, 0.25 and 0.75, keep the links with
-``x >= t`` and the fixed ones (bridges and zero-cost links), add back deleted links until the graph is connected with diameter
-``<= tau_D`` and delete greedily by descending cost while that holds
-(:func:`~solvers.methods.layered_solve.repair_keep`); the cheapest repaired graph is kept. The candidate order and cost threshold of
-Algorithm 1 do not apply (every link may be deleted); additions follow the confidence rule.
+``x >= t`` and the fixed ones (bridges and zero-cost links), add back deleted links until the
+graph is connected with diameter ``<= tau_D`` and delete greedily by descending cost while
+that holds (:func:`~solvers.methods.layered_solve.repair_keep`); the cheapest repaired graph
+is kept. The candidate order and cost threshold of Algorithm 1 do not apply (every link may
+be deleted); additions follow the confidence rule.
 """
 
 from __future__ import annotations
