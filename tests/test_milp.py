@@ -373,3 +373,19 @@ def test_a_search_stopped_before_any_bound_still_bounds_by_the_spanning_tree() -
     assert d.bound == pytest.approx(mst.cost_after_deletion)
     if d.objective is not None:
         assert d.bound <= d.objective and d.gap is not None
+
+
+@pytest.mark.parametrize(("n", "seed"), [(14, 1), (12, 4)])
+@pytest.mark.parametrize("gap", [1e-9, 0.0])
+def test_a_gap_below_highs_tolerances_still_proves_the_optimum(
+    n: int, seed: int, gap: float
+) -> None:
+    # a cut-off row asking for less than HiGHS's tolerances let the incumbent back in as
+    # "better": these instances came back FEASIBLE at a 2.5-4.6% gap instead of OPTIMAL
+    problem, _ = random_problem(n, seed=seed, diameter_slack=0, base_degree=5)
+    d = decide(problem, "milp", mip_rel_gap=gap, time_limit=20)
+    reference = decide(problem, "milp", formulation="layered", mip_rel_gap=gap, time_limit=20)
+    assert reference.status is Status.OPTIMAL
+    assert d.status is Status.OPTIMAL, d.message
+    assert d.objective == pytest.approx(reference.objective, rel=1e-6)
+    assert d.gap is not None and d.gap <= 1e-6 * (1 + 1e-9)

@@ -57,7 +57,11 @@ __all__ = ["solve_covering"]
 _THETAS = (0.5, _EPS)  # thresholds of the LP phase's rounded graphs
 _LOOSE_GAP = 0.05  # MIP rounds before the first certified solution only feed separation
 _LP_ROUNDS = 50
-_CUTOFF_STEP = 1e-6  # least improvement a cut-off row asks for, in (scaled) cost units
+# Least improvement a cut-off row asks for: relative, and absolute in (scaled) cost units.
+# HiGHS meets rows and integrality within 1e-6, so a cut-off row asking for less lets the
+# incumbent itself back in as "better"; relative gaps below 1e-6 are read as 1e-6.
+_CUTOFF_REL = 1e-6
+_CUTOFF_STEP = 1e-6
 
 
 def _problem(
@@ -204,10 +208,9 @@ class _Search:
     def tolerance(self) -> float:
         """How much a better solution must beat the incumbent by to matter."""
         if self.objective == "cost":
-            # above HiGHS's feasibility tolerance (1e-7; costs come in units of the largest
-            # link cost), or
+            # above HiGHS's tolerances (costs come in units of the largest link cost), or
             # the cut-off row would hand the incumbent back as a "better" solution
-            return max(self.gap * abs(self.best_value), _CUTOFF_STEP)
+            return max(max(self.gap, _CUTOFF_REL) * abs(self.best_value), _CUTOFF_STEP)
         return 1.0 - _EPS  # deletions are integers
 
     def raise_bound(self, bound: float) -> None:
@@ -330,8 +333,18 @@ class _Search:
                 before = self.best_value
                 self.offer(keep)
                 if self.best_value == before:
+                    if gap > self.gap:
+                        # a search stopped at the loose gap may hand back the incumbent,
+                        # within HiGHS's tolerances of the cut-off: search at the target gap
+                        gap = self.gap
+                        continue
+                    if self.closed():  # its bound, raised above, closes the gap
+                        return
                     self.status = Status.NUMERICAL_ERROR
-                    self.message = "a certified solution failed the budget or the cut-off"
+                    self.message = (
+                        "HiGHS returned a solution that is over the budget or no better than "
+                        "the incumbent (the cut-off) beyond its tolerances"
+                    )
                     return
                 gap = self.gap
                 continue  # the next round, at the target gap, closes the gap or improves

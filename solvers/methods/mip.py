@@ -43,7 +43,8 @@ MIP_OPTIONS = {
         1e-6,
         float,
         "Relative optimality gap at which the search stops; OPTIMAL then means optimal"
-        " within it (the decision's gap is the proven one).",
+        " within it (the decision's gap is the proven one). HiGHS meets its rows within"
+        " 1e-6, so the covering search reads gaps below 1e-6 as 1e-6.",
         minimum=0.0,
         maximum=1.0,  # at a relative gap of 1 any feasible decision would count as optimal
     ),
