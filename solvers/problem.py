@@ -323,6 +323,18 @@ class Problem:
         # The per-region check names the defect; non-emptiness matters for several balls only.
         for k in np.flatnonzero(bad | (packed.n_balls > 1)):
             regions[int(k)].validate(f"regions[{int(k)}]")
+        # Scores are computed in units of R about the centroid (solvers.scores): the spread
+        # of the team in those units must square without overflow too.
+        reach = float(self.parameters.communication_radius)
+        origin = packed.centres.reshape(-1, packed.dim).mean(axis=0)
+        spread = max(float(np.abs(packed.centres - origin).max()), float(packed.radii.max()))
+        if spread / reach > MAX_LENGTH:
+            raise InvalidProblemError(
+                "parameters.communication_radius",
+                f"{reach:g} is too small for the regions: positions about their centroid and"
+                f" radii reach {spread:g}, more than {MAX_LENGTH:g} times it (scores are"
+                " computed in units of it, and squared distances would overflow)",
+            )
 
     def indexed(self) -> IndexedProblem:
         """The problem on node indices (computed once); call :meth:`validate` first."""

@@ -8,7 +8,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from solvers import InvalidProblemError, Parameters, Problem, Region
+from solvers import InvalidProblemError, Parameters, Problem, Region, decide
 
 
 def line_problem(**changes: object) -> Problem:
@@ -136,6 +136,25 @@ def test_lengths_whose_squares_overflow_are_rejected() -> None:
     assert field_of(replace(problem, regions=huge)) == "regions[0]"
     wide = replace(problem.parameters, communication_radius=1e151)
     assert field_of(line_problem(parameters=wide)) == "parameters.communication_radius"
+
+
+@pytest.mark.parametrize(("reach", "x"), [(1e-160, 0.5), (1e-150, 1e5), (1e-10, 1e145)])
+def test_a_radius_too_small_for_the_regions_is_rejected_before_scoring(
+    reach: float, x: float
+) -> None:
+    # scores are computed in units of R: these passed validation, then overflowed in
+    # scoring with an error naming an internal argument ("delta")
+    regions = [Region.ball([0.0, 0.0, 0.0], 0.0), Region.ball([x, 0.0, 0.0], 0.0)]
+    problem = Problem(
+        nodes=[0, 1],
+        links=[(0, 1)],
+        candidate_links=[],
+        central_node=0,
+        regions=regions,
+        parameters=Parameters(communication_radius=reach),
+    )
+    assert field_of(problem) == "parameters.communication_radius"
+    assert math.isfinite(decide(replace(problem, regions=regions[:1] * 2), "greedy").cost_after)
 
 
 def test_malformed_inputs_are_errors_naming_the_field_not_bare_exceptions() -> None:
