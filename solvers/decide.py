@@ -20,7 +20,14 @@ import numpy as np
 from .decision import Decision, Status, Timings, graph_cost, relative_gap
 from .errors import InvalidProblemError, UnknownMethodError, UnknownOptionError
 from .graph import UNREACHABLE, central_node, eccentricities, hop_distances
-from .methods.base import DecisionContext, MethodFn, MethodResult, MethodSpec, OptionSpec
+from .methods.base import (
+    DecisionContext,
+    MethodFn,
+    MethodResult,
+    MethodSpec,
+    OptionSpec,
+    base_graph_too_wide,
+)
 from .methods.greedy import GREEDY_OPTIONS, greedy
 from .methods.milp import MILP_OPTIONS, milp
 from .methods.mst import MST_DIAMETER_OPTIONS, mst, mst_diameter, spanning_tree_mask
@@ -31,6 +38,8 @@ from .scores import READINGS, SCORE_METHODS, link_scores
 __all__ = [
     "COMMON_OPTIONS",
     "METHODS",
+    "check_options",
+    "check_scoring",
     "decide",
     "method_options",
     "register_method",
@@ -46,7 +55,9 @@ COMMON_OPTIONS: dict[str, OptionSpec] = {
         "exact",
         str,
         "'exact' closed forms (balls) / smoothed QMC estimates (intersections of balls), or "
-        "the paper's 'montecarlo'; reading='uniform' only (the interval reading is exact).",
+        "the paper's 'montecarlo'; reading='uniform' only (the interval reading needs no "
+        "samples: closed forms for balls, certified d_min and best-found d_max for "
+        "intersections).",
         SCORE_METHODS,
     ),
     "score_samples": OptionSpec(
@@ -119,20 +130,30 @@ def resolve_options(method: str, given: Mapping[str, Any]) -> dict[str, Any]:
 
     Raises :class:`UnknownMethodError` or :class:`UnknownOptionError` (naming the option).
     """
-    specs = method_options(method)
+    return check_options(method, method_options(method), given)
+
+
+def check_options(
+    who: str, specs: Mapping[str, OptionSpec], given: Mapping[str, Any]
+) -> dict[str, Any]:
+    """``given`` checked against ``specs`` (errors name ``who`` and the option), defaults filled.
+
+    >>> check_options("evaluate", {"seed": COMMON_OPTIONS["seed"]}, {"seed": np.int64(3)})
+    {'seed': 3}
+    """
     options: dict[str, Any] = {}
     for name, value in given.items():
         if isinstance(value, np.generic):  # numpy scalars (np.bool_, np.float64) as Python's
             value = value.item()
         if name not in specs:
-            raise UnknownOptionError(method, name, f"not an option; accepted: {sorted(specs)}")
+            raise UnknownOptionError(who, name, f"not an option; accepted: {sorted(specs)}")
         error = specs[name].check(value)
         if error:
-            raise UnknownOptionError(method, name, error)
+            raise UnknownOptionError(who, name, error)
         options[name] = value
     for name, spec in specs.items():
         options.setdefault(name, spec.default)
-    check_scoring(method, options)
+    check_scoring(who, options)
     return options
 
 
@@ -142,8 +163,9 @@ def check_scoring(who: str, options: Mapping[str, Any]) -> None:
         raise UnknownOptionError(
             who,
             "score_method",
-            "the interval reading is computed exactly; score_method 'montecarlo' (with"
-            " score_samples and seed) applies to reading='uniform'",
+            "the interval reading is computed from d_min and d_max, without samples;"
+            " score_method 'montecarlo' (with score_samples and seed) applies to"
+            " reading='uniform'",
         )
 
 
@@ -156,7 +178,8 @@ def decide(problem: Problem, method: str = "greedy", **options: Any) -> Decision
         Graph, regions and parameters of this decision period.
     method : str
         A registered method: ``"greedy"`` (Algorithm 1), ``"mst"`` (Method B),
-        ``"mst_diameter"`` (Method C), and any added later (see :data:`METHODS`).
+        ``"mst_diameter"`` (Method C), ``"milp"`` (exact), ``"relaxation"`` (LP bound,
+        rounded and repaired), and any registered later (see :data:`METHODS`).
     **options
         The common options (:data:`COMMON_OPTIONS`) and the method's own
         (:func:`method_options`). An unknown option raises :class:`UnknownOptionError`.
@@ -273,14 +296,12 @@ def _finish(
         if problem_found:
             said = f" (the method said: {message})" if message else ""
             status, message = Status.NO_SOLUTION_FOUND, problem_found + said
-    if status is Status.NO_SOLUTION_FOUND and par.diameter_bound < diameter_before < UNREACHABLE:
-        # deleting links never shortens a path (Method B, which ignores the bound, ends here)
+    if status is Status.NO_SOLUTION_FOUND and par.diameter_bound < diameter_before:
+        # deleting links never shortens a path nor connects a graph (Method B, which ignores
+        # the bound, ends here; a disconnected base graph only with validate=False)
         said = f" (the method said: {message})" if message else ""
         status = Status.INFEASIBLE
-        message = (
-            f"the base graph has diameter {diameter_before}, above diameter_bound"
-            f" {par.diameter_bound}; no deletion can meet the bound{said}"
-        )
+        message = base_graph_too_wide(diameter_before, par.diameter_bound) + said
     if status is Status.NO_SOLUTION_FOUND and diameter_before < UNREACHABLE:
         cheapest = float(cost[spanning_tree_mask(n, links, cost)].sum())
         if cheapest > limit + budget_slack(cost):  # costs are >= 0: nothing costs less

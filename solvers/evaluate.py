@@ -15,9 +15,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .decide import COMMON_OPTIONS, check_scoring, scored_context
+from .decide import COMMON_OPTIONS, check_options, scored_context
 from .decision import graph_cost
-from .errors import InvalidProblemError, UnknownOptionError
+from .errors import InvalidProblemError
 from .graph import UNREACHABLE, central_node, eccentricities, hop_distances
 from .problem import Link, Node, Problem, budget_slack
 
@@ -170,18 +170,7 @@ def evaluate(
 
 
 def _options(given: Mapping[str, Any]) -> dict[str, Any]:
-    opts: dict[str, Any] = {}
-    for name, value in given.items():
-        if name not in _OPTIONS:
-            raise UnknownOptionError("evaluate", name, f"not an option; accepted: {list(_OPTIONS)}")
-        error = COMMON_OPTIONS[name].check(value)
-        if error:
-            raise UnknownOptionError("evaluate", name, error)
-        opts[name] = value
-    for name in _OPTIONS:
-        opts.setdefault(name, COMMON_OPTIONS[name].default)
-    check_scoring("evaluate", opts)
-    return opts
+    return check_options("evaluate", {name: COMMON_OPTIONS[name] for name in _OPTIONS}, given)
 
 
 def _select(
@@ -204,6 +193,8 @@ def _select(
         raise InvalidProblemError(field, f"must be a sequence of links, got {proposed!r}")
     for k, link in enumerate(proposed):
         where = f"{field}[{k}]"
+        if isinstance(link, np.ndarray) and link.ndim == 1:  # a row of an (m, 2) array
+            link = link.tolist()
         if not isinstance(link, Sequence) or isinstance(link, str) or len(link) != 2:
             raise InvalidProblemError(where, "a link is a pair of nodes [u, v]")
         ends = []

@@ -268,13 +268,13 @@ def test_unknown_method_and_option() -> None:
 
 
 def test_interval_reading_refuses_a_sampling_score_method() -> None:
-    # the interval reading is computed exactly: montecarlo would be silently ignored
+    # the interval reading needs no samples: montecarlo would be silently ignored
     problem = example_problem()
     for call in (
         lambda: decide(problem, "greedy", reading="interval", score_method="montecarlo"),
         lambda: evaluate(problem, [], reading="interval", score_method="montecarlo"),
     ):
-        with pytest.raises(UnknownOptionError, match="interval reading is computed exactly"):
+        with pytest.raises(UnknownOptionError, match="interval reading is computed from d_min"):
             call()
     assert decide(problem, "greedy", reading="interval").feasible
 
@@ -446,3 +446,16 @@ def test_evaluate_and_options_refuse_bad_arguments_by_name() -> None:
         decide(problem, score_method="montecarlo", score_samples=10**12)
     with pytest.raises(UnknownOptionError, match="mip_rel_gap"):  # any answer is within 100%
         decide(problem, "milp", mip_rel_gap=2.0)
+
+
+@pytest.mark.parametrize("method", sorted(METHODS))
+def test_a_disconnected_base_graph_is_infeasible_for_every_method(method: str) -> None:
+    # only reachable with validate=False; Method B said NO_SOLUTION_FOUND, the rest INFEASIBLE
+    problem, _ = random_problem(7, seed=0)
+    cut = replace(problem, links=problem.links[:3])
+    graph = nx.Graph(list(cut.links))
+    graph.add_nodes_from(cut.nodes)
+    assert not nx.is_connected(graph)
+    d = decide(cut, method, validate=False)
+    assert d.status is Status.INFEASIBLE, d.message
+    assert "disconnected" in d.message

@@ -6,6 +6,7 @@ import math
 from dataclasses import replace
 
 import networkx as nx
+import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -136,3 +137,19 @@ def test_a_disconnected_graph_costs_infinity_and_misses_any_budget(budget: float
     assert ev.violations == ("the graph after deletion is disconnected (its cost is infinite)",)
     # the costs of connected graphs are sums of link costs, as before
     assert math.isfinite(ev.cost_before) and math.isfinite(evaluate(problem, []).cost_after)
+
+
+def test_numpy_links_and_numpy_option_values_are_taken_as_decide_takes_them() -> None:
+    # a simulator holds links as (m, 2) arrays and seeds as numpy integers: decide took
+    # them, evaluate said "a link is a pair of nodes" and "expected int, got int64"
+    problem, _ = random_problem(12, seed=3)
+    d = decide(problem, "greedy", seed=np.int64(3))
+    as_lists = evaluate(problem, list(d.deleted_links), list(d.added_links), seed=3)
+    as_arrays = evaluate(
+        problem,
+        np.array(d.deleted_links, dtype=np.int64).reshape(-1, 2),
+        [np.array(link) for link in d.added_links],
+        seed=np.int64(3),
+    )
+    assert as_arrays == as_lists
+    assert as_arrays.cost_after_deletion == pytest.approx(d.cost_after_deletion)

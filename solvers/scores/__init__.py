@@ -146,7 +146,12 @@ def distance_cdf(
 
 
 def distance_interval(regions: PackedRegions, pairs: IntArray) -> tuple[FloatArray, FloatArray]:
-    """``(d_min, d_max)`` of the distance set of every pair."""
+    """``(d_min, d_max)`` of the distance set of every pair.
+
+    Exact for two balls; for pairs involving an intersection of balls, ``d_min`` is
+    certified within a small gap and ``d_max`` is the best of a multi-start search (a lower
+    bound of the true maximum), see :func:`~solvers.scores.bounds.distance_bounds`.
+    """
     pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
     d_min = np.empty(len(pairs))
     d_max = np.empty(len(pairs))
