@@ -62,13 +62,16 @@ class Decision:
                     not proven optimal; heuristics always end here when they succeed.
                 INFEASIBLE
                     No decision can meet the constraints (e.g. the base graph's diameter already exceeds
-                    the bound); ``message`` says which.
+                    the bound, or a minimum spanning tree costs more than the budget); ``message`` says
+                    which. A method may still return its best effort (the greedy's deletions, which
+                    keep connectivity and the bound; Method B's tree); ``milp`` deletes nothing.
                 NO_SOLUTION_FOUND
                     The method found no decision meeting every constraint, without proving that none
-                    exists. Heuristics still return their best effort (flagged by ``budget_met``); exact
-                    methods return no deletion.
+                    exists. Heuristics and ``relaxation`` still return their best effort (flagged by
+                    ``budget_met`` and the diameter); ``milp`` returns no deletion.
                 NUMERICAL_ERROR
-                    A solver failed numerically.
+                    A solver failed numerically, or the process solving it ended without an answer
+                    (the service's workers); nothing is deleted.
             timings (Timings): Seconds spent scoring, building, solving and in total (the core's clock), and the
                 server's wall clock for the request (queueing and transfer to the worker included).
     """

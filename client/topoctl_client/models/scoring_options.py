@@ -23,8 +23,8 @@ class ScoringOptions:
         reading (None | Reading | Unset): Reading of the score measure: 'uniform' or 'interval'. All methods; default
             'uniform'.
         score_method (None | ScoreMethod | Unset): 'exact' closed forms (balls) / smoothed QMC estimates (intersections
-            of balls), or the paper's 'montecarlo'; reading='uniform' only (the interval reading is exact). All methods;
-            default 'exact'.
+            of balls), or the paper's 'montecarlo'; reading='uniform' only (the interval reading needs no samples: closed
+            forms for balls, certified d_min and best-found d_max for intersections). All methods; default 'exact'.
         score_samples (int | None | Unset): Samples per region (exact, intersections) or per link (montecarlo). All
             methods; default 512.
         seed (int | None | Unset): Seed of every random choice; same input and seed, same answer. All methods; default
