@@ -124,4 +124,5 @@ def decision_of(decision: Decision) -> dict[str, Any]:
             "total": timings.total,
         },
         "options": dict(decision.options),
+        "details": dict(decision.details),
     }

@@ -183,6 +183,7 @@ def unchanged_decision(
         "gap": None,
         "timings": {"scoring": 0.0, "build": 0.0, "solve": 0.0, "total": wall, "wall": wall},
         "options": prepared.options,
+        "details": {},
         "provenance": provenance(prepared.digest, prepared.options.get("seed"), prepared.method),
     }
 

@@ -334,7 +334,27 @@ def _finish(
             scoring=scoring, build=result.build_seconds, solve=result.solve_seconds, total=total
         ),
         options={k: v for k, v in opts.items() if k != "validate"},
+        details={str(k): _json_value(v) for k, v in result.extra.items()},
     )
+
+
+def _json_value(value: Any) -> Any:
+    """``value`` as plain JSON data: numpy scalars and arrays as Python's, inf and nan as None.
+
+    >>> _json_value({"a": np.int64(2), "b": [np.float64("inf"), 0.5], "c": np.arange(2)})
+    {'a': 2, 'b': [None, 0.5], 'c': [0, 1]}
+    """
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    elif isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, Mapping):
+        return {str(k): _json_value(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_json_value(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
 
 
 def _hops(diameter: int) -> int | None:

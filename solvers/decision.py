@@ -89,6 +89,14 @@ class Decision:
     objective, bound, gap : float or None
         The method's objective value, the best known lower bound on it, and their
         relative gap (None when unknown).
+    options : mapping
+        Every option in effect, defaults filled in.
+    details : mapping
+        What the method reports of its own work, as JSON values (non-finite numbers as
+        None): ``milp`` its ``formulation``, ``rounds``, ``cuts`` (and per formulation
+        ``lp_rounds``, ``mip_rounds``, ``diameter_cuts``, ``directed_cuts``, ``sources``);
+        ``relaxation`` its ``lp_bound``, ``mst_bound``, ``sources``, ``source_mode``,
+        ``rounds``; ``mst_diameter`` its ``swaps``; empty for the others.
     """
 
     deleted_links: tuple[Link, ...]
@@ -111,6 +119,7 @@ class Decision:
     gap: float | None = None
     timings: Timings = field(default_factory=Timings)
     options: Mapping[str, Any] = field(default_factory=dict)
+    details: Mapping[str, Any] = field(default_factory=dict)
 
     @property
     def feasible(self) -> bool:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import replace
 from typing import Any
@@ -459,3 +460,17 @@ def test_a_disconnected_base_graph_is_infeasible_for_every_method(method: str) -
     d = decide(cut, method, validate=False)
     assert d.status is Status.INFEASIBLE, d.message
     assert "disconnected" in d.message
+
+
+def test_details_report_each_methods_own_work_as_json() -> None:
+    problem, _ = random_problem(20, seed=1)
+    milp = decide(problem, "milp", formulation="covering")
+    assert milp.details["formulation"] == "covering"
+    assert milp.details["rounds"] == milp.details["lp_rounds"] + milp.details["mip_rounds"]
+    assert milp.details["cuts"] == milp.details["diameter_cuts"] + milp.details["directed_cuts"]
+    relaxed = decide(problem, "relaxation")
+    assert relaxed.bound is not None and relaxed.details["mst_bound"] is not None
+    assert relaxed.bound >= relaxed.details["mst_bound"] - 1e-12
+    assert decide(problem, "greedy").details == {}
+    for d in (milp, relaxed, decide(problem, "mst_diameter")):
+        assert json.loads(json.dumps(d.details, allow_nan=False)) == d.details

@@ -46,7 +46,7 @@ def without_timings(body: dict[str, Any]) -> dict[str, Any]:
 # --- decisions -------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("method", ["greedy", "mst", "mst_diameter"])
+@pytest.mark.parametrize("method", ["greedy", "mst", "mst_diameter", "relaxation"])
 def test_decision_matches_the_core(live_server: str, method: str) -> None:
     problem = example_problem()
     r = post(live_server, "/v1/decisions", {"problem": problem_to_dict(problem), "method": method})
@@ -61,6 +61,7 @@ def test_decision_matches_the_core(live_server: str, method: str) -> None:
     assert body["cost_after_deletion"] == pytest.approx(ref.cost_after_deletion, rel=1e-12)
     assert body["diameter_after_deletion"] == ref.diameter_after_deletion
     assert body["options"] == {k: v for k, v in ref.options.items()}
+    assert body["details"] == dict(ref.details)
     assert body["provenance"]["method"] == method
     assert body["provenance"]["seed"] == 0
     assert body["timings"]["wall"] >= body["timings"]["total"] > 0

@@ -148,6 +148,11 @@ class Decision(ResponseModel):
     options: dict[str, OptionValue] = Field(
         description="Every option in effect, defaults filled in (they depend on the method)."
     )
+    details: dict[str, Any] = Field(
+        description="What the method reports of its own work: milp its formulation, rounds"
+        " and cuts; relaxation its lp_bound, mst_bound, sources, source_mode and rounds;"
+        " mst_diameter its swaps; empty for the others and when no solver result came back."
+    )
     provenance: Provenance
 
 

@@ -108,6 +108,7 @@ DECISION: dict[str, Any] = {
         "candidate_order": "cost",
         "budget_rule": "final",
     },
+    "details": {},
     "provenance": PROVENANCE,
 }
 

@@ -10,6 +10,7 @@ from .central_node_rule import CentralNodeRule
 from .decision import Decision
 from .decision_batch_request import DecisionBatchRequest
 from .decision_batch_response import DecisionBatchResponse
+from .decision_details import DecisionDetails
 from .decision_options import DecisionOptions
 from .decision_request import DecisionRequest
 from .decision_request_method import DecisionRequestMethod
@@ -62,6 +63,7 @@ __all__ = (
     "Decision",
     "DecisionBatchRequest",
     "DecisionBatchResponse",
+    "DecisionDetails",
     "DecisionOptions",
     "DecisionRequest",
     "DecisionRequestMethod",

@@ -9,6 +9,7 @@ from ..models.limit import Limit
 from ..models.status import Status
 
 if TYPE_CHECKING:
+    from ..models.decision_details import DecisionDetails
     from ..models.decision_options import DecisionOptions
     from ..models.provenance import Provenance
     from ..models.timings import Timings
@@ -41,6 +42,9 @@ class Decision:
             cost_before (float | None): Estimated cost of E: its links' costs summed; null if not finite (a disconnected
                 graph's cost is infinite) or unknown.
             deleted_links (list[list[int | str]]): E_d, a subset of the base links.
+            details (DecisionDetails): What the method reports of its own work: milp its formulation, rounds and cuts;
+                relaxation its lp_bound, mst_bound, sources, source_mode and rounds; mst_diameter its swaps; empty for the
+                others and when no solver result came back.
             diameter_after (int | None): Hop diameter of (E - E_d) + E_f; null for a disconnected graph or when unknown.
             diameter_after_deletion (int | None): Hop diameter of E - E_d; null for a disconnected graph or when unknown.
             diameter_before (int | None): Hop diameter of E; null for a disconnected graph or when unknown.
@@ -84,6 +88,7 @@ class Decision:
     cost_after_deletion: float | None
     cost_before: float | None
     deleted_links: list[list[int | str]]
+    details: DecisionDetails
     diameter_after: int | None
     diameter_after_deletion: int | None
     diameter_before: int | None
@@ -137,6 +142,8 @@ class Decision:
 
             deleted_links.append(deleted_links_item)
 
+        details = self.details.to_dict()
+
         diameter_after: int | None
         diameter_after = self.diameter_after
 
@@ -181,6 +188,7 @@ class Decision:
                 "cost_after_deletion": cost_after_deletion,
                 "cost_before": cost_before,
                 "deleted_links": deleted_links,
+                "details": details,
                 "diameter_after": diameter_after,
                 "diameter_after_deletion": diameter_after_deletion,
                 "diameter_before": diameter_before,
@@ -201,6 +209,7 @@ class Decision:
 
     @classmethod
     def from_dict(cls, src_dict: Mapping[str, Any]) -> Self:
+        from ..models.decision_details import DecisionDetails
         from ..models.decision_options import DecisionOptions
         from ..models.provenance import Provenance
         from ..models.timings import Timings
@@ -282,6 +291,8 @@ class Decision:
 
             deleted_links.append(deleted_links_item)
 
+        details = DecisionDetails.from_dict(d.pop("details"))
+
         def _parse_diameter_after(data: object) -> int | None:
             if data is None:
                 return data
@@ -349,6 +360,7 @@ class Decision:
             cost_after_deletion=cost_after_deletion,
             cost_before=cost_before,
             deleted_links=deleted_links,
+            details=details,
             diameter_after=diameter_after,
             diameter_after_deletion=diameter_after_deletion,
             diameter_before=diameter_before,
