@@ -42,7 +42,6 @@ from .covering_cuts import (
     _EPS,
     Int,
     Mask,
-    _arc_lists,
     _diameter_cuts,
     _directed_cuts,
     _Instance,
@@ -50,6 +49,7 @@ from .covering_cuts import (
     _Rows,
     repair,
 )
+from .cut_shrinking import _arc_lists
 from .mip import FormulationResult, certify, solve_highs
 
 __all__ = ["solve_covering"]

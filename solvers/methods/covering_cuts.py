@@ -18,13 +18,8 @@ violates a cut iff the maximum flow from the root to some node is below 1, and t
 root does not reach in the residual graph of that flow then form the violated ``U``.
 
 Diameter cuts come from the farthest pairs of a rounded graph (:func:`violated_pairs`),
-each shrunk to a minimal separating set (:func:`minimal_cuts`). Shrinking: with ``ds``/``dt``
-the hop distances from ``s``/``t`` in the current graph ``H`` (kept links plus those re-added
-so far, ``d_H(s, t) > tau_D``), re-adding ``(u, v)`` restores a short path iff
-``min(ds[u] + dt[v], ds[v] + dt[u]) + 1 <= tau_D``, as a shortest path of ``H + (u, v)``
-uses the new link at most once. A link failing the test is re-added (BFS redone only if it
-shortens a distance, ``|ds[u] - ds[v]| >= 2``); a link passing it stays in ``S`` and keeps
-passing since ``H`` only grows, so the final ``S`` is minimal.
+each shrunk to a minimal separating set by
+:func:`~solvers.methods.cut_shrinking.minimal_cuts` (compiled, with a numpy twin).
 """
 
 from __future__ import annotations
@@ -32,16 +27,15 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy.sparse import csr_array
 from scipy.sparse.csgraph import breadth_first_order, maximum_flow
 
-from .._graph_kernels import njit
 from ..decremental import DecrementalEccentricity
 from ..graph import eccentricities, hop_distances
+from .cut_shrinking import _shrink, minimal_cuts
 
 __all__ = ["minimal_cuts", "repair", "violated_pairs"]
 
@@ -52,124 +46,6 @@ _RANDOM_ORDERS = 2  # shrink orders beside the cost order, for more diverse cuts
 
 Int = NDArray[np.int64]
 Mask = NDArray[np.bool_]
-
-
-@njit(cache=True)
-def _bounded_bfs(
-    indptr: Any, heads: Any, arc_link: Any, alive: Any, src: int, bound: int, dist: Any, queue: Any
-) -> None:
-    """Hop distances from ``src`` over alive links, exact up to ``bound``, else ``bound + 1``."""
-    dist[:] = bound + 1
-    dist[src] = 0
-    queue[0] = src
-    head, tail = 0, 1
-    while head < tail:
-        u = queue[head]
-        head += 1
-        if dist[u] >= bound:
-            continue
-        for k in range(indptr[u], indptr[u + 1]):
-            v = heads[k]
-            if alive[arc_link[k]] and dist[v] > dist[u] + 1:
-                dist[v] = dist[u] + 1
-                queue[tail] = v
-                tail += 1
-
-
-@njit(cache=True)
-def _shrink_cuts(
-    links: Any,
-    indptr: Any,
-    heads: Any,
-    arc_link: Any,
-    kept: Any,
-    order: Any,
-    pairs: Any,
-    bound: int,
-) -> Any:
-    """One minimal separating set per pair: a flat array of link ids, each set ended by -1."""
-    n = indptr.shape[0] - 1
-    ds = np.empty(n, dtype=np.int64)
-    dt = np.empty(n, dtype=np.int64)
-    queue = np.empty(n, dtype=np.int64)
-    out = np.empty(pairs.shape[0] * (order.shape[0] + 1), dtype=np.int64)
-    k = 0
-    for p in range(pairs.shape[0]):
-        s, t = pairs[p, 0], pairs[p, 1]
-        alive = kept.copy()
-        _bounded_bfs(indptr, heads, arc_link, alive, s, bound, ds, queue)
-        _bounded_bfs(indptr, heads, arc_link, alive, t, bound, dt, queue)
-        for e in order:
-            u, v = links[e, 0], links[e, 1]
-            if min(ds[u] + dt[v], ds[v] + dt[u]) + 1 <= bound:
-                out[k] = e
-                k += 1
-                continue
-            alive[e] = True
-            if abs(ds[u] - ds[v]) >= 2:
-                _bounded_bfs(indptr, heads, arc_link, alive, s, bound, ds, queue)
-            if abs(dt[u] - dt[v]) >= 2:
-                _bounded_bfs(indptr, heads, arc_link, alive, t, bound, dt, queue)
-        out[k] = -1
-        k += 1
-    return out[:k]
-
-
-def _arc_lists(n: int, links: Int) -> tuple[Int, Int, Int]:
-    """Both orientations of every link sorted by tail: (indptr, heads, link id of each arc)."""
-    m = links.shape[0]
-    tails = np.concatenate([links[:, 0], links[:, 1]])
-    order = np.argsort(tails, kind="stable")
-    heads = np.concatenate([links[:, 1], links[:, 0]])[order].astype(np.int64)
-    arc_link = np.concatenate([np.arange(m), np.arange(m)])[order].astype(np.int64)
-    indptr = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(np.bincount(tails, minlength=n), out=indptr[1:])
-    return indptr, heads, arc_link
-
-
-def _split(flat: Int) -> list[Int]:
-    return [c[:-1] for c in np.split(flat, np.flatnonzero(flat < 0) + 1)[:-1]]
-
-
-def minimal_cuts(
-    n: int, links: Int, keep: Mask, pairs: Int, diameter_bound: int, order: Int | None = None
-) -> list[Int]:
-    """Minimal link sets whose removal keeps each pair more than ``diameter_bound`` apart.
-
-    Parameters
-    ----------
-    n : int
-        Number of nodes.
-    links : ndarray of int, shape (m, 2)
-        Base links.
-    keep : ndarray of bool, shape (m,)
-        Kept links; each pair of ``pairs`` must be farther apart than the bound (or
-        disconnected) in the kept graph.
-    pairs : ndarray of int, shape (p, 2)
-        The violated pairs (s, t).
-    diameter_bound : int
-        The hop bound tau_D.
-    order : ndarray of int, optional
-        The deleted links in the order they are tried for re-adding (default: index
-        order); links tried first are the likeliest to leave the set.
-
-    Returns
-    -------
-    list of ndarray of int
-        Per pair, the ids of deleted links ``S`` such that ``links - S`` keeps the pair
-        farther apart than the bound while re-adding any one link of ``S`` does not.
-
-    Examples
-    --------
-    >>> ring = np.array([[0, 1], [1, 2], [2, 3], [3, 4], [4, 5], [0, 5]])
-    >>> keep = np.array([True, True, True, True, True, False])
-    >>> [c.tolist() for c in minimal_cuts(6, ring, keep, np.array([[0, 5]]), 3)]
-    [[5]]
-    """
-    deleted = np.flatnonzero(~keep) if order is None else np.asarray(order, dtype=np.int64)
-    arcs = _arc_lists(n, links)
-    pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
-    return _split(_shrink_cuts(links, *arcs, keep.copy(), deleted, pairs, int(diameter_bound)))
 
 
 def violated_pairs(dist: NDArray[np.int32], diameter_bound: int, most: int) -> Int:
@@ -304,11 +180,13 @@ def _diameter_cuts(
     xfull: NDArray[np.float64] | None = None,
     seed: int = 0,
     deadline: float = math.inf,
+    backend: str = "auto",
 ) -> int:
     """Minimal separating sets of the farthest pairs of the graph of ``keep``.
 
     Deleted links are re-added by falling ``score`` and in a few random orders. With
     ``xfull`` (LP phase) a set is kept only when it cuts the point ``xfull`` off.
+    ``backend`` chooses the shrink's implementation (see :func:`minimal_cuts`).
     """
     pairs = violated_pairs(hop_distances(inst.n, inst.links[keep]), inst.bound, _PAIRS)
     if len(pairs) == 0:
@@ -323,7 +201,7 @@ def _diameter_cuts(
             if time.perf_counter() > deadline:
                 return found
             chunk = pairs[start : start + 8]
-            for cut in _split(_shrink_cuts(inst.links, *inst.arcs, keep, order, chunk, inst.bound)):
+            for cut in _shrink(inst.links, inst.arcs, keep, order, chunk, inst.bound, backend):
                 if xfull is None or xfull[cut].sum() < 1.0 - _EPS:
                     found += rows.add(inst.column[cut], np.zeros(0, np.int64))
     return found

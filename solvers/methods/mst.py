@@ -4,14 +4,14 @@ Method B keeps a minimum spanning tree of the estimated link costs and deletes t
 with no regard to the diameter. Method C starts from the same tree and repairs its
 diameter the way the paper describes: while the tree is too deep, try every swap of a link
 on the current diameter path for a non-tree link reconnecting the two halves, and take the
-swap giving the smallest diameter (ties: the smallest cost increase). When no swap shortens
+swap giving the smallest diameter (ties: the smallest cost increase, then the lowest link
+ids), all candidates priced at once from the tree's hop matrix. When no swap shortens
 the diameter, fall back to the breadth-first-search tree from the graph's central node,
 whose diameter is at most twice the graph's radius.
 """
 
 from __future__ import annotations
 
-import itertools
 import time
 
 import numpy as np
@@ -150,31 +150,48 @@ def _best_swap(
     keep: NDArray[np.bool_],
     path: list[int],
 ) -> tuple[int, float, int, int] | None:
-    """The best (diameter, cost increase, removed, added) swap on the diameter path."""
-    index = {(int(min(i, j)), int(max(i, j))): k for k, (i, j) in enumerate(links)}
+    """The best (diameter, cost increase, removed, added) swap on the diameter path.
+
+    Removing tree link ``f = (a, b)`` splits the tree into the side ``A`` of ``a`` and the
+    side ``B`` of ``b``; a tree path inside one side never uses ``f``, so the tree's hop
+    matrix gives the hop distances within each side. Adding ``g = (u, v)``, ``u`` in ``A``
+    and ``v`` in ``B``, makes a tree whose longest path stays in one side or crosses ``g``
+    once, so its diameter is ``max(diam_A, diam_B, ecc_A[u] + 1 + ecc_B[v])``: one hop
+    matrix per call prices every candidate of every path link.
+    """
+    tree_hops = hop_distances(n, links[keep]).astype(np.int64)
+    ends = np.array(path, dtype=np.int64)
+    path_links = _link_ids(n, links, np.stack([ends[:-1], ends[1:]], axis=1))
     outside = np.flatnonzero(~keep)
     best: tuple[int, float, int, int] | None = None
-    for a, b in itertools.pairwise(path):
-        f = index[(min(a, b), max(a, b))]
-        keep[f] = False
-        side = _component_mask(n, links[keep], a)
-        crossing = outside[side[links[outside, 0]] != side[links[outside, 1]]]
-        for g in crossing:
-            keep[g] = True
-            key = (_tree_diameter(n, links[keep]), float(cost[g] - cost[f]), int(f), int(g))
-            keep[g] = False
-            if best is None or key < best:
-                best = key
-        keep[f] = True
+    for f, a, b in zip(path_links.tolist(), path[:-1], path[1:], strict=True):
+        side = tree_hops[a] < tree_hops[b]  # nodes left on a's side once f is removed
+        in_u, in_v = side[links[outside, 0]], side[links[outside, 1]]
+        crossing = in_u != in_v
+        if not crossing.any():
+            continue
+        g = outside[crossing]
+        # ecc_A[w] for w in A (and ecc_B for w in B): the farthest node of the same side
+        ecc_a = np.where(side[None, :], tree_hops, -1).max(axis=1)
+        ecc_b = np.where(side[None, :], -1, tree_hops).max(axis=1)
+        diam_ab = max(int(ecc_a[side].max()), int(ecc_b[~side].max()))
+        u = np.where(in_u[crossing], links[g, 0], links[g, 1])  # the endpoint in A
+        v = np.where(in_u[crossing], links[g, 1], links[g, 0])
+        diam = np.maximum(ecc_a[u] + 1 + ecc_b[v], diam_ab)
+        rise = cost[g] - cost[f]
+        k = int(np.lexsort((g, rise, diam))[0])
+        key = (int(diam[k]), float(rise[k]), int(f), int(g[k]))
+        if best is None or key < best:
+            best = key
     return best
 
 
-def _component_mask(n: int, links: NDArray[np.int64], start: int) -> NDArray[np.bool_]:
-    graph = coo_array((np.ones(len(links)), (links[:, 0], links[:, 1])), shape=(n, n)).tocsr()
-    order = breadth_first_order(graph, start, directed=False, return_predecessors=False)
-    mask = np.zeros(n, dtype=bool)
-    mask[order] = True
-    return mask
+def _link_ids(n: int, links: NDArray[np.int64], pairs: NDArray[np.int64]) -> NDArray[np.int64]:
+    """Row of ``links`` (no duplicates, either orientation) holding each pair of ``pairs``."""
+    codes = links.min(axis=1) * n + links.max(axis=1)
+    order = np.argsort(codes, kind="stable")
+    wanted = pairs.min(axis=1) * n + pairs.max(axis=1)
+    return order[np.searchsorted(codes[order], wanted)].astype(np.int64)
 
 
 def _bfs_tree_mask(n: int, links: NDArray[np.int64], current: int) -> NDArray[np.bool_]:
