@@ -12,7 +12,6 @@ from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.stats import qmc as _qmc
 
 __all__ = ["region_uniforms", "scrambled_sobol"]
 
@@ -28,7 +27,11 @@ def _sobol_columns(n_dims: int, m: int) -> NDArray[np.uint64]:
 
     scipy enumerates the net in Gray-code order, so its point 2^(c+1) - 1 is column c.
     """
-    pts = _qmc.Sobol(n_dims, scramble=False, bits=_BITS).random_base2(m)
+    # imported here: scipy.stats costs about 0.3 s, a third of importing solvers, and only
+    # the sampling of intersections of balls needs it
+    from scipy.stats import qmc
+
+    pts = qmc.Sobol(n_dims, scramble=False, bits=_BITS).random_base2(m)
     cols = (pts[(1 << np.arange(1, m + 1)) - 1] * (1 << _BITS)).astype(np.uint64)
     cols.flags.writeable = False
     return cols
