@@ -17,6 +17,7 @@ from scipy.sparse import coo_array
 from scipy.sparse.csgraph import connected_components, minimum_spanning_tree
 from scipy.spatial.distance import pdist, squareform
 
+from .errors import InvalidProblemError
 from .geometry import Region
 from .graph import diameter, hop_distances
 from .problem import Parameters, Problem
@@ -73,6 +74,8 @@ def random_team(
     >>> team.n, round(2 * (len(team.links) + len(team.candidate_links)) / team.n)
     (30, 8)
     """
+    if n < 1:
+        raise InvalidProblemError("n", f"a team has at least one robot, got {n}")
     rng = np.random.default_rng(seed)
     n_comm = round(comm_degree * n / 2)
     n_base = round(base_degree * n / 2)
@@ -103,7 +106,10 @@ def random_team(
         links, cands = comm[base_mask], comm[~base_mask]
         ecc = hop_distances(n, links).max(axis=1)
         return Team(pos, links, cands, int(np.argmin(ecc)))
-    raise RuntimeError(f"no connected team of {n} nodes found in {max_tries} tries")
+    raise InvalidProblemError(
+        "comm_degree",
+        f"no connected team of {n} nodes found in {max_tries} tries at degree {comm_degree:g}",
+    )
 
 
 def ball_regions(

@@ -197,3 +197,13 @@ def test_the_dict_form_refuses_parameters_that_are_not_an_object_and_takes_numpy
     )
     text = json.dumps(problem_to_dict(pb), allow_nan=False)  # was a TypeError
     assert problem_from_dict(json.loads(text)).nodes == (0, 1, 2, 3)
+
+
+def test_the_example_generator_refuses_teams_it_cannot_build_naming_the_argument() -> None:
+    # they raised IndexError (n = 0) and RuntimeError (a degree too low to connect)
+    from solvers.examples import random_team
+
+    with pytest.raises(InvalidProblemError, match=r"^n: "):
+        random_team(0)
+    with pytest.raises(InvalidProblemError, match=r"^comm_degree: "):
+        random_team(30, comm_degree=0.5, max_tries=5)

@@ -18,6 +18,7 @@ import pytest
 
 from sim.config import SimConfig
 from sim.engine import simulate
+from topoctl.arguments import UsageError
 from topoctl.cli import main
 from topoctl.study import run_study
 from topoctl.study_exec import TIMING_FIELDS, RunJob, run_job
@@ -164,7 +165,7 @@ def test_via_http_equals_in_process(live_server: str, sequential: list[dict[str,
 
 @pytest.mark.parametrize("url", ["http://10.0.0.1:8000", "http://example.org", "ftp://127.0.0.1"])
 def test_via_refuses_anything_but_loopback(url: str) -> None:
-    with pytest.raises(ValueError, match="--via"):
+    with pytest.raises(UsageError, match="--via"):
         check_loopback_url(url)
     assert main(["study", "table1", "--runs", "1", "--n", "6", "--via", url]) == 2
 

@@ -12,7 +12,21 @@ import math
 from collections.abc import Callable, Sequence
 from typing import Any
 
-__all__ = ["int_at_least", "int_list", "name_list", "name_value", "port", "seconds"]
+from solvers.errors import TopoctlError
+
+__all__ = [
+    "UsageError",
+    "int_at_least",
+    "int_list",
+    "name_list",
+    "name_value",
+    "port",
+    "seconds",
+]
+
+
+class UsageError(TopoctlError, ValueError):
+    """Arguments a command refuses after parsing them (reported in one line, exit code 2)."""
 
 
 def name_value(text: str) -> tuple[str, Any]:

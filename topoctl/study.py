@@ -25,7 +25,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from topoctl.arguments import int_at_least, int_list, name_list, name_value
+from topoctl.arguments import UsageError, int_at_least, int_list, name_list, name_value
 from topoctl.run_record import run_record
 from topoctl.study_exec import RunJob, execute, run_job
 from topoctl.study_report import markdown_table, summarise, write_study
@@ -150,7 +150,7 @@ def run_study(
     chosen = tuple(methods or spec.methods)
     unknown = [m for m in chosen if m not in METHODS]
     if unknown:
-        raise ValueError(f"unknown method(s) {unknown}; known: {list(METHODS)}")
+        raise UsageError(f"unknown method(s) {unknown}; known: {list(METHODS)}")
     if via is not None:
         from topoctl.study_http import check_loopback_url
 
@@ -158,13 +158,13 @@ def run_study(
     # the study sets these itself (per run group); an override would be silently lost
     for name, flag in (("n_robots", "--n"), ("diameter_bound", "--tau"), ("steps", "--steps")):
         if name in (overrides or {}):
-            raise ValueError(f"--set {name}: the study sets it; use {flag} instead")
+            raise UsageError(f"--set {name}: the study sets it; use {flag} instead")
     base = {**SimConfig().to_dict(), **dict(overrides or {})}
     configs = _config_dicts(base, sizes or spec.sizes, taus or spec.taus, steps, spec.decisions)
     n_runs = spec.runs if runs is None else runs
     figure = study == "figure2"
     if figure and (n_runs != 1 or len(configs) != 1):
-        raise ValueError("figure2 draws one run per method: one N, one tau_D and --runs 1")
+        raise UsageError("figure2 draws one run per method: one N, one tau_D and --runs 1")
     jobs = [
         RunJob(config, method, run, seed, via, keep_result=figure)
         for (_, _), config in sorted(configs.items())
@@ -259,7 +259,7 @@ def run(args: argparse.Namespace) -> int:
             via=args.via, overrides=dict(args.overrides or []), out=out,
             progress=not args.no_progress,
         )  # fmt: skip
-    except ValueError as exc:
+    except UsageError as exc:
         print(f"topoctl: error: {exc}", file=sys.stderr)
         return 2
     print(outcome.table)

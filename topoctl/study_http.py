@@ -25,6 +25,7 @@ from solvers import Problem
 from solvers.errors import TopoctlError
 from solvers.graph import UNREACHABLE
 from solvers.interchange import problem_to_dict
+from topoctl.arguments import UsageError
 
 __all__ = ["Decider", "check_loopback_url", "from_service_decision", "http_decider"]
 
@@ -48,14 +49,14 @@ def check_loopback_url(url: str) -> str:
     --------
     >>> check_loopback_url("http://127.0.0.1:8000/")
     'http://127.0.0.1:8000'
-    >>> check_loopback_url("http://example.org:8000")
+    >>> check_loopback_url("http://example.org:8000")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ValueError: --via: 'example.org' is not a loopback address (use 127.0.0.1, ::1 or localhost)
+    topoctl.arguments.UsageError: --via: 'example.org' is not a loopback address (use ...)
     """
     parts = urlsplit(url)
     if parts.scheme not in ("http", "https") or not parts.hostname:
-        raise ValueError(f"--via: expected http://HOST:PORT, got {url!r}")
+        raise UsageError(f"--via: expected http://HOST:PORT, got {url!r}")
     host = parts.hostname
     loopback = host == "localhost"
     if not loopback:
@@ -64,7 +65,7 @@ def check_loopback_url(url: str) -> str:
         except ValueError:
             loopback = False
     if not loopback:
-        raise ValueError(
+        raise UsageError(
             f"--via: {host!r} is not a loopback address (use 127.0.0.1, ::1 or localhost)"
         )
     return url.rstrip("/")
