@@ -9,7 +9,9 @@ projections, certified by the support-function bound
 directions (centre lines, cap-to-circle and vertex lines) and a direction grid.
 
 The searches are compiled with numba (in :mod:`.bounds_kernels`) and run over pairs without
-Python loops; this module validates the input and seeds the direction grid.
+Python loops; :mod:`._bounds_numpy` is their pure-numpy twin, the same algorithm step for step
+vectorised over pairs (``backend="numpy"``, and the default when numba is not installed).
+This module validates the input and seeds the direction grid.
 """
 
 from __future__ import annotations
@@ -18,8 +20,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..geometry import PackedRegions
+from ._bounds_numpy import bounds_numpy, faces_numpy
 from .bounds_kernels import _bounds_kernel, _faces
-from .intersections import _check_pairs
+from .intersections import _check_pairs, _resolve_backend
 
 __all__ = ["distance_bounds"]
 
@@ -39,7 +42,7 @@ def _direction_grid(dim: int, count: int) -> FloatArray:
 
 
 def distance_bounds(
-    regions: PackedRegions, pairs: ArrayLike, n_directions: int = 64
+    regions: PackedRegions, pairs: ArrayLike, n_directions: int = 64, backend: str = "auto"
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Distance range of every pair of regions: ``(d_min, d_max, d_min_gap)``, each (m,).
 
@@ -50,6 +53,10 @@ def distance_bounds(
     n_directions : int
         Size of the direction grid that seeds the ``d_max`` search (besides the exact
         candidate directions).
+    backend : {"auto", "numba", "numpy"}
+        Compiled kernels or their pure-numpy twin (the same algorithm with the same
+        floating-point operations, so the same bounds); ``"auto"`` is numba when it is
+        installed.
 
     Returns
     -------
@@ -70,7 +77,11 @@ def distance_bounds(
     >>> lo, hi, gap = distance_bounds(regs, np.array([[0, 1]]))
     >>> [round(float(v), 9) for v in (lo[0], hi[0])], bool(gap[0] < 1e-9)
     ([1.5, 3.5], True)
+    >>> lo, hi, gap = distance_bounds(regs, np.array([[0, 1]]), backend="numpy")
+    >>> [round(float(v), 9) for v in (lo[0], hi[0])], bool(gap[0] < 1e-9)
+    ([1.5, 3.5], True)
     """
+    use_numba = _resolve_backend(backend) == "numba"
     pairs_arr = _check_pairs(regions, pairs)
     if len(pairs_arr) == 0:
         empty = np.zeros(0)
@@ -78,7 +89,9 @@ def distance_bounds(
     centres = np.ascontiguousarray(regions.centres, dtype=np.float64)
     radii = np.ascontiguousarray(regions.radii, dtype=np.float64)
     n_balls = np.ascontiguousarray(regions.n_balls, dtype=np.int64)
-    geo = (centres, radii, n_balls, *_faces(centres, radii, n_balls))
     grid = _direction_grid(regions.dim, int(n_directions))
+    if not use_numba:
+        return bounds_numpy(faces_numpy(centres, radii, n_balls), pairs_arr, grid)
+    geo = (centres, radii, n_balls, *_faces(centres, radii, n_balls))
     d_min, d_max, gap = _bounds_kernel(geo, pairs_arr, grid)
     return d_min, d_max, gap

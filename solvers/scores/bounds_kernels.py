@@ -5,13 +5,16 @@ the best feasible face candidate as projection or support point, and the ``d_min
 searches over pairs built on them. Every compiled function of the distance bounds lives in
 this one module on purpose: numba's on-disk cache of a kernel does not notice edits to the
 compiled functions it calls from other modules, so splitting them would risk stale code.
+The kernels come from :func:`solvers._graph_kernels.njit`, so the module imports (as plain
+Python) without numba; :mod:`._bounds_numpy` is their vectorised pure-numpy twin.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
+
+from .._graph_kernels import njit
 
 __all__ = ["FEAS_TOL", "GAP_TOL", "MAX_PROJECTIONS"]
 

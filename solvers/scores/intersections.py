@@ -12,20 +12,26 @@ of degree <= 3 with breakpoints at the trapezoid corners and at 0, integrated ex
 chords far apart). Degenerate chords (point regions) are the limit of a flat trapezoid; two
 point regions give the indicator of their distance.
 
-The hot loops are compiled with numba and run over (pair, sample) without Python loops.
+The hot loops are compiled with numba and run over (pair, sample) without Python loops;
+:mod:`._intersections_numpy` is their pure-numpy twin (``backend="numpy"``, and the default
+when numba is not installed), vectorised over pairs, samples and radii.
 Distance bounds (``d_min``, ``d_max``) of the same regions are in :mod:`.bounds`.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
+from .._graph_kernels import NUMBA_AVAILABLE, njit
 from ..errors import InvalidProblemError
 from ..geometry import PackedRegions
+from ._intersections_numpy import smoothed_kernel_numpy
 
-__all__ = ["smoothed_distance_cdf"]
+__all__ = ["BACKENDS", "smoothed_distance_cdf"]
+
+#: Kernel backends of the distance distributions and bounds.
+BACKENDS = ("auto", "numba", "numpy")
 
 # Compiled kernels; the numpy error model gives inf/nan instead of raising (and vectorises).
 _jit = njit(cache=True, error_model="numpy")
@@ -34,6 +40,17 @@ FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 _GL = 1.0 / np.sqrt(3.0)  # 2-point Gauss-Legendre node (weights 1): exact up to degree 3
+
+
+def _resolve_backend(backend: str) -> str:
+    """``"numba"`` or ``"numpy"``: ``"auto"`` is numba when it is installed."""
+    if backend not in BACKENDS:
+        raise InvalidProblemError("backend", f"expected one of {BACKENDS}, got {backend!r}")
+    if backend == "numba" and not NUMBA_AVAILABLE:
+        raise InvalidProblemError("backend", "numba is not installed")
+    if backend == "auto":
+        return "numba" if NUMBA_AVAILABLE else "numpy"
+    return backend
 
 
 def _check_pairs(regions: PackedRegions, pairs: ArrayLike) -> IntArray:
@@ -212,7 +229,11 @@ def _smoothed_kernel(
 
 
 def smoothed_distance_cdf(
-    regions: PackedRegions, pairs: ArrayLike, radii: ArrayLike, samples: FloatArray
+    regions: PackedRegions,
+    pairs: ArrayLike,
+    radii: ArrayLike,
+    samples: FloatArray,
+    backend: str = "auto",
 ) -> FloatArray:
     """Line-smoothed estimate of ``F_ij(r) = P(|X_i - X_j| <= r)``, shape (m, q).
 
@@ -226,6 +247,9 @@ def smoothed_distance_cdf(
     samples : float array (n, M, dim)
         Uniform samples of every region, e.g. from :func:`~.sampling.sample_regions`; sample
         ``k`` of region i is paired with sample ``k`` of region j.
+    backend : {"auto", "numba", "numpy"}
+        Compiled kernel or its pure-numpy twin (same operations, same results up to
+        rounding); ``"auto"`` is numba when it is installed.
 
     Returns
     -------
@@ -240,7 +264,12 @@ def smoothed_distance_cdf(
     >>> pts = sample_regions(regs, 8)
     >>> smoothed_distance_cdf(regs, np.array([[0, 1]]), np.array([0.5, 1.5]), pts).tolist()
     [[0.0, 1.0]]
+    >>> smoothed_distance_cdf(
+    ...     regs, np.array([[0, 1]]), np.array([0.5, 1.5]), pts, backend="numpy"
+    ... ).tolist()
+    [[0.0, 1.0]]
     """
+    kernel = _smoothed_kernel if _resolve_backend(backend) == "numba" else smoothed_kernel_numpy
     pairs_arr = _check_pairs(regions, pairs)
     m = len(pairs_arr)
     r = np.asarray(radii, dtype=np.float64)
@@ -256,7 +285,7 @@ def smoothed_distance_cdf(
         raise InvalidProblemError("samples", f"must have shape ({n}, M, {dim}), got {pts.shape}")
     if m == 0 or r.shape[1] == 0:
         return np.zeros((m, r.shape[1]))
-    out = _smoothed_kernel(
+    out = kernel(
         np.ascontiguousarray(regions.centres, dtype=np.float64),
         np.ascontiguousarray(regions.radii, dtype=np.float64),
         np.ascontiguousarray(regions.n_balls, dtype=np.int64),

@@ -17,7 +17,8 @@ smallest pairwise lenses), so with more balls the box stays valid but may be loo
 
 Frames are tried along the axes of the core pairs (in 3-D with the plane through a third
 core ball, which for three balls is their plane of symmetry), each also turned by 45 degrees,
-and the axis-aligned frame; the smallest box wins.
+and the axis-aligned frame; the smallest box wins. The certificates are computed by a numba
+kernel or by its pure-numpy twin in :mod:`._proposals_numpy` (``backend``), which agree.
 """
 
 from __future__ import annotations
@@ -26,18 +27,41 @@ from itertools import combinations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
+from .. import _graph_kernels
+from .._graph_kernels import njit
+from ..errors import InvalidProblemError
+from ._proposals_numpy import support_numpy
 from .planning import _pair_lens_size
 
-__all__ = ["BoxProposals", "box_proposals", "support_bounds"]
+__all__ = ["BACKENDS", "BoxProposals", "box_proposals", "resolve_backend", "support_bounds"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 _CORE = 4
 _EPS = float(np.finfo(np.float64).eps)
+
+#: Kernel backends: compiled (numba) or the pure-numpy twins; "auto" is numba when importable.
+BACKENDS = ("auto", "numba", "numpy")
+
+
+def resolve_backend(backend: str) -> str:
+    """``"numba"`` or ``"numpy"`` for a requested backend, or InvalidProblemError("backend").
+
+    Examples
+    --------
+    >>> resolve_backend("numpy")
+    'numpy'
+    """
+    if backend not in BACKENDS:
+        raise InvalidProblemError("backend", f"expected one of {BACKENDS}, got {backend!r}")
+    if backend == "numba" and not _graph_kernels.NUMBA_AVAILABLE:
+        raise InvalidProblemError("backend", "numba is not installed")
+    if backend == "auto":
+        return "numba" if _graph_kernels.NUMBA_AVAILABLE else "numpy"
+    return backend
 
 
 class BoxProposals(NamedTuple):
@@ -269,7 +293,12 @@ def _support_kernel(
 
 
 def support_bounds(
-    centres: FloatArray, radii: FloatArray, n_balls: IntArray, origin: FloatArray, u: FloatArray
+    centres: FloatArray,
+    radii: FloatArray,
+    n_balls: IntArray,
+    origin: FloatArray,
+    u: FloatArray,
+    backend: str = "auto",
 ) -> FloatArray:
     """Upper bounds on ``max_{x in K} u·(x - origin)`` for every region and direction.
 
@@ -280,6 +309,9 @@ def support_bounds(
     origin : array (n, dim)
     u : array (n, m, dim)
         Directions (any length; the bound scales with it).
+    backend : {"auto", "numba", "numpy"}
+        Compiled kernel or its pure-numpy twin (same operations, same results to the last bit);
+        ``"auto"`` uses numba when it is importable.
 
     Returns
     -------
@@ -295,6 +327,7 @@ def support_bounds(
     >>> np.round(h, 9).tolist()  # the lens tip at (0.5, sqrt(3)/2), its right end at x = 1
     [[0.866025404, 1.0]]
     """
+    kernel = _support_kernel if resolve_backend(backend) == "numba" else support_numpy
     c = np.asarray(centres, dtype=np.float64) - np.asarray(origin, dtype=np.float64)[:, None]
     r = np.asarray(radii, dtype=np.float64)
     u = np.ascontiguousarray(u, dtype=np.float64)
@@ -322,7 +355,7 @@ def support_bounds(
         c = np.concatenate([c, np.zeros((*c.shape[:-1], 1))], axis=-1)
         u = np.concatenate([u, np.zeros((*u.shape[:-1], 1))], axis=-1)
         tri_n = tri_w = np.zeros((n, 0, 2, 3))
-    return _support_kernel(
+    result: FloatArray = kernel(
         np.ascontiguousarray(c),
         np.ascontiguousarray(r),
         core,
@@ -332,10 +365,15 @@ def support_bounds(
         np.ascontiguousarray(u),
         dim == 2,
     )
+    return result
 
 
-def box_proposals(centres: FloatArray, radii: FloatArray, n_balls: IntArray) -> BoxProposals:
+def box_proposals(
+    centres: FloatArray, radii: FloatArray, n_balls: IntArray, backend: str = "auto"
+) -> BoxProposals:
     """The smallest of the candidate oriented boxes containing each region.
+
+    ``backend`` selects the support-function kernel, as in :func:`support_bounds`.
 
     Examples
     --------
@@ -354,7 +392,7 @@ def box_proposals(centres: FloatArray, radii: FloatArray, n_balls: IntArray) -> 
     frames = _candidate_frames(c, _core_balls(c, r, nb))
     n_frames = frames.shape[1]
     dirs = np.concatenate([frames, -frames], axis=2).reshape(n, -1, dim)
-    h = support_bounds(c, r, nb, origin, dirs).reshape(n, n_frames, 2, dim)
+    h = support_bounds(c, r, nb, origin, dirs, backend).reshape(n, n_frames, 2, dim)
     hi, lo = h[:, :, 0], -h[:, :, 1]
     width = hi - lo
     usable = np.all(np.isfinite(width) & (width > 0), axis=-1)

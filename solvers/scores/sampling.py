@@ -19,16 +19,21 @@ point), then sampled by kind:
 Quasi-random mode uses one Sobol sequence with ``dim`` coordinates per region, randomised by a
 linear matrix scramble and a digital shift (each point is then uniform, see :mod:`.sobol`), so
 that the ``k``-th samples of any two regions form a low-discrepancy design for that pair.
+
+The proposal map and the membership test are compiled with numba; :mod:`._sampling_numpy`
+holds their pure-numpy twins (``backend="numpy"``, used by ``"auto"`` when numba is absent).
+All uniforms are drawn outside the kernels, so both backends see the same numbers.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 from numpy.typing import NDArray
 
+from .._graph_kernels import njit
 from ..errors import InvalidProblemError
 from ..geometry import PackedRegions
+from ._sampling_numpy import inside_all_numpy, map_proposals_numpy
 from .planning import (
     KIND_BALL,
     KIND_LENS,
@@ -40,7 +45,7 @@ from .planning import (
     _lens_size,
     plan_regions,
 )
-from .proposals import box_proposals
+from .proposals import box_proposals, resolve_backend
 from .sobol import region_uniforms
 
 __all__ = ["sample_regions"]
@@ -182,7 +187,7 @@ def _inside_all(
 def _lens_frames(
     ca: FloatArray, ra: FloatArray, cb: FloatArray, rb: FloatArray
 ) -> tuple[FloatArray, FloatArray]:
-    """Frames (L, 4, dim) and parameters (L, 6) of proper lenses, for :func:`_map_lenses`."""
+    """Frames (L, 4, dim) and parameters (L, 6) of proper lenses, for :func:`_map_proposals`."""
     n, dim = ca.shape
     scale = np.maximum(np.maximum(ra, rb), 1e-300)
     _, axis, _ = _lens_axis(ca, ra, cb, rb)
@@ -210,10 +215,19 @@ class _Proposals:
     smaller proposal accepts more; the choice depends on the geometry only, never on draws.
     """
 
-    def __init__(self, cen: FloatArray, rad: FloatArray, nb: IntArray, ia: IntArray, ib: IntArray):
+    def __init__(
+        self,
+        cen: FloatArray,
+        rad: FloatArray,
+        nb: IntArray,
+        ia: IntArray,
+        ib: IntArray,
+        backend: str,
+    ):
         lr = np.arange(len(cen))
+        self.backend = backend
         self.frame, self.prm = _lens_frames(cen[lr, ia], rad[lr, ia], cen[lr, ib], rad[lr, ib])
-        box = box_proposals(cen, rad, nb)
+        box = box_proposals(cen, rad, nb, backend)
         lens_volume = self.prm[:, 3] * self.prm[:, 5] ** cen.shape[2]
         self.use_box = box.volume < lens_volume
         corner = box.origin + np.einsum("nj,njd->nd", box.lo, box.frame)
@@ -223,7 +237,36 @@ class _Proposals:
         )
 
     def map(self, owner: IntArray, u: FloatArray) -> FloatArray:
-        return _map_proposals(self.frame, self.prm, self.box, self.use_box, owner, u)
+        return _map(self.frame, self.prm, self.box, self.use_box, owner, u, self.backend)
+
+
+def _map(
+    frame: FloatArray,
+    prm: FloatArray,
+    box: FloatArray,
+    use_box: NDArray[np.bool_],
+    owner: IntArray,
+    u: FloatArray,
+    backend: str,
+) -> FloatArray:
+    """:func:`_map_proposals` on the chosen backend."""
+    kernel = _map_proposals if backend == "numba" else map_proposals_numpy
+    out: FloatArray = kernel(frame, prm, box, use_box, owner, u)
+    return out
+
+
+def _inside(
+    centres: FloatArray,
+    radii: FloatArray,
+    n_balls: IntArray,
+    owner: IntArray,
+    pts: FloatArray,
+    backend: str,
+) -> NDArray[np.bool_]:
+    """:func:`_inside_all` on the chosen backend."""
+    kernel = _inside_all if backend == "numba" else inside_all_numpy
+    ok: NDArray[np.bool_] = kernel(centres, radii, n_balls, owner, pts)
+    return ok
 
 
 def _reject_fill(
@@ -232,6 +275,7 @@ def _reject_fill(
     plan: RegionPlan,
     first: FloatArray,
     rng: np.random.Generator,
+    backend: str,
 ) -> FloatArray:
     """Exact-count rejection sampling of regions ``rows`` from their proposals (lens or box).
 
@@ -243,10 +287,10 @@ def _reject_fill(
     cen = np.ascontiguousarray(regions.centres[rows])
     rad = np.ascontiguousarray(regions.radii[rows])
     nb = np.ascontiguousarray(regions.n_balls[rows], dtype=np.int64)
-    proposals = _Proposals(cen, rad, nb, plan.ball_a[rows], plan.ball_b[rows])
+    proposals = _Proposals(cen, rad, nb, plan.ball_a[rows], plan.ball_b[rows], backend)
     owner = np.repeat(lr, n_samples)
     pts = proposals.map(owner, first.reshape(-1, dim))
-    ok = _inside_all(cen, rad, nb, owner, pts)
+    ok = _inside(cen, rad, nb, owner, pts, backend)
     accepted = np.bincount(owner[ok], minlength=n_rows)
     tries = np.full(n_rows, n_samples, dtype=np.int64)
     for _ in range(_MAX_ROUNDS):
@@ -269,7 +313,7 @@ def _reject_fill(
         slot = np.repeat(todo, batch)
         cand_reg = owner[slot]
         cand = proposals.map(cand_reg, rng.random((len(slot), dim)))
-        good = _inside_all(cen, rad, nb, cand_reg, cand)
+        good = _inside(cen, rad, nb, cand_reg, cand, backend)
         filled, first_hit = np.unique(slot[good], return_index=True)
         pts[filled] = cand[good][first_hit]
         ok[filled] = True
@@ -280,7 +324,11 @@ def _reject_fill(
 
 
 def sample_regions(
-    regions: PackedRegions, n_samples: int, seed: int = 0, qmc: bool = True
+    regions: PackedRegions,
+    n_samples: int,
+    seed: int = 0,
+    qmc: bool = True,
+    backend: str = "auto",
 ) -> FloatArray:
     """Exactly uniform samples in every region, shape (n, n_samples, dim).
 
@@ -295,6 +343,10 @@ def sample_regions(
     qmc : bool
         Randomised Sobol points (default) or i.i.d. pseudo-random points. Either way every
         sample is uniform in its region and samples of different regions are independent.
+    backend : {"auto", "numba", "numpy"}
+        Compiled kernels or their pure-numpy twins, fed the same uniforms; ``"auto"`` uses
+        numba when it is importable. The twins round transcendental functions differently in
+        the last bit, so samples agree to about 1e-15 of the regions' scale (see the tests).
 
     Examples
     --------
@@ -307,6 +359,7 @@ def sample_regions(
     if int(n_samples) < 1:
         raise InvalidProblemError("n_samples", f"must be a positive integer, got {n_samples}")
     n_samples = int(n_samples)
+    backend = resolve_backend(backend)
     plan = plan_regions(regions)
     n, _, dim = regions.centres.shape
     rng_u, rng_rej = (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(2))
@@ -326,9 +379,9 @@ def sample_regions(
         frame, prm = _lens_frames(ca[sel], ra[sel], cb, rb)
         owner = np.repeat(np.arange(int(sel.sum())), n_samples)
         no_box, boxes = np.zeros(len(frame), dtype=np.bool_), np.zeros((len(frame), dim + 1, dim))
-        pts = _map_proposals(frame, prm, boxes, no_box, owner, u[sel].reshape(-1, dim))
+        pts = _map(frame, prm, boxes, no_box, owner, u[sel].reshape(-1, dim), backend)
         out[sel] = pts.reshape(-1, n_samples, dim)
     sel = plan.kind == KIND_REJECT
     if sel.any():
-        out[sel] = _reject_fill(regions, rows[sel], plan, u[sel], rng_rej)
+        out[sel] = _reject_fill(regions, rows[sel], plan, u[sel], rng_rej, backend)
     return out
