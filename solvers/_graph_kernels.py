@@ -8,9 +8,10 @@ mutating. :func:`bridge_mask` works on a CSR arc list carrying the link id of ev
 All kernels use ``cache=True``: the compile cost (a second or two on this machine) is paid
 once per machine, later processes load them in well under a second. When numba is not
 importable the functions run as plain Python (correct, slow); :data:`NUMBA_AVAILABLE`
-tells which, and ``solvers.graph`` then builds hop matrices with scipy while
-``solvers.decremental`` picks its numpy backend. :func:`njit` is the decorator of every
-kernel module of the package.
+tells which, and then ``solvers.graph`` builds hop matrices with scipy, while
+``solvers.decremental``, the scores (``solvers.scores``) and the cut shrinking
+(``solvers.methods.cut_shrinking``) take their numpy twins, which the tests compare with
+the kernels. :func:`njit` is the decorator of every kernel module of :mod:`solvers`.
 """
 
 from __future__ import annotations
