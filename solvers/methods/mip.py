@@ -130,17 +130,22 @@ def solve_highs(
         "threads": int(threads),
         "output_flag": False,
     }
+    compile_s = 0.0
     try:
         with warnings.catch_warnings():
             warnings.filterwarnings("ignore", _INACCURATE_WARNING, UserWarning)
-            problem.solve(solver=cp.HIGHS, **opts)
+            data, chain, inverse = problem.get_problem_data(cp.HIGHS)
+            compile_s = time.perf_counter() - t0
+            # solved through the chain rather than problem.solve() to keep HiGHS's own model
+            # status, which CVXPY folds into "user_limit" for every limit
+            raw = chain.solve_via_data(problem, data, False, False, opts)
+            problem.unpack_results(raw, chain, inverse)
     except cp.error.SolverError as exc:
         wall = time.perf_counter() - t0
         return SolveOutcome(
-            None, Status.NUMERICAL_ERROR, Limit.NONE, None, None, 0.0, wall, str(exc)
+            None, Status.NUMERICAL_ERROR, Limit.NONE, None, None, compile_s, wall, str(exc)
         )
     wall = time.perf_counter() - t0
-    compile_s = float(getattr(problem, "compilation_time", 0.0) or 0.0)
     stats = problem.solver_stats
     info = stats.extra_stats if stats is not None else None
     solve_s = max(wall - compile_s, 0.0)
@@ -156,9 +161,14 @@ def solve_highs(
         return SolveOutcome(value, Status.OPTIMAL, Limit.NONE, objective, bound, compile_s, solve_s)
     if problem.status in (cp.INFEASIBLE, cp.INFEASIBLE_INACCURATE):
         return SolveOutcome(None, Status.INFEASIBLE, Limit.NONE, None, None, compile_s, solve_s)
-    limit = Limit.TIME if wall >= 0.95 * time_limit else Limit.OTHER
+    limit = _HIGHS_LIMITS.get(str(raw.get("model_status", "")), Limit.OTHER)
     status = Status.FEASIBLE if value is not None else Status.NO_SOLUTION_FOUND
-    return SolveOutcome(value, status, limit, objective, bound, compile_s, solve_s, problem.status)
+    message = f"HiGHS ended with {raw.get('model_status')}"
+    return SolveOutcome(value, status, limit, objective, bound, compile_s, solve_s, message)
+
+
+# HiGHS's model statuses for a search a limit stopped (the rest are Limit.OTHER)
+_HIGHS_LIMITS = {"kTimeLimit": Limit.TIME, "kIterationLimit": Limit.ITERATION}
 
 
 @dataclass

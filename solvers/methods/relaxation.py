@@ -381,8 +381,8 @@ def _lp_rounds(
         if model.problem.status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
             run.limit = Limit.OTHER
             if model.problem.status == cp.USER_LIMIT:  # CVXPY's word for time or iterations
-                out_of_time = time.perf_counter() - t_solve >= clarabel_limit * 0.99
-                run.limit = Limit.TIME if out_of_time else Limit.ITERATION
+                stopped_by = str(getattr(solution, "status", ""))  # Clarabel's own status
+                run.limit = Limit.TIME if stopped_by == "MaxTime" else Limit.ITERATION
         if model.x.value is None:
             return run
         x_lp = np.asarray(model.x.value, dtype=np.float64)
