@@ -87,10 +87,17 @@ def certify(
 def fixed_links(
     n: int, links: NDArray[np.int64], cost: NDArray[np.float64], keep_zero_cost: bool
 ) -> NDArray[np.bool_]:
-    """Links every optimal decision keeps: bridges, and (when allowed) zero-cost links.
+    """Links an optimum may be assumed to keep: bridges, and (when allowed) zero-cost links.
 
-    Keeping a zero-cost link never raises the cost and never lengthens a path, so some
-    optimum keeps it whenever the number of kept links is free (not in tree mode).
+    Every connected graph keeps every bridge. Keeping a zero-cost link never raises the
+    cost and never lengthens a path, so some optimum keeps it whenever the number of kept
+    links is free (not in tree mode), though not every optimum does.
+
+    Examples
+    --------
+    >>> links = np.array([[0, 1], [1, 2], [2, 0], [2, 3]])
+    >>> fixed_links(4, links, np.array([1.0, 0.0, 1.0, 1.0]), keep_zero_cost=True).tolist()
+    [False, True, False, True]
     """
     fixed = bridges(n, links)
     if keep_zero_cost:
