@@ -16,7 +16,7 @@ from pydantic import BaseModel
 
 from . import schemas
 
-__all__ = ["install_openapi"]
+__all__ = ["install_openapi", "openapi_document"]
 
 
 def _models() -> dict[str, type[BaseModel]]:

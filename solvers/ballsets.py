@@ -23,7 +23,6 @@ from scipy.optimize import LinearConstraint, minimize
 
 from .errors import InvalidProblemError
 from .geometry import Region, pack_regions
-from .reports import _node
 
 __all__ = ["prune_redundant_balls", "shrink_regions"]
 
@@ -337,7 +336,9 @@ def shrink_regions(
     big_r = float(R)
     if not math.isfinite(big_r) or big_r <= 0:
         raise InvalidProblemError("R", f"must be a finite number > 0, got {R!r}")
-    n_rounds = _node("rounds", rounds)
+    if isinstance(rounds, bool) or not isinstance(rounds, int | np.integer) or rounds < 0:
+        raise InvalidProblemError("rounds", f"must be an int >= 0, got {rounds!r}")
+    n_rounds = int(rounds)
     current = list(regions)
     if len({reg.dim for reg in current}) > 1:
         raise InvalidProblemError("regions", "all regions must have the same dimension")

@@ -24,7 +24,7 @@ from ..decremental import DecrementalEccentricity
 from ..problem import budget_slack
 from .base import DecisionContext, MethodResult, OptionSpec, base_graph_too_wide
 
-__all__ = ["GREEDY_OPTIONS", "confident_additions", "greedy"]
+__all__ = ["GREEDY_OPTIONS", "confident_additions", "deletion_order", "greedy"]
 
 GREEDY_OPTIONS = {
     "candidate_order": OptionSpec(
