@@ -165,11 +165,11 @@ class DecrementalEccentricity:
             deleted = np.zeros(ks.size, dtype=np.bool_)
             for i, ((a, b), k) in enumerate(zip(keys.tolist(), ks.tolist(), strict=True)):
                 diam = self._delete_numpy(a, b, k, bound, True, True)
-                if diam >= 0:
+                if diam >= 0:  # the next deletion's test reads these: set them now
                     deleted[i] = True
                     self._alive[k] = False
                     self._diameter = diam
-        self._alive[ks[deleted]] = False
+        self._alive[ks[deleted]] = False  # the kernel's deletions (no-op for numpy's)
         self._diameter = int(self.ecc.max()) if self.n else 0
         return np.asarray(deleted, dtype=np.bool_)
 

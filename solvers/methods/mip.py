@@ -66,6 +66,7 @@ class Certificate:
     budget_met: bool
 
     def ok(self, diameter_bound: int) -> bool:
+        """Connected, within ``diameter_bound`` hops and within the budget: feasible."""
         return self.connected and self.diameter <= diameter_bound and self.budget_met
 
 
