@@ -29,7 +29,7 @@ from .middleware import BodyLimit, InternalErrors, JsonBodies
 from .openapi_doc import install_openapi
 from .pool import SolverPool
 from .provenance import VERSIONS
-from .routers import decisions, health, methods, regions
+from .routers import decisions, health, methods, regions, scores
 
 __all__ = ["app", "create_app"]
 
@@ -88,7 +88,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     api.state.settings = settings
     api.state.pool = SolverPool(settings.pool_size, settings.max_queue)
     api.state.methods = methods.methods_listing(settings)
-    for module in (decisions, regions, methods, health):
+    for module in (decisions, regions, scores, methods, health):
         api.include_router(module.router, prefix="/v1")
     install_handlers(api, settings.retry_after)
     install_openapi(api)

@@ -62,7 +62,8 @@ class SimConfig:
 
     Decision thresholds (Algorithm 1)
         alpha : float
-            Threshold of the risk score ``P>(alpha)`` that decisions report.
+            Threshold of the risk score ``P>(alpha)``, reported per link by
+            ``solvers.score_links`` (and ``POST /v1/scores``); no decision uses it.
         p : float
             A candidate is added when its confidence score is ``>= 1 - p``.
         diameter_bound : int

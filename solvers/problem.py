@@ -74,7 +74,8 @@ class Parameters:
     c_max : float
         Cost slope of a stretched link [c_max], > 0.
     alpha : float
-        Threshold of the reported risk score P>(alpha) [alpha], in (0, 1).
+        Threshold of the risk score P>(alpha) [alpha], in (0, 1); reported per base link by
+        :func:`solvers.score_links` (and ``POST /v1/scores``), used by no method.
     p : float
         A candidate link is added when its confidence score is at least ``1 - p`` [p], in [0, 1].
     diameter_bound : int

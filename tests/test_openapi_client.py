@@ -19,6 +19,7 @@ OPERATIONS = {
     ("post", "/v1/decisions/batch"): "create_decision_batch",
     ("post", "/v1/decisions/evaluate"): "evaluate_decision",
     ("post", "/v1/regions"): "build_regions",
+    ("post", "/v1/scores"): "score_links",
     ("get", "/v1/methods"): "list_methods",
     ("get", "/v1/health/live"): "health_live",
     ("get", "/v1/health/ready"): "health_ready",

@@ -15,6 +15,7 @@ EXPECTED = {
     "InvalidProblemError",
     "Limit",
     "Link",
+    "LinkScoreTable",
     "Node",
     "Parameters",
     "Problem",
@@ -28,6 +29,7 @@ EXPECTED = {
     "evaluate",
     "method_options",
     "register_method",
+    "score_links",
 }
 
 
@@ -51,6 +53,7 @@ def test_every_module_declares_all() -> None:
         "solvers.decision",
         "solvers.decide",
         "solvers.evaluate",
+        "solvers.link_report",
         "solvers.errors",
         "solvers.model",
         "solvers.regions",

@@ -26,12 +26,20 @@ from .meta import (
 from .options import Options, ScoringOptions
 from .problem import Parameters, Problem, to_core
 from .regions import EstimatorConstants, RegionsRequest, RegionsResponse, Report
+from .scores import (
+    CandidateLinkScore,
+    LinkScore,
+    LinkScoreOptions,
+    LinkScoresRequest,
+    LinkScoresResponse,
+)
 
 __all__ = [
     "Ball",
     "BallIntersectionRegion",
     "BallRegion",
     "BatchItemResult",
+    "CandidateLinkScore",
     "Decision",
     "DecisionBatchRequest",
     "DecisionBatchResponse",
@@ -42,6 +50,10 @@ __all__ = [
     "Evaluation",
     "FieldError",
     "Link",
+    "LinkScore",
+    "LinkScoreOptions",
+    "LinkScoresRequest",
+    "LinkScoresResponse",
     "Liveness",
     "MethodInfo",
     "MethodsResponse",

@@ -1,7 +1,8 @@
 """Examples shown in the OpenAPI document: a four-robot planar team and what it yields.
 
-The decision and evaluation examples are real outputs of the core for :data:`PROBLEM`
-(timings rounded); the regions example is the estimator's output for :data:`REGIONS_REQUEST`.
+The decision, evaluation and link-score examples are real outputs of the core for
+:data:`PROBLEM` (timings rounded); the regions example is the estimator's output for
+:data:`REGIONS_REQUEST`.
 """
 
 from __future__ import annotations
@@ -21,6 +22,8 @@ __all__ = [
     "PROVENANCE",
     "REGIONS_REQUEST",
     "REGIONS_RESPONSE",
+    "SCORES_REQUEST",
+    "SCORES_RESPONSE",
     "VERSIONS",
 ]
 
@@ -170,6 +173,45 @@ EVALUATION: dict[str, Any] = {
     "feasible": True,
     "violations": [],
     "provenance": {**PROVENANCE, "method": "evaluate"},
+}
+
+SCORES_REQUEST: dict[str, Any] = {"problem": PROBLEM, "options": {"seed": 0}}
+
+
+def _link_score(
+    link: list[str], risk: float, stretch: float, confidence: float, cost: float
+) -> dict[str, Any]:
+    return {
+        "link": link,
+        "risk_score": risk,
+        "stretch_probability": stretch,
+        "confidence_score": confidence,
+        "estimated_cost": cost,
+    }
+
+
+# a-c spans 0.85 to 1.05: every distance within R lies beyond alpha R and rho_m R; b-d
+# straddles rho_m R = 0.6, so its stretch probability, not its risk score, is fractional.
+SCORES_RESPONSE: dict[str, Any] = {
+    "links": [
+        _link_score(["a", "b"], 0.0, 0.0, 1.0, 0.0),
+        _link_score(["b", "c"], 0.0, 0.0, 1.0, 0.0),
+        _link_score(["c", "d"], 0.0, 0.0, 1.0, 0.0),
+        _link_score(["a", "c"], 1.0, 1.0, 0.0, 0.4),
+        _link_score(["b", "d"], 0.0, 0.5120132089402236, 0.4879867910597764, 0.20480528357608946),
+    ],
+    "candidate_links": [
+        {
+            "link": ["a", "d"],
+            "stretch_probability": 1.0,
+            "confidence_score": 0.0,
+            "estimated_cost": 0.4,
+        }
+    ],
+    "alpha": 0.8,
+    "rho_m": 0.6,
+    "options": {"reading": "uniform", "score_method": "exact", "score_samples": 512, "seed": 0},
+    "provenance": {**PROVENANCE, "method": "scores"},
 }
 
 REGIONS_REQUEST: dict[str, Any] = {

@@ -67,7 +67,7 @@ class Provenance(ResponseModel):
         "option with defaults filled in)."
     )
     seed: int | None = Field(description="Seed of the random choices (null when none).")
-    method: str = Field(description="The method, or 'evaluate' / 'regions'.")
+    method: str = Field(description="The method, or 'evaluate' / 'regions' / 'scores'.")
     versions: Versions
 
 

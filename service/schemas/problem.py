@@ -61,7 +61,11 @@ class Parameters(StrictModel):
         description="Cost slope of a stretched link.",
     )
     alpha: float = Field(
-        default=_DEFAULT.alpha, gt=0.0, lt=1.0, description="Threshold of the risk score P>(alpha)."
+        default=_DEFAULT.alpha,
+        gt=0.0,
+        lt=1.0,
+        description="Threshold of the risk score P>(alpha), reported per base link by POST"
+        " /v1/scores (risk_score); no method uses it.",
     )
     p: float = Field(
         default=_DEFAULT.p,

@@ -5,6 +5,7 @@ from .ball_intersection_region import BallIntersectionRegion
 from .ball_region import BallRegion
 from .batch_item_result import BatchItemResult
 from .budget_rule import BudgetRule
+from .candidate_link_score import CandidateLinkScore
 from .candidate_order import CandidateOrder
 from .central_node_rule import CentralNodeRule
 from .decision import Decision
@@ -23,6 +24,11 @@ from .formulation import Formulation
 from .http_validation_error import HTTPValidationError
 from .kkt_solver import KktSolver
 from .limit import Limit
+from .link_score import LinkScore
+from .link_score_options import LinkScoreOptions
+from .link_scores_request import LinkScoresRequest
+from .link_scores_response import LinkScoresResponse
+from .link_scores_response_options import LinkScoresResponseOptions
 from .liveness import Liveness
 from .lp_sources import LpSources
 from .method_info import MethodInfo
@@ -58,6 +64,7 @@ __all__ = (
     "BallRegion",
     "BatchItemResult",
     "BudgetRule",
+    "CandidateLinkScore",
     "CandidateOrder",
     "CentralNodeRule",
     "Decision",
@@ -76,6 +83,11 @@ __all__ = (
     "HTTPValidationError",
     "KktSolver",
     "Limit",
+    "LinkScore",
+    "LinkScoreOptions",
+    "LinkScoresRequest",
+    "LinkScoresResponse",
+    "LinkScoresResponseOptions",
     "Liveness",
     "LpSources",
     "MethodInfo",

@@ -15,7 +15,8 @@ class Parameters:
     """Thresholds of the decision (the paper's symbols in brackets); all optional.
 
     Attributes:
-        alpha (float | Unset): Threshold of the risk score P>(alpha). Default: 0.8.
+        alpha (float | Unset): Threshold of the risk score P>(alpha), reported per base link by POST /v1/scores
+            (risk_score); no method uses it. Default: 0.8.
         budget (float | None | Unset): Total cost budget [C], >= 0; null (or +Infinity) for no budget.
         budget_margin (float | Unset): Safety margin subtracted from the budget. Default: 0.0.
         c_max (float | Unset): Cost slope of a stretched link. Default: 1.0.

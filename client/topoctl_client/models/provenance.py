@@ -19,7 +19,7 @@ class Provenance:
     Attributes:
         input_hash (str): sha256 of the canonical JSON of the input (problem, method, every option with defaults filled
             in).
-        method (str): The method, or 'evaluate' / 'regions'.
+        method (str): The method, or 'evaluate' / 'regions' / 'scores'.
         seed (int | None): Seed of the random choices (null when none).
         versions (Versions): Versions of topoctl, Python and the libraries an answer depends on.
     """
