@@ -43,6 +43,7 @@ def _strict_json(text: str) -> Any:
         (["benchmarks/bench_milp.py", "--seeds", "0"], "--seeds"),
         (["benchmarks/bench_milp.py", "--sizes", "30"], "--sizes"),
         (["benchmarks/bound_study.py", "--seeds", "0,x"], "--seeds"),
+        (["benchmarks/bench_kernels.py", "--repeats", "0"], "--repeats"),
         (["-m", "benchmarks.load", "--requests", "0"], "--requests"),
         (["-m", "benchmarks.load", "--rate", "nan"], "--rate"),
         (["-m", "benchmarks.load", "--options", "[1]"], "--options"),
@@ -150,3 +151,20 @@ def test_tree_and_general_outcomes_do_not_mix(greedy_cost: float, outcomes: list
     assert (gaps["greedy_gap_to_optimum"] is not None) == proven
     if proven:
         assert gaps["greedy_gap_to_bound"] is None
+
+
+def test_kernel_benchmark_times_both_backends_and_writes_strict_json(tmp_path: Path) -> None:
+    out = tmp_path / "kernels.json"
+    flags = ["--kernels", "all_pairs_bfs,decremental", "--sizes", "20", "--repeats", "1"]
+    done = _run(["benchmarks/bench_kernels.py", *flags, "--out", str(out)])
+    assert done.returncode == 0, done.stderr
+    document = _strict_json(out.read_text())
+    assert document["run"]["command"] == "benchmarks/bench_kernels.py"
+    rows = document["rows"]
+    assert [(r["kernel"], r["n"]) for r in rows] == [("all_pairs_bfs", 20), ("decremental", 20)]
+    for row in rows:
+        assert row["numba_ms"] > 0 and row["numpy_ms"] > 0
+        assert row["numpy_over_numba"] == pytest.approx(row["numpy_ms"] / row["numba_ms"])
+    refused = _run(["benchmarks/bench_kernels.py", "--kernels", "nope"])
+    assert refused.returncode == 2 and "Traceback" not in refused.stderr
+    assert "--kernels" in refused.stderr.strip().splitlines()[-1]
