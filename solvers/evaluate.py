@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .decide import COMMON_OPTIONS, check_options, scored_context
+from .decide import COMMON_OPTIONS, check_options, resolve_options, scored_context
 from .decision import graph_cost
 from .errors import InvalidProblemError
 from .graph import UNREACHABLE, central_node, eccentricities, hop_distances
@@ -72,6 +72,7 @@ def evaluate(
     problem: Problem,
     deleted_links: Sequence[Link],
     added_links: Sequence[Link] = (),
+    method: str | None = None,
     **options: Any,
 ) -> Evaluation:
     """Evaluate the decision that deletes ``deleted_links`` and adds ``added_links``.
@@ -84,6 +85,10 @@ def evaluate(
         E_d: base links, each once, in either orientation.
     added_links : sequence of links
         E_f: candidate links (not base links), each once.
+    method : str, optional
+        A registered method whose options ``options`` may carry (say a decision's
+        ``method`` and ``options``, to score its proposal as it was scored): they are
+        checked as :func:`~solvers.decide.decide` checks them, and the five below are used.
     **options
         ``reading``, ``score_method``, ``score_samples``, ``seed`` and ``central_node_rule``,
         as for :func:`~solvers.decide.decide`.
@@ -93,7 +98,9 @@ def evaluate(
     InvalidProblemError
         For a bad problem, or a proposed link that is unknown, repeated, or of the wrong kind.
     UnknownOptionError
-        For an option other than the five above, or a bad value.
+        For an option other than the five above (or than ``method``'s), or a bad value.
+    UnknownMethodError
+        For a ``method`` that is not registered.
 
     Examples
     --------
@@ -106,7 +113,15 @@ def evaluate(
     Traceback (most recent call last):
     ...
     solvers.errors.InvalidProblemError: deleted_links[1]: repeats a link
+    >>> from solvers import decide
+    >>> d = decide(pb, "milp", time_limit=5)
+    >>> ev = evaluate(pb, d.deleted_links, d.added_links, method=d.method, **d.options)
+    >>> ev.feasible, abs(ev.cost_after_deletion - d.cost_after_deletion) < 1e-12
+    (True, True)
     """
+    if method is not None:
+        chosen = resolve_options(method, options)
+        options = {name: chosen[name] for name in _OPTIONS}
     opts = _options(options)
     if not isinstance(problem, Problem):
         raise InvalidProblemError(

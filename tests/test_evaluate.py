@@ -11,7 +11,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from solvers import InvalidProblemError, UnknownOptionError, decide, evaluate
+from solvers import InvalidProblemError, UnknownMethodError, UnknownOptionError, decide, evaluate
 from solvers.examples import random_problem
 
 
@@ -153,3 +153,18 @@ def test_numpy_links_and_numpy_option_values_are_taken_as_decide_takes_them() ->
     )
     assert as_arrays == as_lists
     assert as_arrays.cost_after_deletion == pytest.approx(d.cost_after_deletion)
+
+
+@pytest.mark.parametrize("method", ["greedy", "mst_diameter", "milp", "relaxation"])
+def test_a_decision_evaluates_with_its_own_method_and_options(method: str) -> None:
+    # evaluate(**decision.options) refused the method's own options (time_limit, ...)
+    problem, _ = random_problem(12, seed=2)
+    d = decide(problem, method, seed=4, reading="interval")
+    ev = evaluate(problem, d.deleted_links, d.added_links, method=d.method, **d.options)
+    assert ev.feasible == d.feasible
+    assert ev.cost_after_deletion == pytest.approx(d.cost_after_deletion, rel=1e-12)
+    assert ev.central_node == d.central_node
+    with pytest.raises(UnknownOptionError, match="time_limt"):
+        evaluate(problem, [], [], method=method, time_limt=1.0)
+    with pytest.raises(UnknownMethodError):
+        evaluate(problem, [], [], method="no_such_method")
