@@ -255,6 +255,40 @@ def advance(
 
     Records the metrics of steps ``k0 .. k1 - 1``; on return the events and communication of
     step ``k1`` have been applied, ready for a decision at ``k1``.
+
+    Parameters
+    ----------
+    state : SimState
+        Updated in place.
+    scenario : Scenario
+        Goals and the current field.
+    floats, ints : ndarray
+        The constants of :func:`sim.state.constants`.
+    k0, k1 : int
+        First step to simulate and the step to stop at.
+    metrics : Metrics
+        Arrays of at least ``k1`` steps; entries ``k0 .. k1 - 1`` are written.
+
+    Examples
+    --------
+    Ten steps of 0.1 s: every reference moves toward its goal at 0.1 m/s (unless a kept
+    link holds it back), and the true positions track them within ``d_M / lambda``:
+
+    >>> from sim.config import SimConfig
+    >>> from sim.scenario import draw_scenario
+    >>> from sim.state import Metrics, constants, initial_state
+    >>> cfg = SimConfig(n_robots=4)
+    >>> sc = draw_scenario(cfg, 0)
+    >>> s = initial_state(cfg, sc, 0)
+    >>> floats, ints = constants(cfg)
+    >>> m = Metrics.empty(10)
+    >>> advance(s, sc, floats, ints, 0, 10, m)
+    >>> np.linalg.norm(s.ref - sc.start, axis=1).round(3).tolist()
+    [0.097, 0.1, 0.1, 0.072]
+    >>> bool(np.all(np.linalg.norm(s.pos - s.ref, axis=1) <= cfg.disturbance_bound / cfg.gain))
+    True
+    >>> m.real_links.tolist() == [4] * 10, m.stressed_links.tolist() == [2] * 10
+    (True, True)
     """
     hop_steps, sweeps = int(ints[0]), int(ints[1])
     for k in range(k0, k1):

@@ -252,6 +252,34 @@ def run(
     The observer sees the state after the events, communication and decision of step
     ``k``, before its motion (the world is then advanced one step at a time, which gives
     the same result). It must not modify the state; tests use it to check invariants.
+
+    Parameters
+    ----------
+    config, method, seed, decider, progress
+        As for :func:`simulate`.
+    observer : callable, optional
+        ``observer(k, state)``, called at every step with the live :class:`SimState`.
+
+    Returns
+    -------
+    RunResult
+
+    Raises
+    ------
+    InvalidProblemError
+        For an unknown ``method``.
+
+    Examples
+    --------
+    The deletion ordered at step 0 reaches both robots one hop delay (5 steps) later:
+
+    >>> cfg = SimConfig(n_robots=4, steps=20, decision_period=10)
+    >>> links = []
+    >>> res = run(cfg, "A", seed=0, observer=lambda k, s: links.append(int(np.triu(s.real).sum())))
+    >>> res.decisions[0].deleted, cfg.hop_steps, links[3:7]
+    (1, 5, [4, 4, 3, 3])
+    >>> links == res.metrics.real_links.tolist()
+    True
     """
     if method not in SIM_METHODS:
         raise InvalidProblemError("method", f"must be one of {sorted(SIM_METHODS)}, got {method!r}")

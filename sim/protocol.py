@@ -74,6 +74,32 @@ def predicted_positions(state: SimState, config: SimConfig, now: float) -> Float
     From a report ``(p_i, r_i)`` of time ``t_i`` the nominal closed loop gives
     ``phat_i = r_i(now) + (p_i - r_i) exp(-lambda (now - t_i))``; the references follow the
     team's shared plan (see ``docs/simulator.md``). The central node's own entry is exact.
+
+    Parameters
+    ----------
+    state : SimState
+        The run's state; the central node's row of the report tables is read.
+    config : SimConfig
+        Its tracking gain ``lambda`` is used.
+    now : float
+        The time of the prediction [s].
+
+    Returns
+    -------
+    ndarray, shape (N, dim)
+        ``phat_i`` for every robot.
+
+    Examples
+    --------
+    >>> from sim.scenario import draw_scenario
+    >>> from sim.state import initial_state
+    >>> cfg = SimConfig(n_robots=4)
+    >>> s = initial_state(cfg, draw_scenario(cfg, 0), 3)
+    >>> s.table_pos[3, 1] = s.ref[1] + [1.0, 0.0]  # robot 1 reported 1 m off its reference
+    >>> s.table_time[3, 1] = 0.0
+    >>> offset = predicted_positions(s, cfg, now=1.0)[1] - s.ref[1]
+    >>> offset.round(4).tolist(), round(float(np.exp(-cfg.gain * 1.0)), 4)
+    ([0.3679, 0.0], 0.3679)
     """
     c = int(state.flags[CENTRAL])
     age = now - state.table_time[c]
@@ -84,7 +110,39 @@ def predicted_positions(state: SimState, config: SimConfig, now: float) -> Float
 
 
 def central_regions(state: SimState, config: SimConfig, now: float) -> list[Region]:
-    """Regions of every robot as the central node estimates them (the core's estimator)."""
+    """Regions of every robot as the central node estimates them (the core's estimator).
+
+    Parameters
+    ----------
+    state : SimState
+        The run's state: the central node's report table and graph.
+    config : SimConfig
+        The estimator's constants and the hop delay.
+    now : float
+        The time of the estimate [s].
+
+    Returns
+    -------
+    list of Region
+        One region per robot; the central node's own is its true position.
+
+    Examples
+    --------
+    At the start every table holds reports one hop delay old per hop, so a robot's region
+    grows with its hop distance from the central node (here robot 3):
+
+    >>> from sim.scenario import draw_scenario
+    >>> from sim.state import initial_state
+    >>> cfg = SimConfig(n_robots=4)
+    >>> s = initial_state(cfg, draw_scenario(cfg, 0), 3)
+    >>> regions = central_regions(s, cfg, now=0.0)
+    >>> (0.0 - s.table_time[3]).tolist()  # age of each report [s]
+    [0.5, 1.0, 1.0, 0.0]
+    >>> [round(float(r.radii.max()), 3) for r in regions]
+    [0.333, 0.444, 0.444, 0.0]
+    >>> region_excess(regions, s.pos) <= 0.0  # every true position lies in its region
+    True
+    """
     c = int(state.flags[CENTRAL])
     n = config.n_robots
     table = {
@@ -142,7 +200,35 @@ def region_excess(regions: list[Region], positions: FloatArray) -> float:
 
 def reachable(state: SimState, config: SimConfig) -> NDArray[np.bool_]:
     """Pairs that could form a link now: within ``R`` of each other, with references within
-    the planning radius (so that the link can be kept)."""
+    the planning radius (so that the link can be kept).
+
+    Parameters
+    ----------
+    state : SimState
+        True positions and references are read.
+    config : SimConfig
+        ``R`` and the planning radius ``R - margin``.
+
+    Returns
+    -------
+    ndarray of bool, shape (N, N)
+        Symmetric, with a false diagonal.
+
+    Examples
+    --------
+    With R = 10 m and a planning radius of 9 m, robots 0 and 2, 9.5 m apart, could hear
+    each other but not keep a link:
+
+    >>> from sim.scenario import draw_scenario
+    >>> from sim.state import initial_state
+    >>> cfg = SimConfig(n_robots=3)
+    >>> s = initial_state(cfg, draw_scenario(cfg, 0), 0)
+    >>> cfg.communication_radius, cfg.plan_radius
+    (10.0, 9.0)
+    >>> s.pos[:] = s.ref[:] = [[0.0, 0.0], [8.0, 0.0], [9.5, 0.0]]
+    >>> np.argwhere(np.triu(reachable(s, cfg))).tolist()
+    [[0, 1], [1, 2]]
+    """
     limit = config.plan_radius + RESTRAINT_TOL * config.communication_radius
     ref_gap = state.ref[:, None, :] - state.ref[None, :, :]
     gap = state.pos[:, None, :] - state.pos[None, :, :]
@@ -166,6 +252,44 @@ def build_problem(
     within ``R``. Idealised methods (B, C): the links are the whole communication graph
     (every pair that could be kept, see :func:`reachable`, and the real links), so that the
     spanning tree is taken over the current communication graph; no candidates.
+
+    Parameters
+    ----------
+    state : SimState
+        The run's state.
+    config : SimConfig
+        Team size and the decision's parameters.
+    regions : list of Region
+        One region per robot (:func:`central_regions`, or :func:`true_regions` for B and C).
+    estimates : ndarray, shape (N, dim)
+        The positions candidates are judged by (:func:`predicted_positions`).
+    idealised : bool
+        True for methods B and C.
+
+    Returns
+    -------
+    Problem
+        Nodes ``0..N-1``, the current central node and ``config.parameters()``.
+
+    Examples
+    --------
+    >>> from sim.scenario import draw_scenario
+    >>> from sim.state import initial_state
+    >>> cfg = SimConfig(n_robots=4)
+    >>> s = initial_state(cfg, draw_scenario(cfg, 0), 3)
+    >>> pb = build_problem(s, cfg, true_regions(s), s.pos.copy(), idealised=True)
+    >>> pb.links, pb.candidate_links, pb.central_node
+    (((0, 1), (0, 2), (0, 3), (1, 2)), (), 3)
+
+    Once the central node's graph has lost link (0, 1) (say the link broke and it learnt
+    so), the pair, still close by its estimates, is a candidate of a delayed method:
+
+    >>> s.central[0, 1] = s.central[1, 0] = False
+    >>> now = 0.0
+    >>> pb = build_problem(s, cfg, central_regions(s, cfg, now), predicted_positions(s, cfg, now),
+    ...                    idealised=False)
+    >>> pb.links, pb.candidate_links
+    (((0, 2), (0, 3), (1, 2)), ((0, 1),))
     """
     if idealised:
         graph = state.real | reachable(state, config)
@@ -193,7 +317,38 @@ def _pairs(raw: Any) -> list[tuple[int, int]]:
 
 
 def apply_delayed(state: SimState, decision: dict[str, Any], k: int, config: SimConfig) -> None:
-    """Schedule a delayed method's orders (see the module docstring)."""
+    """Schedule a delayed method's orders (see the module docstring).
+
+    Parameters
+    ----------
+    state : SimState
+        Updated in place: the central node's graph, the scheduled deletions, additions
+        and confirmations, and the handover.
+    decision : dict
+        In :func:`solvers.interchange.decision_to_dict` form; ``deleted_links``,
+        ``added_links`` and ``central_node`` are read.
+    k : int
+        The step of the decision.
+    config : SimConfig
+        Team size and the hop delay in steps.
+
+    Examples
+    --------
+    The central node 3 orders the deletion of link (0, 1), whose far end is two hops
+    away, and hands over to robot 0, one hop away (one hop delay is 5 steps):
+
+    >>> from sim.scenario import draw_scenario
+    >>> from sim.state import initial_state
+    >>> cfg = SimConfig(n_robots=4)
+    >>> s = initial_state(cfg, draw_scenario(cfg, 0), 3)
+    >>> decision = {"deleted_links": [[0, 1]], "added_links": [], "central_node": 0}
+    >>> apply_delayed(s, decision, 40, cfg)
+    >>> bool(s.central[0, 1]), bool(s.real[0, 1]), int(s.delete_at[0, 1])
+    (False, True, 50)
+    >>> from sim.state import HANDOVER_AT, HANDOVER_TO
+    >>> int(s.flags[HANDOVER_AT]), int(s.flags[HANDOVER_TO])
+    (45, 0)
+    """
     c = int(state.flags[CENTRAL])
     hops = hop_distances(config.n_robots, _links(state.real)).astype(np.int64)
     hops[hops >= UNREACHABLE] = -1
@@ -218,7 +373,32 @@ def apply_delayed(state: SimState, decision: dict[str, Any], k: int, config: Sim
 
 def apply_immediate(state: SimState, decision: dict[str, Any], config: SimConfig) -> None:
     """Apply an idealised method's orders at once: the real graph becomes the posed links
-    (the communication graph) minus the deletions, plus any additions."""
+    (the communication graph) minus the deletions, plus any additions.
+
+    Parameters
+    ----------
+    state : SimState
+        Updated in place: the real graph, the central node's graph (the same) and the
+        central node.
+    decision : dict
+        In :func:`solvers.interchange.decision_to_dict` form; ``deleted_links``,
+        ``added_links`` and ``central_node`` are read.
+    config : SimConfig
+        ``R`` and the planning radius (see :func:`reachable`).
+
+    Examples
+    --------
+    >>> from sim.scenario import draw_scenario
+    >>> from sim.state import initial_state
+    >>> cfg = SimConfig(n_robots=4)
+    >>> s = initial_state(cfg, draw_scenario(cfg, 0), 3)
+    >>> np.argwhere(np.triu(s.real)).tolist()
+    [[0, 1], [0, 2], [0, 3], [1, 2]]
+    >>> decision = {"deleted_links": [[0, 1], [1, 2]], "added_links": [], "central_node": 0}
+    >>> apply_immediate(s, decision, cfg)
+    >>> np.argwhere(np.triu(s.real)).tolist(), int(s.flags[CENTRAL])
+    ([[0, 2], [0, 3]], 0)
+    """
     near = reachable(state, config)
     graph = state.real | near
     for i, j in _pairs(decision["deleted_links"]):

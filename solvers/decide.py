@@ -86,7 +86,38 @@ METHODS: dict[str, MethodSpec] = {}
 def register_method(
     name: str, fn: MethodFn, summary: str, options: Mapping[str, OptionSpec] | None = None
 ) -> None:
-    """Add a method to the registry under ``name`` (replacing one of the same name)."""
+    """Add a method to the registry under ``name`` (replacing one of the same name).
+
+    Parameters
+    ----------
+    name : str
+        The name :func:`decide` takes as ``method``.
+    fn : callable
+        ``fn(ctx: DecisionContext) -> MethodResult``: receives the scored, indexed problem
+        and the resolved options, and returns which base links it deletes and which
+        candidates it adds. ``decide`` checks the claimed status (a FEASIBLE or OPTIMAL
+        claim that misses the diameter bound or the budget is downgraded).
+    summary : str
+        One line describing the method (``GET /v1/methods`` lists it).
+    options : mapping of str to OptionSpec, optional
+        The method's own options, beside :data:`COMMON_OPTIONS`.
+
+    Examples
+    --------
+    >>> from solvers.geometry import Region
+    >>> from solvers.methods.base import MethodResult
+    >>> def keep_all(ctx):
+    ...     return MethodResult(deleted=np.zeros(len(ctx.problem.links), dtype=bool),
+    ...                         added=np.zeros(0, dtype=np.int64))
+    >>> register_method("keep_all", keep_all, "Delete nothing, add nothing.")
+    >>> pb = Problem(nodes=[0, 1, 2], links=[(0, 1), (1, 2), (0, 2)], candidate_links=[],
+    ...              central_node=1,
+    ...              regions=[Region.ball([x, 0.0], 0.05) for x in (0.0, 0.5, 0.95)])
+    >>> d = decide(pb, "keep_all")
+    >>> d.method, d.status.value, d.deleted_links, d.cost_after_deletion == d.cost_before
+    ('keep_all', 'FEASIBLE', (), True)
+    >>> del METHODS["keep_all"]
+    """
     METHODS[name] = MethodSpec(name, fn, summary, dict(options or {}))
 
 
@@ -119,7 +150,33 @@ register_method(
 
 
 def method_options(method: str) -> dict[str, OptionSpec]:
-    """Every option ``method`` accepts (common ones first) with its specification."""
+    """Every option ``method`` accepts (common ones first) with its specification.
+
+    Parameters
+    ----------
+    method : str
+        A registered method (see :data:`METHODS`).
+
+    Returns
+    -------
+    dict of str to OptionSpec
+        :data:`COMMON_OPTIONS`, then the method's own options.
+
+    Raises
+    ------
+    UnknownMethodError
+        When ``method`` is not registered.
+
+    Examples
+    --------
+    >>> sorted(set(method_options("greedy")) - set(COMMON_OPTIONS))
+    ['budget_rule', 'candidate_order']
+    >>> spec = method_options("greedy")["candidate_order"]
+    >>> spec.default, spec.choices
+    ('cost', ('cost', 'paper'))
+    >>> "time_limit" in method_options("milp"), "time_limit" in method_options("greedy")
+    (True, False)
+    """
     if not isinstance(method, str) or method not in METHODS:
         raise UnknownMethodError(method, sorted(METHODS))
     return {**COMMON_OPTIONS, **METHODS[method].options}
@@ -128,7 +185,35 @@ def method_options(method: str) -> dict[str, OptionSpec]:
 def resolve_options(method: str, given: Mapping[str, Any]) -> dict[str, Any]:
     """Check ``given`` against ``method``'s options and fill in the defaults.
 
-    Raises :class:`UnknownMethodError` or :class:`UnknownOptionError` (naming the option).
+    Parameters
+    ----------
+    method : str
+        A registered method.
+    given : mapping
+        Option values set by the caller (numpy scalars are taken as Python's).
+
+    Returns
+    -------
+    dict
+        Every option of :func:`method_options` (``method``), given or default.
+
+    Raises
+    ------
+    UnknownMethodError
+        When ``method`` is not registered.
+    UnknownOptionError
+        For an option ``method`` does not take, a bad value, or scoring options that do
+        not fit together; the error names the option.
+
+    Examples
+    --------
+    >>> opts = resolve_options("greedy", {"seed": 3})
+    >>> opts["seed"], opts["candidate_order"], opts["reading"]
+    (3, 'cost', 'uniform')
+    >>> resolve_options("greedy", {"time_limit": 5.0})  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    solvers.errors.UnknownOptionError: method 'greedy', option 'time_limit': not an option; ...
     """
     return check_options(method, method_options(method), given)
 
@@ -158,7 +243,29 @@ def check_options(
 
 
 def check_scoring(who: str, options: Mapping[str, Any]) -> None:
-    """The scoring options must fit together (raises :class:`UnknownOptionError`)."""
+    """The scoring options must fit together (raises :class:`UnknownOptionError`).
+
+    Parameters
+    ----------
+    who : str
+        The method (or entry point) named in the error.
+    options : mapping
+        Resolved options; ``reading`` and ``score_method`` are read.
+
+    Raises
+    ------
+    UnknownOptionError
+        For the interval reading with any ``score_method`` but ``"exact"``.
+
+    Examples
+    --------
+    >>> check_scoring("greedy", {"reading": "interval", "score_method": "exact"})
+    >>> try:
+    ...     check_scoring("greedy", {"reading": "interval", "score_method": "montecarlo"})
+    ... except UnknownOptionError as exc:
+    ...     print(exc.option, "|", exc.message[:53])
+    score_method | the interval reading is computed from d_min and d_max
+    """
     if options.get("reading") == "interval" and options.get("score_method") != "exact":
         raise UnknownOptionError(
             who,
@@ -218,6 +325,35 @@ def scored_context(problem: Problem, options: Mapping[str, Any]) -> DecisionCont
 
     ``options`` must hold the common scoring options (``reading``, ``score_method``,
     ``score_samples``, ``seed``), as :data:`COMMON_OPTIONS` defines them.
+
+    Parameters
+    ----------
+    problem : Problem
+        A validated problem.
+    options : mapping
+        Resolved options (see :func:`resolve_options`); kept in the context for the method.
+
+    Returns
+    -------
+    DecisionContext
+        The indexed problem (its ``diameter_bound`` lowered to ``n - 1`` when larger, which
+        constrains nothing more) with the scores of its base links and of its candidate
+        links, in the order of ``ctx.problem.links`` and ``ctx.problem.candidate_links``.
+
+    Examples
+    --------
+    >>> from solvers.geometry import Region
+    >>> pb = Problem(nodes=[0, 1, 2], links=[(0, 1), (1, 2), (0, 2)], candidate_links=[],
+    ...              central_node=1,
+    ...              regions=[Region.ball([x, 0.0], 0.05) for x in (0.0, 0.5, 0.95)])
+    >>> ctx = scored_context(pb, resolve_options("greedy", {}))
+    >>> ctx.problem.links.tolist(), ctx.link_cost.round(3).tolist()
+    ([[0, 1], [1, 2], [0, 2]], [0.0, 0.0, 0.4])
+    >>> ctx.problem.parameters.diameter_bound  # 8 by default, above n - 1
+    2
+
+    The link (0, 2) is certainly longer than ``rho_m R = 0.6`` and within ``R``: its cost
+    is the largest, ``c_max R (1 - rho_m) = 0.4``.
     """
     idx = problem.indexed()
     par = idx.parameters

@@ -155,7 +155,33 @@ class PackedRegions:
 
 
 def pack_regions(regions: Sequence[Region]) -> PackedRegions:
-    """Stack regions into :class:`PackedRegions` (pad by repeating each region's first ball)."""
+    """Stack regions into :class:`PackedRegions` (pad by repeating each region's first ball).
+
+    Parameters
+    ----------
+    regions : sequence of Region
+        At least one region, all of one dimension.
+
+    Returns
+    -------
+    PackedRegions
+        ``K`` is the largest ball count; a region with fewer balls repeats its first one,
+        which leaves the intersection unchanged.
+
+    Raises
+    ------
+    InvalidProblemError
+        When ``regions`` is empty.
+
+    Examples
+    --------
+    >>> lens = Region(np.array([[0.0, 0.0], [1.0, 0.0]]), np.array([0.8, 0.8]))
+    >>> packed = pack_regions([Region.ball([5.0, 5.0], 0.5), lens])
+    >>> packed.centres.shape, packed.n_balls.tolist(), packed.all_balls
+    ((2, 2, 2), [1, 2], False)
+    >>> packed.centres[0].tolist(), packed.radii.tolist()
+    ([[5.0, 5.0], [5.0, 5.0]], [[0.5, 0.5], [0.8, 0.8]])
+    """
     if not regions:
         raise InvalidProblemError("regions", "at least one region is required")
     dim = regions[0].dim

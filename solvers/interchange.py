@@ -40,11 +40,61 @@ _AXES = ("x", "y", "z")
 
 
 def point_to_dict(point: Sequence[float]) -> dict[str, float]:
+    """A point as the object ``{x, y[, z]}`` (the inverse of :func:`point_from_dict`).
+
+    Parameters
+    ----------
+    point : sequence of float
+        Two or three coordinates.
+
+    Returns
+    -------
+    dict
+        ``{"x": .., "y": ..}``, with ``"z"`` for a 3-D point; values as Python floats.
+
+    Examples
+    --------
+    >>> point_to_dict(np.array([1.5, -2.0, 0.25]))
+    {'x': 1.5, 'y': -2.0, 'z': 0.25}
+    >>> point_from_dict(point_to_dict([1.5, -2.0]), "centre")
+    [1.5, -2.0]
+    """
     return {axis: float(v) for axis, v in zip(_AXES, point, strict=False)}
 
 
 def point_from_dict(data: Mapping[str, Any], field: str, dim: int | None = None) -> list[float]:
-    """``{x, y[, z]}`` to a coordinate list; ``z`` defaults to 0 when ``dim`` is 3."""
+    """``{x, y[, z]}`` to a coordinate list; ``z`` defaults to 0 when ``dim`` is 3.
+
+    Parameters
+    ----------
+    data : mapping
+        The point object: ``x`` and ``y`` required, ``z`` optional, nothing else.
+    field : str
+        Dotted path of the point in the input, used to name it in errors.
+    dim : int, optional
+        The dimension the caller expects (3 puts a missing ``z`` at 0); by default 3
+        when ``z`` is given, else 2.
+
+    Returns
+    -------
+    list of float
+        ``dim`` coordinates.
+
+    Raises
+    ------
+    InvalidProblemError
+        For a point that is not an object, a missing or unknown coordinate, or a
+        coordinate that is not a finite number (naming ``field.x``, ``field.y`` ...).
+
+    Examples
+    --------
+    >>> point_from_dict({"x": 1, "y": 2}, "regions[0].centre", dim=3)
+    [1.0, 2.0, 0.0]
+    >>> point_from_dict({"x": 1}, "regions[0].centre")
+    Traceback (most recent call last):
+    ...
+    solvers.errors.InvalidProblemError: regions[0].centre.y: missing coordinate
+    """
     if not isinstance(data, Mapping):
         raise InvalidProblemError(field, "a point is an object {x, y, z}")
     unknown = set(data) - set(_AXES)
@@ -62,6 +112,31 @@ def point_from_dict(data: Mapping[str, Any], field: str, dim: int | None = None)
 
 
 def region_to_dict(region: Region) -> dict[str, Any]:
+    """A region in the tagged dict form (the inverse of :func:`region_from_dict`).
+
+    Parameters
+    ----------
+    region : Region
+        One ball or an intersection of balls.
+
+    Returns
+    -------
+    dict
+        ``{"kind": "ball", "centre", "radius"}`` for a single ball, else
+        ``{"kind": "ball_intersection", "balls": [{"centre", "radius"}, ...]}``.
+
+    Examples
+    --------
+    >>> region_to_dict(Region.ball([1.0, 2.0], 0.5))
+    {'kind': 'ball', 'centre': {'x': 1.0, 'y': 2.0}, 'radius': 0.5}
+    >>> lens = Region(np.array([[0.0, 0.0], [1.0, 0.0]]), np.array([0.8, 0.8]))
+    >>> data = region_to_dict(lens)
+    >>> data["kind"], [ball["centre"]["x"] for ball in data["balls"]]
+    ('ball_intersection', [0.0, 1.0])
+    >>> back = region_from_dict(data, "regions[0]")
+    >>> back.centres.tolist(), back.radii.tolist()
+    ([[0.0, 0.0], [1.0, 0.0]], [0.8, 0.8])
+    """
     if region.n_balls == 1:
         return {
             "kind": "ball",
@@ -78,6 +153,44 @@ def region_to_dict(region: Region) -> dict[str, Any]:
 
 
 def region_from_dict(data: Mapping[str, Any], field: str, dim: int | None = None) -> Region:
+    """A :class:`Region` from its tagged dict form (see :func:`region_to_dict`).
+
+    Parameters
+    ----------
+    data : mapping
+        ``{"kind": "ball", "centre", "radius"}`` or
+        ``{"kind": "ball_intersection", "balls": [{"centre", "radius"}, ...]}``.
+    field : str
+        Dotted path of the region in the input, used to name it in errors.
+    dim : int, optional
+        Dimension of every centre (see :func:`point_from_dict`).
+
+    Returns
+    -------
+    Region
+        Built, not validated (an empty intersection is found by :meth:`Region.validate`).
+
+    Raises
+    ------
+    InvalidProblemError
+        For an unknown ``kind``, no balls, a malformed centre, or a radius that is not a
+        finite number >= 0.
+
+    Examples
+    --------
+    >>> data = {"kind": "ball_intersection", "balls": [
+    ...     {"centre": {"x": 0, "y": 0}, "radius": 1},
+    ...     {"centre": {"x": 1, "y": 0, "z": 0.5}, "radius": 1}]}
+    >>> region = region_from_dict(data, "regions[2]", dim=3)
+    >>> region.kind, region.centres.tolist()
+    ('ball_intersection', [[0.0, 0.0, 0.0], [1.0, 0.0, 0.5]])
+    >>> region_to_dict(region)["balls"][1]
+    {'centre': {'x': 1.0, 'y': 0.0, 'z': 0.5}, 'radius': 1.0}
+    >>> region_from_dict({"kind": "ball", "centre": {"x": 0, "y": 0}, "radius": -1}, "r")
+    Traceback (most recent call last):
+    ...
+    solvers.errors.InvalidProblemError: r.radius: must be finite and >= 0, got -1
+    """
     kind = data.get("kind") if isinstance(data, Mapping) else None
     if kind == "ball":
         balls = [data]
@@ -105,7 +218,35 @@ def region_from_dict(data: Mapping[str, Any], field: str, dim: int | None = None
 
 
 def problem_to_dict(problem: Problem) -> dict[str, Any]:
-    """The JSON-ready dict form of ``problem`` (the inverse of :func:`problem_from_dict`)."""
+    """The JSON-ready dict form of ``problem`` (the inverse of :func:`problem_from_dict`).
+
+    Parameters
+    ----------
+    problem : Problem
+        The problem to write (it need not be validated).
+
+    Returns
+    -------
+    dict
+        ``nodes``, ``links``, ``candidate_links``, ``central_node``, ``regions`` (see
+        :func:`region_to_dict`) and every parameter; numpy labels as Python values and no
+        budget as None, so that ``json.dumps(..., allow_nan=False)`` accepts it.
+
+    Examples
+    --------
+    >>> import json
+    >>> pb = Problem(nodes=["a", "b", "c"], links=[("a", "b"), ("b", "c")],
+    ...              candidate_links=[("a", "c")], central_node="b",
+    ...              regions=[Region.ball([x, 0.0], 0.05) for x in (0.0, 0.5, 0.9)])
+    >>> data = problem_to_dict(pb)
+    >>> data["links"], data["central_node"], data["parameters"]["budget"]
+    ([['a', 'b'], ['b', 'c']], 'b', None)
+    >>> data["regions"][2]
+    {'kind': 'ball', 'centre': {'x': 0.9, 'y': 0.0}, 'radius': 0.05}
+    >>> back = problem_from_dict(json.loads(json.dumps(data, allow_nan=False)))
+    >>> problem_to_dict(back) == data, back.parameters == pb.parameters
+    (True, True)
+    """
 
     # numpy labels (np.int64(3)) as the Python values JSON holds
     def label(v: Any) -> Any:
@@ -134,6 +275,39 @@ def problem_from_dict(data: Mapping[str, Any]) -> Problem:
 
     Malformed shapes (a field that is not a list, parameters that are not an object) raise
     :class:`~solvers.InvalidProblemError` naming the field, as bad values do later.
+
+    Parameters
+    ----------
+    data : mapping
+        The dict form (see :func:`problem_to_dict`): ``nodes``, ``links``, ``central_node``
+        and ``regions`` required; ``candidate_links`` and ``parameters`` optional (absent
+        or null parameters take every default, a null budget is no budget).
+
+    Returns
+    -------
+    Problem
+        Not validated: call :meth:`Problem.validate` (or let :func:`~solvers.decide` do it).
+
+    Raises
+    ------
+    InvalidProblemError
+        For a missing or unknown field, a field of the wrong shape, a malformed point or
+        region, or an unknown parameter.
+
+    Examples
+    --------
+    >>> pb = problem_from_dict({
+    ...     "nodes": [0, 1], "links": [[0, 1]], "central_node": 0,
+    ...     "regions": [{"kind": "ball", "centre": {"x": 0, "y": 0}, "radius": 0.1},
+    ...                 {"kind": "ball", "centre": {"x": 0.5, "y": 0, "z": 0}, "radius": 0.1}],
+    ...     "parameters": {"diameter_bound": 3, "budget": None}})
+    >>> pb.links, pb.regions[0].dim, pb.parameters.budget, pb.parameters.diameter_bound
+    (((0, 1),), 3, inf, 3)
+    >>> problem_from_dict({"nodes": [0], "links": [], "central_node": 0, "regions": [],
+    ...                    "extra": 1})
+    Traceback (most recent call last):
+    ...
+    solvers.errors.InvalidProblemError: extra: unknown field
     """
     if not isinstance(data, Mapping):
         raise InvalidProblemError("problem", f"must be an object, got {type(data).__name__}")
@@ -216,7 +390,41 @@ def _link(value: Any, field: str) -> tuple[Node, Node]:
 
 def decision_to_dict(decision: Decision) -> dict[str, Any]:
     """The decision as strict-JSON data: a non-finite number (the infinite cost of a
-    disconnected graph) is None, as the service writes it."""
+    disconnected graph) is None, as the service writes it.
+
+    Parameters
+    ----------
+    decision : Decision
+        What :func:`~solvers.decide` returned.
+
+    Returns
+    -------
+    dict
+        Every field of the decision; links as lists ``[u, v]``, ``status`` and ``limit`` as
+        their string values, ``inf`` and ``nan`` as None.
+
+    Examples
+    --------
+    >>> import json
+    >>> from solvers.decide import decide
+    >>> pb = Problem(nodes=[0, 1, 2], links=[(0, 1), (1, 2), (0, 2)], candidate_links=[],
+    ...              central_node=1,
+    ...              regions=[Region.ball([x, 0.0], 0.05) for x in (0.0, 0.5, 0.95)])
+    >>> data = decision_to_dict(decide(pb, "greedy"))
+    >>> data["status"], data["deleted_links"], round(data["cost_before"], 3)
+    ('FEASIBLE', [[0, 2]], 0.4)
+
+    A disconnected base graph (possible only without validation) has an infinite cost,
+    written as None so that the result stays strict JSON:
+
+    >>> apart = Problem(nodes=[0, 1, 2], links=[(0, 1)], candidate_links=[], central_node=0,
+    ...                 regions=[Region.ball([x, 0.0], 0.05) for x in (0.0, 0.5, 3.0)])
+    >>> data = decision_to_dict(decide(apart, "greedy", validate=False))
+    >>> data["status"], data["cost_before"], data["diameter_before"]
+    ('INFEASIBLE', None, None)
+    >>> json.loads(json.dumps(data, allow_nan=False))["cost_before"] is None
+    True
+    """
     out = {
         k: None if isinstance(v, float) and not math.isfinite(v) else v
         for k, v in dataclasses.asdict(decision).items()
@@ -230,7 +438,33 @@ def decision_to_dict(decision: Decision) -> dict[str, Any]:
 
 
 def to_networkx(problem: Problem) -> nx.Graph:
-    """The problem as a graph: node attribute ``region``, edge attribute ``kind``."""
+    """The problem as a graph: node attribute ``region``, edge attribute ``kind``.
+
+    Parameters
+    ----------
+    problem : Problem
+        The problem to convert.
+
+    Returns
+    -------
+    networkx.Graph
+        One node per problem node (attribute ``region``), one edge per base link
+        (``kind="base"``) and per candidate link (``kind="candidate"``; a candidate that is
+        also a base link is a base edge); graph attributes ``central_node`` and
+        ``parameters``.
+
+    Examples
+    --------
+    >>> pb = Problem(nodes=[0, 1, 2], links=[(0, 1), (1, 2)], candidate_links=[(0, 2)],
+    ...              central_node=1,
+    ...              regions=[Region.ball([x, 0.0], 0.05) for x in (0.0, 0.5, 0.9)])
+    >>> g = to_networkx(pb)
+    >>> sorted(g.edges(data="kind")), g.graph["central_node"], g.nodes[2]["region"].kind
+    ([(0, 1, 'base'), (0, 2, 'candidate'), (1, 2, 'base')], 1, 'ball')
+    >>> import networkx as nx
+    >>> nx.diameter(g.edge_subgraph(pb.links))
+    2
+    """
     g = nx.Graph(central_node=problem.central_node, parameters=problem.parameters)
     for v, region in zip(problem.nodes, problem.regions, strict=True):
         g.add_node(v, region=region)
@@ -242,7 +476,44 @@ def to_networkx(problem: Problem) -> nx.Graph:
 def from_networkx(
     graph: nx.Graph, central_node: Node | None = None, parameters: Parameters | None = None
 ) -> Problem:
-    """Inverse of :func:`to_networkx`; graph attributes fill what is not given."""
+    """Inverse of :func:`to_networkx`; graph attributes fill what is not given.
+
+    Parameters
+    ----------
+    graph : networkx.Graph
+        Every node with a ``region`` attribute; edges of ``kind`` ``"base"`` (the default
+        for an edge without one) or ``"candidate"`` (other kinds are dropped).
+    central_node : node, optional
+        Default: the graph attribute ``central_node``.
+    parameters : Parameters, optional
+        Default: the graph attribute ``parameters``, else :class:`Parameters` ().
+
+    Returns
+    -------
+    Problem
+        Nodes in the graph's node order; not validated.
+
+    Raises
+    ------
+    InvalidProblemError
+        When a node has no ``region`` attribute (field ``regions``).
+
+    Examples
+    --------
+    >>> pb = Problem(nodes=[0, 1, 2], links=[(0, 1), (1, 2)], candidate_links=[(0, 2)],
+    ...              central_node=1,
+    ...              regions=[Region.ball([x, 0.0], 0.05) for x in (0.0, 0.5, 0.9)])
+    >>> g = to_networkx(pb)
+    >>> g.add_edge(0, 2, kind="base")  # promote the candidate to a base link
+    >>> back = from_networkx(g)
+    >>> sorted(back.links), back.candidate_links, back.central_node
+    ([(0, 1), (0, 2), (1, 2)], (), 1)
+    >>> import networkx as nx
+    >>> from_networkx(nx.path_graph(2), central_node=0)
+    Traceback (most recent call last):
+    ...
+    solvers.errors.InvalidProblemError: regions: node 0 has no 'region' attribute
+    """
     nodes = list(graph.nodes)
     missing = [v for v in nodes if "region" not in graph.nodes[v]]
     if missing:

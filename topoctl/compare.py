@@ -114,7 +114,46 @@ def compare(
     workers: int = 2,
     time_limit: float = 10.0,
 ) -> list[dict[str, Any]]:
-    """Run every variant on every instance; one row per (instance, variant)."""
+    """Run every variant on every instance; one row per (instance, variant).
+
+    Parameters
+    ----------
+    sizes : sequence of int
+        Team sizes N.
+    diameter_bounds : sequence of int
+        Diameter bounds tau_D.
+    seeds : iterable of int
+        Seeds of :func:`solvers.examples.random_problem`; one instance per
+        (N, tau_D, seed).
+    variants : sequence of str
+        Names from :data:`VARIANTS` (a variant whose method is not registered is left out).
+    workers : int
+        Worker processes; each instance runs all its variants in one of them.
+    time_limit : float
+        Seconds given to each method that takes a ``time_limit``.
+
+    Returns
+    -------
+    list of dict
+        One row per (instance, variant): its status, limit, cost after deletion, bound,
+        diameter, deletions and times, the instance's best lower bound and the gap to it
+        (None without a bound or a feasible answer); see :func:`summarise`.
+
+    Examples
+    --------
+    A variant is a registered method with options:
+
+    >>> VARIANTS["greedy_paper"], VARIANTS["milp_tree"]
+    (('greedy', {'candidate_order': 'paper'}), ('milp', {'tree': True}))
+
+    Two variants on one instance of 6 robots (not run here: a worker process takes about a
+    second to start, importing the solvers):
+
+    >>> rows = compare([6], [3], [0], variants=("greedy_cost", "milp"), workers=1,
+    ...                time_limit=1.0)  # doctest: +SKIP
+    >>> [(r["variant"], r["status"], round(r["gap"], 3)) for r in rows]  # doctest: +SKIP
+    [('greedy_cost', 'FEASIBLE', 0.109), ('milp', 'OPTIMAL', 0.0)]
+    """
     jobs = [
         Job(n, tau, seed, tuple(variants), time_limit)
         for n in sizes
@@ -142,6 +181,28 @@ def summarise(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     Cost, diameter and seconds are medians over every instance (an INFEASIBLE or
     NO_SOLUTION_FOUND row has the cost of what it returned); the gap is the median over the
     instances that have one (a feasible answer and a bound), counted in ``gap_instances``.
+
+    Parameters
+    ----------
+    rows : sequence of dict
+        Rows of :func:`compare` (at least ``n``, ``tau_D``, ``variant``, ``status``,
+        ``cost``, ``gap``, ``diameter`` and ``seconds``).
+
+    Returns
+    -------
+    list of dict
+        One entry per (N, tau_D, variant), sorted by them.
+
+    Examples
+    --------
+    >>> def row(seed, cost, gap, seconds):
+    ...     return {"n": 8, "tau_D": 3, "seed": seed, "variant": "greedy_cost",
+    ...             "status": "FEASIBLE", "cost": cost, "gap": gap, "diameter": 3,
+    ...             "seconds": seconds}
+    >>> rows = [row(0, 0.40, 0.10, 0.002), row(1, 0.60, None, 0.004), row(2, 0.50, 0.20, 0.003)]
+    >>> s = summarise(rows)[0]
+    >>> s["instances"], s["cost"], s["gap_instances"], round(s["gap"], 3), s["statuses"]
+    (3, 0.5, 2, 0.15, 'FEASIBLE 3')
     """
     groups: dict[tuple[int, int, str], list[dict[str, Any]]] = {}
     for r in rows:
@@ -170,7 +231,31 @@ def summarise(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
 
 
 def format_table(summary: Sequence[dict[str, Any]]) -> str:
-    """The summary as a markdown table."""
+    """The summary as a markdown table.
+
+    Parameters
+    ----------
+    summary : sequence of dict
+        Entries of :func:`summarise`.
+
+    Returns
+    -------
+    str
+        A header, a rule and one line per entry; a gap over only some of the instances
+        says over how many.
+
+    Examples
+    --------
+    >>> def row(seed, cost, gap, seconds):
+    ...     return {"n": 8, "tau_D": 3, "seed": seed, "variant": "greedy_cost",
+    ...             "status": "FEASIBLE", "cost": cost, "gap": gap, "diameter": 3,
+    ...             "seconds": seconds}
+    >>> rows = [row(0, 0.40, 0.10, 0.002), row(1, 0.60, None, 0.004), row(2, 0.50, 0.20, 0.003)]
+    >>> print(format_table(summarise(rows)))
+    | N | tau_D | method | instances | cost | gap | diameter | seconds | statuses |
+    |---:|---:|---|---:|---:|---:|---:|---:|---|
+    | 8 | 3 | greedy_cost | 3 | 0.500 | 15.0% (2 of 3) | 3 | 0.003 | FEASIBLE 3 |
+    """
     lines = [
         "| N | tau_D | method | instances | cost | gap | diameter | seconds | statuses |",
         "|---:|---:|---|---:|---:|---:|---:|---:|---|",
@@ -187,7 +272,31 @@ def format_table(summary: Sequence[dict[str, Any]]) -> str:
 
 
 def unwritable(out: Path) -> str | None:
-    """Why ``out.csv`` and ``out.json`` could not be written, or None when they can."""
+    """Why ``out.csv`` and ``out.json`` could not be written, or None when they can.
+
+    The folder is created if needed and a temporary file written into it (and removed), so
+    that a run can be refused before it starts rather than fail at its end.
+
+    Parameters
+    ----------
+    out : Path
+        The output stem (as for :func:`write_results`).
+
+    Returns
+    -------
+    str or None
+        What went wrong, naming the folder.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     (Path(tmp) / "taken").touch()  # a file where the folder should be
+    ...     fine = unwritable(Path(tmp) / "new" / "run")
+    ...     refused = unwritable(Path(tmp) / "taken" / "run")
+    >>> fine is None, refused.startswith("cannot write into"), refused.endswith("File exists")
+    (True, True, True)
+    """
     folder = out.parent
     try:
         folder.mkdir(parents=True, exist_ok=True)
@@ -205,6 +314,42 @@ def write_results(
 
     ``.csv`` or ``.json`` at the end of ``out`` is dropped; any other dot is part of the name
     (``run.v1`` writes ``run.v1.csv``). The JSON is strict (no NaN or Infinity).
+
+    Parameters
+    ----------
+    rows : sequence of dict
+        Rows of :func:`compare`; the CSV columns are the first row's keys.
+    out : Path
+        The output stem; missing folders are created.
+    run : dict, optional
+        The run record (:func:`topoctl.run_record.run_record`), stored as ``"run"``.
+
+    Returns
+    -------
+    csv_path, json_path : Path
+
+    Raises
+    ------
+    ValueError
+        When a row holds NaN or an infinity (the JSON would not be strict).
+
+    Examples
+    --------
+    >>> import json
+    >>> import tempfile
+    >>> def row(seed, cost, gap, seconds):
+    ...     return {"n": 8, "tau_D": 3, "seed": seed, "variant": "greedy_cost",
+    ...             "status": "FEASIBLE", "cost": cost, "gap": gap, "diameter": 3,
+    ...             "seconds": seconds}
+    >>> rows = [row(0, 0.40, 0.10, 0.002), row(1, 0.60, None, 0.004), row(2, 0.50, 0.20, 0.003)]
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     csv_path, json_path = write_results(rows, Path(tmp) / "out" / "compare.json")
+    ...     header = csv_path.read_text().splitlines()[0]
+    ...     saved = json.loads(json_path.read_text())
+    >>> csv_path.name, json_path.name, header.split(",")[:4]
+    ('compare.csv', 'compare.json', ['n', 'tau_D', 'seed', 'variant'])
+    >>> sorted(saved), len(saved["rows"]), saved["summary"][0]["cost"]
+    (['rows', 'run', 'summary'], 3, 0.5)
     """
     out.parent.mkdir(parents=True, exist_ok=True)
     stem = out.with_suffix("") if out.suffix in (".csv", ".json") else out

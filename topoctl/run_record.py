@@ -47,7 +47,33 @@ def _commit() -> str | None:
 
 
 def run_record(command: str, arguments: dict[str, Any]) -> dict[str, Any]:
-    """The command, its arguments, start time (UTC), commit, library versions and machine."""
+    """The command, its arguments, start time (UTC), commit, library versions and machine.
+
+    Parameters
+    ----------
+    command : str
+        The command's name (e.g. ``"compare"``).
+    arguments : dict
+        Its arguments, JSON values or paths (written as strings).
+
+    Returns
+    -------
+    dict
+        ``command``, ``arguments``, ``started`` (ISO 8601, seconds), ``commit`` (with
+        ``+dirty`` for a changed tree; None outside a git clone), ``versions`` and
+        ``machine``.
+
+    Examples
+    --------
+    >>> import datetime
+    >>> rec = run_record("study", {"out": Path("results") / "table1", "runs": 10})
+    >>> rec["command"], rec["arguments"]
+    ('study', {'out': 'results/table1', 'runs': 10})
+    >>> datetime.datetime.fromisoformat(rec["started"]).utcoffset()
+    datetime.timedelta(0)
+    >>> sorted(rec["machine"])
+    ['cpus', 'platform', 'processor']
+    """
     return {
         "command": command,
         "arguments": {k: str(v) if isinstance(v, Path) else v for k, v in arguments.items()},
@@ -63,5 +89,32 @@ def run_record(command: str, arguments: dict[str, Any]) -> dict[str, Any]:
 
 
 def write_strict_json(path: Path, document: Any) -> None:
-    """Write ``document`` as strict JSON (a NaN or infinity is an error, not ``NaN``)."""
+    """Write ``document`` as strict JSON (a NaN or infinity is an error, not ``NaN``).
+
+    Parameters
+    ----------
+    path : Path
+        The file to write (its folder must exist); indented, with a final newline.
+    document : Any
+        JSON data.
+
+    Raises
+    ------
+    ValueError
+        When ``document`` holds NaN or an infinity (nothing is written).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = Path(tmp) / "record.json"
+    ...     write_strict_json(path, {"cost": 0.5, "bound": None})
+    ...     text = path.read_text()
+    ...     write_strict_json(Path(tmp) / "bad.json", {"cost": float("inf")})
+    Traceback (most recent call last):
+    ...
+    ValueError: Out of range float values are not JSON compliant: inf
+    >>> json.loads(text), text.splitlines()[:2]
+    ({'cost': 0.5, 'bound': None}, ['{', '  "cost": 0.5,'])
+    """
     path.write_text(json.dumps(document, indent=2, allow_nan=False) + "\n", encoding="utf-8")

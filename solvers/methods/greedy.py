@@ -64,13 +64,77 @@ def deletion_order(
 
 
 def confident_additions(ctx: DecisionContext) -> NDArray[np.int64]:
-    """Part B: the candidate links whose confidence score is at least ``1 - p``."""
+    """Part B: the candidate links whose confidence score is at least ``1 - p``.
+
+    Parameters
+    ----------
+    ctx : DecisionContext
+        The scored problem (see :func:`solvers.decide.scored_context`).
+
+    Returns
+    -------
+    ndarray of int
+        Indices into ``ctx.problem.candidate_links``, ascending.
+
+    Examples
+    --------
+    >>> from solvers import Problem, Region
+    >>> from solvers.decide import resolve_options, scored_context
+    >>> spots = [(0.0, 0.0), (0.5, 0.0), (0.95, 0.0), (0.9, 0.25)]
+    >>> pb = Problem(nodes=[0, 1, 2, 3], links=[(0, 1), (1, 2), (0, 2), (1, 3)],
+    ...              candidate_links=[(2, 3), (0, 3)], central_node=1,
+    ...              regions=[Region.ball(c, 0.05) for c in spots])
+    >>> ctx = scored_context(pb, resolve_options("greedy", {}))
+    >>> ctx.candidate_scores.confidence_score.round(3).tolist()  # p = 0.1: needs >= 0.9
+    [1.0, 0.0]
+    >>> ctx.problem.candidate_links[confident_additions(ctx)].tolist()
+    [[2, 3]]
+    """
     p = ctx.problem.parameters.p
     return np.flatnonzero(ctx.candidate_scores.confidence_score >= 1.0 - p - 1e-12)
 
 
 def greedy(ctx: DecisionContext) -> MethodResult:
-    """Algorithm 1, Parts A and B, on the scored problem."""
+    """Algorithm 1, Parts A and B, on the scored problem.
+
+    This is the ``"greedy"`` method of :func:`solvers.decide`, which scores the problem,
+    calls it, then re-elects the central node (Part C) and checks the result.
+
+    Parameters
+    ----------
+    ctx : DecisionContext
+        The scored problem, with the options ``candidate_order`` and ``budget_rule``
+        (:data:`GREEDY_OPTIONS`) resolved.
+
+    Returns
+    -------
+    MethodResult
+        The deletion mask over ``ctx.problem.links``, the confident additions, and the
+        status: FEASIBLE; INFEASIBLE when the base graph already exceeds the diameter
+        bound (nothing is deleted); NO_SOLUTION_FOUND when the kept graph misses the budget.
+
+    Examples
+    --------
+    >>> from solvers import Problem, Region, decide
+    >>> from solvers.decide import resolve_options, scored_context
+    >>> spots = [(0.0, 0.0), (0.5, 0.0), (0.95, 0.0), (0.9, 0.25)]
+    >>> pb = Problem(nodes=[0, 1, 2, 3], links=[(0, 1), (1, 2), (0, 2), (1, 3)],
+    ...              candidate_links=[(2, 3), (0, 3)], central_node=1,
+    ...              regions=[Region.ball(c, 0.05) for c in spots])
+    >>> ctx = scored_context(pb, resolve_options("greedy", {}))
+    >>> ctx.link_cost.round(3).tolist()
+    [0.0, 0.0, 0.4, 0.0]
+    >>> result = greedy(ctx)
+    >>> result.deleted.tolist(), result.added.tolist(), result.status.value
+    ([False, False, True, False], [0], 'FEASIBLE')
+
+    The stretched link (0, 2) goes; deleting any other would disconnect the graph. The
+    same decision through :func:`solvers.decide`, in node labels:
+
+    >>> d = decide(pb, "greedy")
+    >>> d.deleted_links, d.added_links, d.diameter_after_deletion
+    (((0, 2),), ((2, 3),), 2)
+    """
     pb = ctx.problem
     par = pb.parameters
     cost = ctx.link_cost

@@ -77,7 +77,44 @@ def certify(
     cost: NDArray[np.float64],
     budget_limit: float,
 ) -> Certificate:
-    """BFS check of the graph of kept links: connectivity, diameter, estimated cost."""
+    """BFS check of the graph of kept links: connectivity, diameter, estimated cost.
+
+    Parameters
+    ----------
+    n : int
+        Number of nodes.
+    links : int array (m, 2)
+        The base links as index rows.
+    keep : bool array (m,)
+        Which links the decision keeps.
+    cost : float array (m,)
+        Estimated cost of every base link.
+    budget_limit : float
+        ``budget - budget_margin`` (``inf`` for no budget); rounding slack is allowed (see
+        :func:`~solvers.problem.budget_slack`).
+
+    Returns
+    -------
+    Certificate
+        Whether the kept graph is connected, its hop diameter (a sentinel at least
+        :data:`~solvers.graph.UNREACHABLE` when it is not connected), its total cost and
+        whether that fits the budget; :meth:`Certificate.ok` combines them.
+
+    Examples
+    --------
+    >>> links = np.array([[0, 1], [1, 2], [0, 2]])
+    >>> cost = np.array([0.0, 0.1, 0.4])
+    >>> path = certify(3, links, np.array([True, True, False]), cost, budget_limit=0.2)
+    >>> path
+    Certificate(connected=True, diameter=2, cost=0.1, budget_met=True)
+    >>> path.ok(diameter_bound=2), path.ok(diameter_bound=1)
+    (True, False)
+    >>> lone = certify(3, links, np.array([True, False, False]), cost, budget_limit=0.2)
+    >>> lone.connected, lone.ok(diameter_bound=2)
+    (False, False)
+    >>> certify(3, links, np.array([False, True, True]), cost, budget_limit=0.2).budget_met
+    False
+    """
     ecc = eccentricities(hop_distances(n, links[keep])) if n else np.zeros(0, dtype=np.int32)
     diameter = int(ecc.max()) if n else 0
     total = float(cost[keep].sum())

@@ -74,7 +74,48 @@ class LinkScores:
 def estimated_link_cost(
     risk_score: FloatArray, communication_radius: float, rho_m: float, c_max: float
 ) -> FloatArray:
-    """Estimated upper bound on a link's cost, ``c_max R (1 - rho_m) P>(rho_m)``."""
+    """Estimated upper bound on a link's cost, ``c_max R (1 - rho_m) P>(rho_m)``.
+
+    A link costs ``c_max (d - rho_m R)`` when its length ``d`` exceeds ``rho_m R``, at most
+    ``c_max R (1 - rho_m)`` while it lasts (``d <= R``); the risk score weighs that largest
+    cost by how likely the link is to be stretched.
+
+    Parameters
+    ----------
+    risk_score : array_like of float
+        ``P>(rho_m)`` of every link, in [0, 1].
+    communication_radius : float
+        R.
+    rho_m : float
+        Fraction of R above which a link costs.
+    c_max : float
+        Cost slope of a stretched link.
+
+    Returns
+    -------
+    ndarray of float
+        The estimated costs, in ``[0, c_max R (1 - rho_m)]``.
+
+    Examples
+    --------
+    Two balls of radius 0.25 whose centres are 0.8 apart, R = 1, rho_m = 0.5: under the
+    interval reading the distances fill ``[0.3, 1.3]``, of which ``[0.5, 1]`` is the
+    stretched share of those within R, ``P>(rho_m) = 0.5 / 0.7``:
+
+    >>> from solvers.geometry import Region, pack_regions
+    >>> regs = pack_regions([Region.ball([0, 0, 0], 0.25), Region.ball([0.8, 0, 0], 0.25)])
+    >>> round(float(estimated_link_cost(0.5 / 0.7, 1.0, rho_m=0.5, c_max=1.0)), 4)
+    0.3571
+    >>> s = link_scores(regs, np.array([[0, 1]]), 1.0, rho_m=0.5, alpha=0.8, c_max=1.0,
+    ...                 reading="interval")
+    >>> round(float(s.risk_score[0]), 4), round(float(s.estimated_cost[0]), 4)
+    (0.7143, 0.3571)
+
+    A link certain to be stretched costs the most, ``c_max R (1 - rho_m)``:
+
+    >>> estimated_link_cost(np.array([0.0, 1.0]), 10.0, rho_m=0.6, c_max=0.01).round(6).tolist()
+    [0.0, 0.04]
+    """
     return c_max * communication_radius * (1.0 - rho_m) * np.asarray(risk_score, dtype=float)
 
 
@@ -151,6 +192,30 @@ def distance_interval(regions: PackedRegions, pairs: IntArray) -> tuple[FloatArr
     Exact for two balls; for pairs involving an intersection of balls, ``d_min`` is
     certified within a small gap and ``d_max`` is the best of a multi-start search (a lower
     bound of the true maximum), see :func:`~solvers.scores.bounds.distance_bounds`.
+
+    Parameters
+    ----------
+    regions : PackedRegions
+    pairs : int array (m, 2)
+        Region indices of each pair.
+
+    Returns
+    -------
+    d_min, d_max : float arrays (m,)
+        Smallest and largest distance between a point of one region and a point of the
+        other.
+
+    Examples
+    --------
+    For balls ``B(c_i, a)`` and ``B(c_j, b)`` with ``delta = |c_i - c_j|``:
+    ``d_min = max(0, delta - a - b)`` and ``d_max = delta + a + b``, also when they overlap.
+
+    >>> from solvers.geometry import Region, pack_regions
+    >>> regs = pack_regions([Region.ball([0, 0, 0], 0.25), Region.ball([0.8, 0, 0], 0.25),
+    ...                      Region.ball([0.1, 0, 0], 0.5)])
+    >>> d_min, d_max = distance_interval(regs, np.array([[0, 1], [0, 2]]))
+    >>> d_min.round(6).tolist(), d_max.round(6).tolist()
+    ([0.3, 0.0], [1.3, 0.85])
     """
     pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
     d_min = np.empty(len(pairs))
