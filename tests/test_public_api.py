@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib
 import pickle
+import pkgutil
 
 import solvers
 
@@ -47,48 +48,26 @@ def test_registered_methods() -> None:
 
 
 def test_every_module_declares_all() -> None:
-    modules = [
-        "solvers.geometry",
-        "solvers.problem",
-        "solvers.decision",
-        "solvers.decide",
-        "solvers.evaluate",
-        "solvers.link_report",
-        "solvers.errors",
-        "solvers.model",
-        "solvers.regions",
-        "solvers.reports",
-        "solvers.ballsets",
-        "solvers.graph",
-        "solvers.decremental",
-        "solvers.examples",
-        "solvers.interchange",
-        "solvers.scores",
-        "solvers.scores.balls",
-        "solvers.scores.sampling",
-        "solvers.scores.planning",
-        "solvers.scores.sobol",
-        "solvers.scores.bounds",
-        "solvers.scores.bounds_kernels",
-        "solvers.scores.intersections",
-        "solvers.scores.montecarlo",
-        "solvers.methods.base",
-        "solvers.methods.greedy",
-        "solvers.methods.mst",
-        "solvers.methods.mip",
-        "solvers.methods.milp",
-        "solvers.methods.covering",
-        "solvers.methods.covering_cuts",
-        "solvers.methods.layered",
-        "solvers.methods.layered_solve",
-        "solvers.methods.relaxation",
-    ]
-    for name in modules:
-        module = importlib.import_module(name)
-        exported = getattr(module, "__all__", None)
-        assert exported is not None, f"{name} has no __all__"
-        for attr in exported:
-            assert hasattr(module, attr), f"{name}.__all__ names missing {attr}"
+    # every public module of the packages, found rather than listed (a hand-written list
+    # had missed new modules); package __init__ files without code are exempt
+    for package in (solvers, importlib.import_module("sim")):
+        for info in pkgutil.walk_packages(package.__path__, package.__name__ + "."):
+            if any(part.startswith("_") for part in info.name.split(".")):
+                continue
+            module = importlib.import_module(info.name)
+            exported = getattr(module, "__all__", None)
+            if exported is None and info.ispkg and not _defines_anything(module):
+                continue
+            assert exported is not None, f"{info.name} has no __all__"
+            for attr in exported:
+                assert hasattr(module, attr), f"{info.name}.__all__ names missing {attr}"
+
+
+def _defines_anything(module: object) -> bool:
+    return any(
+        getattr(value, "__module__", None) == module.__name__  # type: ignore[attr-defined]
+        for value in vars(module).values()
+    )
 
 
 def test_solvers_never_imports_service() -> None:
