@@ -4,8 +4,9 @@ The dict form is the one the CLI reads and writes, and the shape the HTTP servic
 points are objects ``{"x": .., "y": .., "z": ..}`` (``z`` omitted for planar teams) and
 regions a tagged union on ``"kind"`` (``"ball"`` or ``"ball_intersection"``).
 
-In the networkx form, every node carries its region in the ``region`` attribute and every
-edge a ``kind`` attribute, ``"base"`` or ``"candidate"``.
+The networkx form (:mod:`solvers.networkx_interchange`, re-exported here): every node
+carries its region in the ``region`` attribute and every edge a ``kind`` attribute,
+``"base"`` or ``"candidate"``.
 """
 
 from __future__ import annotations
@@ -15,12 +16,12 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-import networkx as nx
 import numpy as np
 
 from .decision import Decision
 from .errors import InvalidProblemError
 from .geometry import Region
+from .networkx_interchange import from_networkx, to_networkx
 from .problem import Node, Parameters, Problem
 
 __all__ = [
@@ -435,96 +436,3 @@ def decision_to_dict(decision: Decision) -> dict[str, Any]:
     out["limit"] = decision.limit.value
     out["options"] = dict(decision.options)
     return out
-
-
-def to_networkx(problem: Problem) -> nx.Graph:
-    """The problem as a graph: node attribute ``region``, edge attribute ``kind``.
-
-    Parameters
-    ----------
-    problem : Problem
-        The problem to convert.
-
-    Returns
-    -------
-    networkx.Graph
-        One node per problem node (attribute ``region``), one edge per base link
-        (``kind="base"``) and per candidate link (``kind="candidate"``; a candidate that is
-        also a base link is a base edge); graph attributes ``central_node`` and
-        ``parameters``.
-
-    Examples
-    --------
-    >>> pb = Problem(nodes=[0, 1, 2], links=[(0, 1), (1, 2)], candidate_links=[(0, 2)],
-    ...              central_node=1,
-    ...              regions=[Region.ball([x, 0.0], 0.05) for x in (0.0, 0.5, 0.9)])
-    >>> g = to_networkx(pb)
-    >>> sorted(g.edges(data="kind")), g.graph["central_node"], g.nodes[2]["region"].kind
-    ([(0, 1, 'base'), (0, 2, 'candidate'), (1, 2, 'base')], 1, 'ball')
-    >>> import networkx as nx
-    >>> nx.diameter(g.edge_subgraph(pb.links))
-    2
-    """
-    g = nx.Graph(central_node=problem.central_node, parameters=problem.parameters)
-    for v, region in zip(problem.nodes, problem.regions, strict=True):
-        g.add_node(v, region=region)
-    g.add_edges_from(problem.candidate_links, kind="candidate")
-    g.add_edges_from(problem.links, kind="base")
-    return g
-
-
-def from_networkx(
-    graph: nx.Graph, central_node: Node | None = None, parameters: Parameters | None = None
-) -> Problem:
-    """Inverse of :func:`to_networkx`; graph attributes fill what is not given.
-
-    Parameters
-    ----------
-    graph : networkx.Graph
-        Every node with a ``region`` attribute; edges of ``kind`` ``"base"`` (the default
-        for an edge without one) or ``"candidate"`` (other kinds are dropped).
-    central_node : node, optional
-        Default: the graph attribute ``central_node``.
-    parameters : Parameters, optional
-        Default: the graph attribute ``parameters``, else :class:`Parameters` ().
-
-    Returns
-    -------
-    Problem
-        Nodes in the graph's node order; not validated.
-
-    Raises
-    ------
-    InvalidProblemError
-        When a node has no ``region`` attribute (field ``regions``).
-
-    Examples
-    --------
-    >>> pb = Problem(nodes=[0, 1, 2], links=[(0, 1), (1, 2)], candidate_links=[(0, 2)],
-    ...              central_node=1,
-    ...              regions=[Region.ball([x, 0.0], 0.05) for x in (0.0, 0.5, 0.9)])
-    >>> g = to_networkx(pb)
-    >>> g.add_edge(0, 2, kind="base")  # promote the candidate to a base link
-    >>> back = from_networkx(g)
-    >>> sorted(back.links), back.candidate_links, back.central_node
-    ([(0, 1), (0, 2), (1, 2)], (), 1)
-    >>> import networkx as nx
-    >>> from_networkx(nx.path_graph(2), central_node=0)
-    Traceback (most recent call last):
-    ...
-    solvers.errors.InvalidProblemError: regions: node 0 has no 'region' attribute
-    """
-    nodes = list(graph.nodes)
-    missing = [v for v in nodes if "region" not in graph.nodes[v]]
-    if missing:
-        raise InvalidProblemError("regions", f"node {missing[0]!r} has no 'region' attribute")
-    base = [(u, v) for u, v, k in graph.edges(data="kind", default="base") if k == "base"]
-    cand = [(u, v) for u, v, k in graph.edges(data="kind", default="base") if k == "candidate"]
-    return Problem(
-        nodes=nodes,
-        links=base,
-        candidate_links=cand,
-        central_node=graph.graph.get("central_node") if central_node is None else central_node,
-        regions=[graph.nodes[v]["region"] for v in nodes],
-        parameters=parameters or graph.graph.get("parameters") or Parameters(),
-    )
