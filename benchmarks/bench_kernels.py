@@ -8,6 +8,11 @@ reports the median wall time of each backend over ``--repeats`` runs, the two ba
 alternating in the same run (the machine is shared: only the ratio is comparable across
 runs), after one untimed call of each (numba's compile or cache load is not counted).
 
+The region sampler is not here: measured by this benchmark at 2.88 ms (numba) against
+3.20 ms (numpy) at N = 50 and 68.6 against 84.1 ms at N = 1000, a ratio of 1.1-1.2 that no
+target needs, its numba kernels were removed and :func:`solvers.scores.sampling.sample_regions`
+is numpy only.
+
 Inputs: 3-D teams from :func:`solvers.examples.estimator_problem` (the paper's regions,
 intersections of balls) for the scoring kernels, over all base and candidate links with 512
 samples per region; the N = 50, tau_D = 8 benchmark instances of ``bench_milp.py`` for the
@@ -71,11 +76,6 @@ def _scoring_inputs(n: int) -> tuple[Any, np.ndarray, np.ndarray]:
     return regions, pairs, sample_regions(regions, 512, seed=0)
 
 
-def _sampling(n: int) -> Call:
-    regions, _, _ = _scoring_inputs(n)
-    return lambda backend: sample_regions(regions, 512, seed=0, backend=backend)
-
-
 def _bounds(n: int) -> Call:
     regions, pairs, _ = _scoring_inputs(n)
     return lambda backend: distance_bounds(regions, pairs, backend=backend)
@@ -130,7 +130,6 @@ def _decremental(n: int) -> Call:
 
 #: kernel name -> (what it is, input builder by N, default sizes)
 KERNELS: dict[str, tuple[str, Callable[[int], Call], tuple[int, ...]]] = {
-    "sample_regions": ("uniform samples of the regions", _sampling, (50, 1000)),
     "distance_bounds": ("d_min, d_max of region pairs", _bounds, (50, 1000)),
     "smoothed_cdf": ("distance CDF of intersections", _cdf, (50, 1000)),
     "cut_shrink": ("minimal separating link sets", _cut_shrink, (50,)),

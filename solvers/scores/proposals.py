@@ -17,8 +17,12 @@ smallest pairwise lenses), so with more balls the box stays valid but may be loo
 
 Frames are tried along the axes of the core pairs (in 3-D with the plane through a third
 core ball, which for three balls is their plane of symmetry), each also turned by 45 degrees,
-and the axis-aligned frame; the smallest box wins. The certificates are computed by a numba
-kernel or by its pure-numpy twin in :mod:`._proposals_numpy` (``backend``), which agree.
+and the axis-aligned frame; the smallest box wins.
+
+The certificates are computed in numpy, vectorised over regions and directions with Python
+loops only over the few balls, core pairs and triple points of a region. A numba version was
+removed: on the paper's regions the whole sampler ran only 1.1-1.2 times faster with it (see
+:mod:`.sampling`), which no target needs.
 """
 
 from __future__ import annotations
@@ -29,39 +33,15 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from .. import _graph_kernels
-from .._graph_kernels import njit
-from ..errors import InvalidProblemError
-from ._proposals_numpy import support_numpy
 from .planning import _pair_lens_size
 
-__all__ = ["BACKENDS", "BoxProposals", "box_proposals", "resolve_backend", "support_bounds"]
+__all__ = ["BoxProposals", "box_proposals", "support_bounds"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 
 _CORE = 4
 _EPS = float(np.finfo(np.float64).eps)
-
-#: Kernel backends: compiled (numba) or the pure-numpy twins; "auto" is numba when importable.
-BACKENDS = ("auto", "numba", "numpy")
-
-
-def resolve_backend(backend: str) -> str:
-    """``"numba"`` or ``"numpy"`` for a requested backend, or InvalidProblemError("backend").
-
-    Examples
-    --------
-    >>> resolve_backend("numpy")
-    'numpy'
-    """
-    if backend not in BACKENDS:
-        raise InvalidProblemError("backend", f"expected one of {BACKENDS}, got {backend!r}")
-    if backend == "numba" and not _graph_kernels.NUMBA_AVAILABLE:
-        raise InvalidProblemError("backend", "numba is not installed")
-    if backend == "auto":
-        return "numba" if _graph_kernels.NUMBA_AVAILABLE else "numpy"
-    return backend
 
 
 class BoxProposals(NamedTuple):
@@ -163,77 +143,79 @@ def _triple_points(c: FloatArray, r: FloatArray) -> FloatArray:
     return np.stack([mid + zz[..., None] * ez, mid - zz[..., None] * ez], axis=-2)
 
 
-_jit = njit(cache=True, error_model="numpy")
-
-
-@_jit
-def _margin(size: float, reach: float) -> float:
+def _margin(size: FloatArray, reach: FloatArray) -> FloatArray:
     """Rounding margin of a certificate with total multiplier ``size`` on balls within ``reach``."""
     return 64.0 * _EPS * (1.0 + size) * reach
 
 
-@_jit
-def _dot(a: FloatArray, b: FloatArray) -> float:
+def _dot3(a: tuple[FloatArray, ...], b: tuple[FloatArray, ...]) -> FloatArray:
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-@_jit
-def _pair_bound(
-    ca: FloatArray, ra: float, cb: FloatArray, rb: float, u: FloatArray, planar: bool
-) -> float:
-    """Certificate of the lens ``B(ca, ra) ∩ B(cb, rb)`` from its rim maximiser (inf if none).
+def _norm3(a: tuple[FloatArray, ...]) -> FloatArray:
+    return np.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
 
-    Points are 3-vectors (zero third coordinate when ``planar``); scalar code, no allocation.
+
+def _pair_bound(
+    ca: FloatArray,
+    ra: FloatArray,
+    cb: FloatArray,
+    rb: FloatArray,
+    u: tuple[FloatArray, ...],
+    planar: bool,
+) -> FloatArray:
+    """Certificates of the lenses ``B(ca, ra) ∩ B(cb, rb)`` (n, 3) in directions u (n, m) each.
+
+    Returns (n, m); ``inf`` where the lens has no proper rim or the certificate overflows.
     """
-    dx, dy, dz = cb[0] - ca[0], cb[1] - ca[1], cb[2] - ca[2]
+    a = tuple(ca[:, t, None] for t in range(3))
+    b = tuple(cb[:, t, None] for t in range(3))
+    ra, rb = ra[:, None], rb[:, None]
+    dx, dy, dz = b[0] - a[0], b[1] - a[1], b[2] - a[2]
     d = np.sqrt(dx * dx + dy * dy + dz * dz)
-    if not d > 0.0 or not ra > 0.0 or not rb > 0.0:
-        return np.inf
+    no_rim = ~(d > 0.0) | ~(ra > 0.0) | ~(rb > 0.0)
     ax, ay, az = dx / d, dy / d, dz / d
     x1 = (d * d + ra * ra - rb * rb) / (2.0 * d)
     rho2 = ra * ra - x1 * x1
-    if not rho2 > 0.0:  # one ball inside the other: its single-ball certificate is tight
-        return np.inf
+    no_rim = no_rim | ~(rho2 > 0.0)  # one ball inside the other: its own certificate is tight
     if planar:  # the rim is two points: the one on u's side
-        ex, ey, ez = -ay, ax, 0.0
-        if u[0] * ex + u[1] * ey < 0.0:
-            ex, ey = -ex, -ey
+        sign = np.where(u[0] * -ay + u[1] * ax < 0.0, -1.0, 1.0)
+        ex, ey, ez = -ay * sign, ax * sign, np.zeros_like(sign)
     else:
         ua = u[0] * ax + u[1] * ay + u[2] * az
         ex, ey, ez = u[0] - ua * ax, u[1] - ua * ay, u[2] - ua * az
-        en = np.sqrt(ex * ex + ey * ey + ez * ez)
-        if en <= 1e-12:  # u along the axis: every rim point is a maximiser; take one
-            hx, hy, hz = 1.0, 0.0, 0.0  # the coordinate axis least aligned with the lens axis
-            if abs(ay) < abs(ax) and abs(ay) <= abs(az):
-                hx, hy = 0.0, 1.0
-            elif abs(az) < abs(ax):
-                hx, hz = 0.0, 1.0
-            ex, ey, ez = ay * hz - az * hy, az * hx - ax * hz, ax * hy - ay * hx
-            en = np.sqrt(ex * ex + ey * ey + ez * ez)
+        en = _norm3((ex, ey, ez))
+        along = en <= 1e-12  # u along the axis: every rim point is a maximiser; take one
+        if along.any():
+            pick_y = (np.abs(ay) < np.abs(ax)) & (np.abs(ay) <= np.abs(az))
+            pick_z = ~pick_y & (np.abs(az) < np.abs(ax))
+            hx = np.where(pick_y | pick_z, 0.0, 1.0)
+            hy, hz = np.where(pick_y, 1.0, 0.0), np.where(pick_z, 1.0, 0.0)
+            fx, fy, fz = ay * hz - az * hy, az * hx - ax * hz, ax * hy - ay * hx
+            ex = np.where(along, np.broadcast_to(fx, ex.shape), ex)
+            ey = np.where(along, np.broadcast_to(fy, ey.shape), ey)
+            ez = np.where(along, np.broadcast_to(fz, ez.shape), ez)
+            en = np.where(along, _norm3((ex, ey, ez)), en)
         ex, ey, ez = ex / en, ey / en, ez / en
     rho = np.sqrt(rho2)
-    px, py, pz = ca[0] + x1 * ax + rho * ex, ca[1] + x1 * ay + rho * ey, ca[2] + x1 * az + rho * ez
-    nax, nay, naz = (px - ca[0]) / ra, (py - ca[1]) / ra, (pz - ca[2]) / ra
-    nbx, nby, nbz = (px - cb[0]) / rb, (py - cb[1]) / rb, (pz - cb[2]) / rb
+    px, py, pz = a[0] + x1 * ax + rho * ex, a[1] + x1 * ay + rho * ey, a[2] + x1 * az + rho * ez
+    na = ((px - a[0]) / ra, (py - a[1]) / ra, (pz - a[2]) / ra)
+    nb = ((px - b[0]) / rb, (py - b[1]) / rb, (pz - b[2]) / rb)
     # Least squares in span(na, nb), which holds u (exact solve when planar).
-    g00 = nax * nax + nay * nay + naz * naz
-    g01 = nax * nbx + nay * nby + naz * nbz
-    g11 = nbx * nbx + nby * nby + nbz * nbz
-    ua_n = u[0] * nax + u[1] * nay + u[2] * naz
-    ub_n = u[0] * nbx + u[1] * nby + u[2] * nbz
+    g00, g01, g11 = _dot3(na, na), _dot3(na, nb), _dot3(nb, nb)
+    ua_n, ub_n = _dot3(u, na), _dot3(u, nb)
     lam = (g11 * ua_n - g01 * ub_n) / (g00 * g11 - g01 * g01)
-    max_, may_, maz_ = lam * nax, lam * nay, lam * naz
-    mbx, mby, mbz = u[0] - max_, u[1] - may_, u[2] - maz_
-    sa = np.sqrt(max_ * max_ + may_ * may_ + maz_ * maz_)
-    sb = np.sqrt(mbx * mbx + mby * mby + mbz * mbz)
-    reach = max(np.sqrt(_dot(ca, ca)) + ra, np.sqrt(_dot(cb, cb)) + rb)
-    val = max_ * ca[0] + may_ * ca[1] + maz_ * ca[2] + mbx * cb[0] + mby * cb[1] + mbz * cb[2]
+    mu_a = (lam * na[0], lam * na[1], lam * na[2])
+    mu_b = (u[0] - mu_a[0], u[1] - mu_a[1], u[2] - mu_a[2])
+    sa, sb = _norm3(mu_a), _norm3(mu_b)
+    reach = np.maximum(_norm3(a) + ra, _norm3(b) + rb)
+    val = mu_a[0] * a[0] + mu_a[1] * a[1] + mu_a[2] * a[2]
+    val = val + mu_b[0] * b[0] + mu_b[1] * b[1] + mu_b[2] * b[2]
     val += ra * sa + rb * sb + _margin(sa + sb, reach)
-    return val if np.isfinite(val) else np.inf
+    return np.where(no_rim | ~np.isfinite(val), np.inf, val)
 
 
-@_jit
-def _support_kernel(
+def _smallest_certificates(
     c: FloatArray,
     r: FloatArray,
     core: IntArray,
@@ -243,53 +225,66 @@ def _support_kernel(
     u: FloatArray,
     planar: bool,
 ) -> FloatArray:
-    """Smallest certificate per region and direction; ``c`` is already shifted to the origin.
+    """Smallest certificate per region and direction, (n, m); ``c`` is already shifted to 0.
 
-    Points and directions are 3-vectors. tri_ball (n, P, 3), tri_n and tri_w (n, P, 2, 3)
-    give, per triple point, its balls, the normals of the first two, and vectors with
-    ``lam_k = u·w_k`` solving ``u = sum_k lam_k n_k`` (the third ``mu`` takes the rest).
+    Points and directions are 3-vectors (zero third coordinate when ``planar``). tri_ball
+    (n, P, 3), tri_n and tri_w (n, P, 2, 3) give, per triple point, its balls, the normals of
+    the first two, and vectors with ``lam_k = u·w_k`` solving ``u = sum_k lam_k n_k`` (the
+    third ``mu`` takes the rest). ``best`` is replaced only where a certificate is strictly
+    smaller, so that a nan never displaces a finite bound.
+
+    Examples
+    --------
+    >>> c = np.array([[[-0.5, 0.0, 0.0], [0.5, 0.0, 0.0]]])  # two unit discs, shifted to 0
+    >>> h = _smallest_certificates(c, np.ones((1, 2)), np.array([[0, 1]]), np.zeros((1, 0, 3), int),
+    ...                   np.zeros((1, 0, 2, 3)), np.zeros((1, 0, 2, 3)),
+    ...                   np.array([[[0.0, 1.0, 0.0]]]), True)
+    >>> round(float(h[0, 0]), 9)  # the lens tip at height sqrt(3)/2
+    0.866025404
     """
-    n, m, _ = u.shape
-    k_max, q = c.shape[1], core.shape[1]
-    out = np.empty((n, m))
-    for i in range(n):
-        reach = 0.0
+    n, k_max, _ = c.shape
+    rows = np.arange(n)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        uc = tuple(u[..., t] for t in range(3))
+        reach = np.zeros((n, 1))
         for b in range(k_max):
-            reach = max(reach, np.sqrt(_dot(c[i, b], c[i, b])) + r[i, b])
-        for j in range(m):
-            uj = u[i, j]
-            best = np.inf
-            un = np.sqrt(_dot(uj, uj))
-            for b in range(k_max):  # one ball: mu = u
-                best = min(best, _dot(uj, c[i, b]) + r[i, b] * un + _margin(un, reach))
-            for a in range(q):
-                for b in range(a + 1, q):
-                    ka, kb = core[i, a], core[i, b]
-                    val = _pair_bound(c[i, ka], r[i, ka], c[i, kb], r[i, kb], uj, planar)
-                    best = min(best, val)
-            for t in range(tri_ball.shape[1]):
-                la, lb = _dot(uj, tri_w[i, t, 0]), _dot(uj, tri_w[i, t, 1])
-                val = 0.0
-                size = 0.0
-                for k in range(3):
-                    if k < 2:
-                        nk = tri_n[i, t, k]
-                        lk = la if k == 0 else lb
-                        mx, my, mz = lk * nk[0], lk * nk[1], lk * nk[2]
-                    else:  # the rest, so that the multipliers sum to u
-                        n0, n1 = tri_n[i, t, 0], tri_n[i, t, 1]
-                        mx = uj[0] - la * n0[0] - lb * n1[0]
-                        my = uj[1] - la * n0[1] - lb * n1[1]
-                        mz = uj[2] - la * n0[2] - lb * n1[2]
-                    ck = c[i, tri_ball[i, t, k]]
-                    sk = np.sqrt(mx * mx + my * my + mz * mz)
-                    val += mx * ck[0] + my * ck[1] + mz * ck[2] + r[i, tri_ball[i, t, k]] * sk
-                    size += sk
-                val += _margin(size, reach)
-                if np.isfinite(val):
-                    best = min(best, val)
-            out[i, j] = best
-    return out
+            rb = _norm3(tuple(c[:, b, t, None] for t in range(3))) + r[:, b, None]
+            reach = np.where(rb > reach, rb, reach)
+        un = _norm3(uc)
+        best = np.full(u.shape[:2], np.inf)
+        for b in range(k_max):  # one ball: mu = u
+            cb = tuple(c[:, b, t, None] for t in range(3))
+            val = _dot3(uc, cb) + r[:, b, None] * un + _margin(un, reach)
+            best = np.where(val < best, val, best)
+        q = core.shape[1]
+        for a in range(q):
+            for b in range(a + 1, q):
+                ka, kb = core[:, a], core[:, b]
+                val = _pair_bound(c[rows, ka], r[rows, ka], c[rows, kb], r[rows, kb], uc, planar)
+                best = np.where(val < best, val, best)
+        for t in range(tri_ball.shape[1]):
+            w0 = tuple(tri_w[:, t, 0, s, None] for s in range(3))
+            w1 = tuple(tri_w[:, t, 1, s, None] for s in range(3))
+            n0 = tuple(tri_n[:, t, 0, s, None] for s in range(3))
+            n1 = tuple(tri_n[:, t, 1, s, None] for s in range(3))
+            la, lb = _dot3(uc, w0), _dot3(uc, w1)
+            mus = (
+                (la * n0[0], la * n0[1], la * n0[2]),
+                (lb * n1[0], lb * n1[1], lb * n1[2]),
+                # the rest, so that the multipliers sum to u
+                tuple(uc[s] - la * n0[s] - lb * n1[s] for s in range(3)),
+            )
+            val = np.zeros(u.shape[:2])
+            size = np.zeros(u.shape[:2])
+            for k in range(3):
+                kk = tri_ball[:, t, k]
+                ck = tuple(c[rows, kk, s, None] for s in range(3))
+                sk = _norm3(mus[k])
+                val += _dot3(mus[k], ck) + r[rows, kk, None] * sk
+                size += sk
+            val += _margin(size, reach)
+            best = np.where(np.isfinite(val) & (val < best), val, best)
+    return best
 
 
 def support_bounds(
@@ -298,7 +293,6 @@ def support_bounds(
     n_balls: IntArray,
     origin: FloatArray,
     u: FloatArray,
-    backend: str = "auto",
 ) -> FloatArray:
     """Upper bounds on ``max_{x in K} u·(x - origin)`` for every region and direction.
 
@@ -309,9 +303,6 @@ def support_bounds(
     origin : array (n, dim)
     u : array (n, m, dim)
         Directions (any length; the bound scales with it).
-    backend : {"auto", "numba", "numpy"}
-        Compiled kernel or its pure-numpy twin (same operations, same results to the last bit);
-        ``"auto"`` uses numba when it is importable.
 
     Returns
     -------
@@ -327,10 +318,9 @@ def support_bounds(
     >>> np.round(h, 9).tolist()  # the lens tip at (0.5, sqrt(3)/2), its right end at x = 1
     [[0.866025404, 1.0]]
     """
-    kernel = _support_kernel if resolve_backend(backend) == "numba" else support_numpy
     c = np.asarray(centres, dtype=np.float64) - np.asarray(origin, dtype=np.float64)[:, None]
     r = np.asarray(radii, dtype=np.float64)
-    u = np.ascontiguousarray(u, dtype=np.float64)
+    u = np.asarray(u, dtype=np.float64)
     core = _core_balls(c, r, np.asarray(n_balls, dtype=np.int64))
     n, _, dim = c.shape
     if dim == 3 and core.shape[1] >= 3:
@@ -351,29 +341,15 @@ def support_bounds(
     else:
         tri_ball = np.zeros((n, 0, 3), dtype=np.int64)
         tri_n = tri_w = np.zeros((n, 0, 2, dim))
-    if dim == 2:  # the kernel works on 3-vectors
+    if dim == 2:  # the certificates work on 3-vectors
         c = np.concatenate([c, np.zeros((*c.shape[:-1], 1))], axis=-1)
         u = np.concatenate([u, np.zeros((*u.shape[:-1], 1))], axis=-1)
         tri_n = tri_w = np.zeros((n, 0, 2, 3))
-    result: FloatArray = kernel(
-        np.ascontiguousarray(c),
-        np.ascontiguousarray(r),
-        core,
-        np.ascontiguousarray(tri_ball),
-        np.ascontiguousarray(tri_n),
-        np.ascontiguousarray(tri_w),
-        np.ascontiguousarray(u),
-        dim == 2,
-    )
-    return result
+    return _smallest_certificates(c, r, core, tri_ball, tri_n, tri_w, u, dim == 2)
 
 
-def box_proposals(
-    centres: FloatArray, radii: FloatArray, n_balls: IntArray, backend: str = "auto"
-) -> BoxProposals:
+def box_proposals(centres: FloatArray, radii: FloatArray, n_balls: IntArray) -> BoxProposals:
     """The smallest of the candidate oriented boxes containing each region.
-
-    ``backend`` selects the support-function kernel, as in :func:`support_bounds`.
 
     Examples
     --------
@@ -392,7 +368,7 @@ def box_proposals(
     frames = _candidate_frames(c, _core_balls(c, r, nb))
     n_frames = frames.shape[1]
     dirs = np.concatenate([frames, -frames], axis=2).reshape(n, -1, dim)
-    h = support_bounds(c, r, nb, origin, dirs, backend).reshape(n, n_frames, 2, dim)
+    h = support_bounds(c, r, nb, origin, dirs).reshape(n, n_frames, 2, dim)
     hi, lo = h[:, :, 0], -h[:, :, 1]
     width = hi - lo
     usable = np.all(np.isfinite(width) & (width > 0), axis=-1)

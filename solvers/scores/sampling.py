@@ -20,9 +20,14 @@ Quasi-random mode uses one Sobol sequence with ``dim`` coordinates per region, r
 linear matrix scramble and a digital shift (each point is then uniform, see :mod:`.sobol`), so
 that the ``k``-th samples of any two regions form a low-discrepancy design for that pair.
 
-The proposal map and the membership test are compiled with numba; :mod:`._sampling_numpy`
-holds their pure-numpy twins (``backend="numpy"``, used by ``"auto"`` when numba is absent).
-All uniforms are drawn outside the kernels, so both backends see the same numbers.
+Everything is numpy, vectorised over samples (in blocks of :data:`_BLOCK`, which keep the
+temporaries to a few megabytes) with Python loops only over the balls of a region and the
+Newton steps of the 2-D lens map. The proposal map, the membership test and the box
+certificates of :mod:`.proposals` once had numba kernels as well. On the paper's regions with
+512 samples per region (``benchmarks/bench_kernels.py``) they made sampling only 1.1-1.2 times
+faster: 2.9 ms with numba against 3.2 ms with numpy at N = 50, 69 against 84 ms at N = 1000,
+well within the target of a whole greedy decision at N = 60 in 10 ms. The house rule keeps a
+compiled kernel only where numpy cannot meet a target, so they were removed.
 """
 
 from __future__ import annotations
@@ -30,10 +35,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from .._graph_kernels import njit
 from ..errors import InvalidProblemError
 from ..geometry import PackedRegions
-from ._sampling_numpy import inside_all_numpy, map_proposals_numpy
 from .planning import (
     KIND_BALL,
     KIND_LENS,
@@ -45,20 +48,20 @@ from .planning import (
     _lens_size,
     plan_regions,
 )
-from .proposals import box_proposals, resolve_backend
+from .proposals import box_proposals
 from .sobol import region_uniforms
 
 __all__ = ["sample_regions"]
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
+BoolArray = NDArray[np.bool_]
 
 _MAX_ROUNDS = 40
 #: Below this estimated acceptance rate rejection sampling is refused as hopeless.
 MIN_ACCEPTANCE = 1e-4
-
-# Compiled kernels; the numpy error model gives inf/nan instead of raising.
-_jit = njit(cache=True, error_model="numpy")
+_BLOCK = 1 << 16
+_NEWTON_STEPS = 12
 
 
 def _ball_points(centre: FloatArray, radius: FloatArray, u: FloatArray) -> FloatArray:
@@ -77,111 +80,58 @@ def _ball_points(centre: FloatArray, radius: FloatArray, u: FloatArray) -> Float
     return centre + (radius * rho)[..., None] * e
 
 
-@_jit
-def _cap_height(r: float, size: float, dim: int) -> float:
-    """Height of the cap (3-D) or circular segment (2-D) of a ball of radius r with that size."""
-    if r <= 0.0:
-        return 0.0
+def _phi_minus_sin(phi: FloatArray) -> FloatArray:
+    """``phi - sin(phi)``, by its series below 0.25 where the difference cancels."""
+    p2 = phi * phi
+    series = phi * p2 / 6.0 * (1.0 - p2 / 20.0 * (1.0 - p2 / 42.0 * (1.0 - p2 / 72.0)))
+    return np.where(phi < 0.25, series, phi - np.sin(phi))
+
+
+def _segment_angle(m: FloatArray) -> FloatArray:
+    """The central angle ``phi`` in [0, pi] with ``phi - sin(phi) = m``, by Newton from above."""
+    s = np.cbrt(6.0 * m)
+    phi = np.minimum(s + s * s * s / 60.0, np.pi)  # two terms of the inverse series
+    live = np.arange(len(phi))
+    for _ in range(_NEWTON_STEPS):  # each entry stops on its own once its step is tiny
+        p = phi[live]
+        deriv = 2.0 * np.sin(0.5 * p) ** 2
+        moving = ~(deriv <= 1e-300)
+        live, p, deriv = live[moving], p[moving], deriv[moving]
+        step = (_phi_minus_sin(p) - m[live]) / deriv
+        p = np.minimum(np.maximum(p - step, 0.0), np.pi)
+        phi[live] = p
+        live = live[~(np.abs(step) <= 1e-16 * (1.0 + p))]
+        if len(live) == 0:
+            break
+    return phi
+
+
+def _cap_heights(r: FloatArray, size: FloatArray, dim: int) -> FloatArray:
+    """Heights of the caps (3-D) or circular segments (2-D) of radius ``r`` with that size.
+
+    Examples
+    --------
+    >>> h = _cap_heights(np.array([1.0, 1.0]), np.array([np.pi / 2, np.pi]), 2)
+    >>> np.round(h, 12).tolist()  # half and all of the unit disc
+    [1.0, 2.0]
+    """
+    r = np.asarray(r, dtype=np.float64).ravel()
+    size = np.asarray(size, dtype=np.float64).ravel()
+    out = np.zeros(len(r))
+    pos = r > 0.0
+    rp, sp = r[pos], size[pos]
     if dim == 3:
-        w = min(max(size / (4.0 * np.pi * r**3 / 3.0), 0.0), 1.0)
+        w = np.minimum(np.maximum(sp / (4.0 * np.pi * (rp * rp * rp) / 3.0), 0.0), 1.0)
         # t^2 (3 - t) = 4 w with t = h / r in [0, 2]: the trigonometric root of the cubic.
         t = 1.0 + 2.0 * np.cos((2.0 * np.pi - np.arccos(1.0 - 2.0 * w)) / 3.0)
-        return r * min(max(t, 0.0), 2.0)
-    # phi - sin(phi) = M for the central angle phi; solved on [0, pi] using the symmetry.
-    big_m = min(max(2.0 * size / (r * r), 0.0), 2.0 * np.pi)
-    flip = big_m > np.pi
-    m = 2.0 * np.pi - big_m if flip else big_m
-    s = np.cbrt(6.0 * m)
-    phi = min(s + s**3 / 60.0, np.pi)
-    for _ in range(12):  # Newton on a convex increasing function: converges from above
-        p2 = phi * phi
-        if phi < 0.25:  # phi - sin(phi) without cancellation
-            f = phi * p2 / 6.0 * (1.0 - p2 / 20.0 * (1.0 - p2 / 42.0 * (1.0 - p2 / 72.0)))
-        else:
-            f = phi - np.sin(phi)
-        deriv = 2.0 * np.sin(0.5 * phi) ** 2
-        if deriv <= 1e-300:
-            break
-        step = (f - m) / deriv
-        phi = min(max(phi - step, 0.0), np.pi)
-        if abs(step) <= 1e-16 * (1.0 + phi):
-            break
-    if flip:
-        phi = 2.0 * np.pi - phi
-    return 2.0 * r * np.sin(0.25 * phi) ** 2
-
-
-@_jit
-def _map_proposals(
-    frame: FloatArray,
-    prm: FloatArray,
-    box: FloatArray,
-    use_box: NDArray[np.bool_],
-    owner: IntArray,
-    u: FloatArray,
-) -> FloatArray:
-    """Map uniforms u (N, dim) onto the proposals of regions ``owner``: lens or box.
-
-    Lenses (frame (L, 4, dim), prm (L, 6)): frame rows are centre a, unit axis a -> b, two unit
-    vectors across (only the first in 2-D); prm holds radius a, radius b, centre distance, lens
-    size, size of the cap of ball b, all in units of the length scale prm[:, 5] (so that tiny
-    lenses do not underflow). Boxes (L, dim + 1, dim), used where ``use_box``: a corner, then
-    the edge vectors (orthogonal), so that the map is affine and volume-preserving.
-    """
-    n, dim = u.shape
-    out = np.empty((n, dim))
-    for k in range(n):
-        if use_box[owner[k]]:
-            b = box[owner[k]]
-            for t in range(dim):
-                out[k, t] = b[0, t]
-                for j in range(dim):
-                    out[k, t] += u[k, j] * b[1 + j, t]
-            continue
-        f, p = frame[owner[k]], prm[owner[k]]
-        ra, rb, d, size, size_b, scale = p[0], p[1], p[2], p[3], p[4], p[5]
-        v = u[k, 0] * size
-        if v <= size_b:  # cap of ball b, measured from its far end
-            h = _cap_height(rb, v, dim)
-            x = d - rb + h
-            sec = np.sqrt(max(h * (2.0 * rb - h), 0.0))
-        else:  # cap of ball a, measured from its far end
-            g = _cap_height(ra, size - v, dim)
-            x = ra - g
-            sec = np.sqrt(max(g * (2.0 * ra - g), 0.0))
-        x *= scale
-        sec *= scale
-        if dim == 3:
-            rad = sec * np.sqrt(u[k, 1])
-            c1 = rad * np.cos(2.0 * np.pi * u[k, 2])
-            c2 = rad * np.sin(2.0 * np.pi * u[k, 2])
-            for t in range(3):
-                out[k, t] = f[0, t] + x * f[1, t] + c1 * f[2, t] + c2 * f[3, t]
-        else:
-            c1 = sec * (2.0 * u[k, 1] - 1.0)
-            for t in range(2):
-                out[k, t] = f[0, t] + x * f[1, t] + c1 * f[2, t]
+        out[pos] = rp * np.minimum(np.maximum(t, 0.0), 2.0)
+        return out
+    big_m = np.minimum(np.maximum(2.0 * sp / (rp * rp), 0.0), 2.0 * np.pi)
+    flip = big_m > np.pi  # solved on [0, pi] using the symmetry
+    phi = _segment_angle(np.where(flip, 2.0 * np.pi - big_m, big_m))
+    phi = np.where(flip, 2.0 * np.pi - phi, phi)
+    out[pos] = 2.0 * rp * np.sin(0.25 * phi) ** 2
     return out
-
-
-@_jit
-def _inside_all(
-    centres: FloatArray, radii: FloatArray, n_balls: IntArray, owner: IntArray, pts: FloatArray
-) -> NDArray[np.bool_]:
-    """Whether each point lies in every ball of its region ``owner``."""
-    n, dim = pts.shape
-    ok = np.ones(n, dtype=np.bool_)
-    for k in range(n):
-        i = owner[k]
-        for b in range(n_balls[i]):
-            d2 = 0.0
-            for t in range(dim):
-                e = pts[k, t] - centres[i, b, t]
-                d2 += e * e
-            if d2 > radii[i, b] * radii[i, b]:
-                ok[k] = False
-                break
-    return ok
 
 
 def _lens_frames(
@@ -208,6 +158,106 @@ def _lens_frames(
     return frame, prm
 
 
+def _map_block(
+    frame: FloatArray,
+    prm: FloatArray,
+    box: FloatArray,
+    use_box: BoolArray,
+    owner: IntArray,
+    u: FloatArray,
+) -> FloatArray:
+    """:func:`_map_proposals` on one block of samples."""
+    dim = u.shape[1]
+    out = np.empty(u.shape)
+    in_box = use_box[owner]
+    b, ub = box[owner[in_box]], u[in_box]
+    pts = b[:, 0].copy()
+    for j in range(dim):  # corner + sum_j u_j edge_j
+        pts += ub[:, j, None] * b[:, 1 + j]
+    out[in_box] = pts
+    lens = ~in_box
+    f, p, ul = frame[owner[lens]], prm[owner[lens]], u[lens]
+    ra, rb, d, size, size_b, scale = (p[:, t] for t in range(6))
+    v = ul[:, 0] * size
+    near_b = v <= size_b  # cap of ball b, else of ball a, each measured from its far end
+    rc = np.where(near_b, rb, ra)
+    h = _cap_heights(rc, np.where(near_b, v, size - v), dim)
+    x = np.where(near_b, d - rb + h, ra - h)
+    sec = np.sqrt(np.maximum(h * (2.0 * rc - h), 0.0))
+    x *= scale
+    sec *= scale
+    if dim == 3:
+        rad = sec * np.sqrt(ul[:, 1])
+        c1 = rad * np.cos(2.0 * np.pi * ul[:, 2])
+        c2 = rad * np.sin(2.0 * np.pi * ul[:, 2])
+        pts = f[:, 0] + x[:, None] * f[:, 1] + c1[:, None] * f[:, 2] + c2[:, None] * f[:, 3]
+    else:
+        c1 = sec * (2.0 * ul[:, 1] - 1.0)
+        pts = f[:, 0] + x[:, None] * f[:, 1] + c1[:, None] * f[:, 2]
+    out[lens] = pts
+    return out
+
+
+def _map_proposals(
+    frame: FloatArray,
+    prm: FloatArray,
+    box: FloatArray,
+    use_box: BoolArray,
+    owner: IntArray,
+    u: FloatArray,
+) -> FloatArray:
+    """Map uniforms u (N, dim) onto the lens or box proposals of regions ``owner``, (N, dim).
+
+    Lenses (frame (L, 4, dim), prm (L, 6)): frame rows are centre a, unit axis a -> b, two unit
+    vectors across (only the first in 2-D); prm holds radius a, radius b, centre distance, lens
+    size, size of the cap of ball b, all in units of the length scale prm[:, 5] (so that tiny
+    lenses do not underflow). Boxes (L, dim + 1, dim), used where ``use_box``: a corner, then
+    the edge vectors (orthogonal), so that the map is affine and volume-preserving.
+
+    Examples
+    --------
+    >>> box = np.array([[[1.0, 2.0], [2.0, 0.0], [0.0, 3.0]]])  # corner, then the two edges
+    >>> _map_proposals(np.zeros((1, 4, 2)), np.zeros((1, 6)), box, np.array([True]),
+    ...                np.array([0]), np.array([[0.5, 0.5]])).tolist()
+    [[2.0, 3.5]]
+    """
+    out = np.empty(u.shape)
+    for lo in range(0, len(u), _BLOCK):  # blocks bound the temporaries, not a loop per sample
+        sl = slice(lo, lo + _BLOCK)
+        out[sl] = _map_block(frame, prm, box, use_box, owner[sl], u[sl])
+    return out
+
+
+def _inside_all(
+    centres: FloatArray, radii: FloatArray, n_balls: IntArray, owner: IntArray, pts: FloatArray
+) -> BoolArray:
+    """Whether each point lies in every ball of its region ``owner``, (N,).
+
+    Examples
+    --------
+    >>> c, r = np.array([[[0.0, 0.0], [1.0, 0.0]]]), np.ones((1, 2))
+    >>> _inside_all(c, r, np.array([2]), np.array([0, 0]),
+    ...             np.array([[0.5, 0.0], [-0.5, 0.0]])).tolist()
+    [True, False]
+    """
+    n, dim = pts.shape
+    ok = np.ones(n, dtype=np.bool_)
+    for lo in range(0, n, _BLOCK):
+        sl = slice(lo, lo + _BLOCK)
+        own, p = owner[sl], pts[sl]
+        nb = n_balls[own]
+        good = np.ones(len(own), dtype=np.bool_)
+        for b in range(centres.shape[1]):  # a loop over the balls of a region
+            e = p - centres[own, b]
+            d2 = e[:, 0] * e[:, 0]
+            for t in range(1, dim):
+                d2 = d2 + e[:, t] * e[:, t]
+            rb = radii[own, b]
+            good &= (b >= nb) | ~(d2 > rb * rb)
+        ok[sl] = good
+    return ok
+
+
 class _Proposals:
     """Per region the smaller of its proposal lens and its oriented box.
 
@@ -215,19 +265,10 @@ class _Proposals:
     smaller proposal accepts more; the choice depends on the geometry only, never on draws.
     """
 
-    def __init__(
-        self,
-        cen: FloatArray,
-        rad: FloatArray,
-        nb: IntArray,
-        ia: IntArray,
-        ib: IntArray,
-        backend: str,
-    ):
+    def __init__(self, cen: FloatArray, rad: FloatArray, nb: IntArray, ia: IntArray, ib: IntArray):
         lr = np.arange(len(cen))
-        self.backend = backend
         self.frame, self.prm = _lens_frames(cen[lr, ia], rad[lr, ia], cen[lr, ib], rad[lr, ib])
-        box = box_proposals(cen, rad, nb, backend)
+        box = box_proposals(cen, rad, nb)
         lens_volume = self.prm[:, 3] * self.prm[:, 5] ** cen.shape[2]
         self.use_box = box.volume < lens_volume
         corner = box.origin + np.einsum("nj,njd->nd", box.lo, box.frame)
@@ -237,36 +278,7 @@ class _Proposals:
         )
 
     def map(self, owner: IntArray, u: FloatArray) -> FloatArray:
-        return _map(self.frame, self.prm, self.box, self.use_box, owner, u, self.backend)
-
-
-def _map(
-    frame: FloatArray,
-    prm: FloatArray,
-    box: FloatArray,
-    use_box: NDArray[np.bool_],
-    owner: IntArray,
-    u: FloatArray,
-    backend: str,
-) -> FloatArray:
-    """:func:`_map_proposals` on the chosen backend."""
-    kernel = _map_proposals if backend == "numba" else map_proposals_numpy
-    out: FloatArray = kernel(frame, prm, box, use_box, owner, u)
-    return out
-
-
-def _inside(
-    centres: FloatArray,
-    radii: FloatArray,
-    n_balls: IntArray,
-    owner: IntArray,
-    pts: FloatArray,
-    backend: str,
-) -> NDArray[np.bool_]:
-    """:func:`_inside_all` on the chosen backend."""
-    kernel = _inside_all if backend == "numba" else inside_all_numpy
-    ok: NDArray[np.bool_] = kernel(centres, radii, n_balls, owner, pts)
-    return ok
+        return _map_proposals(self.frame, self.prm, self.box, self.use_box, owner, u)
 
 
 def _reject_fill(
@@ -275,7 +287,6 @@ def _reject_fill(
     plan: RegionPlan,
     first: FloatArray,
     rng: np.random.Generator,
-    backend: str,
 ) -> FloatArray:
     """Exact-count rejection sampling of regions ``rows`` from their proposals (lens or box).
 
@@ -284,13 +295,12 @@ def _reject_fill(
     """
     n_rows, n_samples, dim = first.shape
     lr = np.arange(n_rows)
-    cen = np.ascontiguousarray(regions.centres[rows])
-    rad = np.ascontiguousarray(regions.radii[rows])
-    nb = np.ascontiguousarray(regions.n_balls[rows], dtype=np.int64)
-    proposals = _Proposals(cen, rad, nb, plan.ball_a[rows], plan.ball_b[rows], backend)
+    cen, rad = regions.centres[rows], regions.radii[rows]
+    nb = regions.n_balls[rows].astype(np.int64)
+    proposals = _Proposals(cen, rad, nb, plan.ball_a[rows], plan.ball_b[rows])
     owner = np.repeat(lr, n_samples)
     pts = proposals.map(owner, first.reshape(-1, dim))
-    ok = _inside(cen, rad, nb, owner, pts, backend)
+    ok = _inside_all(cen, rad, nb, owner, pts)
     accepted = np.bincount(owner[ok], minlength=n_rows)
     tries = np.full(n_rows, n_samples, dtype=np.int64)
     for _ in range(_MAX_ROUNDS):
@@ -313,7 +323,7 @@ def _reject_fill(
         slot = np.repeat(todo, batch)
         cand_reg = owner[slot]
         cand = proposals.map(cand_reg, rng.random((len(slot), dim)))
-        good = _inside(cen, rad, nb, cand_reg, cand, backend)
+        good = _inside_all(cen, rad, nb, cand_reg, cand)
         filled, first_hit = np.unique(slot[good], return_index=True)
         pts[filled] = cand[good][first_hit]
         ok[filled] = True
@@ -324,11 +334,7 @@ def _reject_fill(
 
 
 def sample_regions(
-    regions: PackedRegions,
-    n_samples: int,
-    seed: int = 0,
-    qmc: bool = True,
-    backend: str = "auto",
+    regions: PackedRegions, n_samples: int, seed: int = 0, qmc: bool = True
 ) -> FloatArray:
     """Exactly uniform samples in every region, shape (n, n_samples, dim).
 
@@ -343,10 +349,6 @@ def sample_regions(
     qmc : bool
         Randomised Sobol points (default) or i.i.d. pseudo-random points. Either way every
         sample is uniform in its region and samples of different regions are independent.
-    backend : {"auto", "numba", "numpy"}
-        Compiled kernels or their pure-numpy twins, fed the same uniforms; ``"auto"`` uses
-        numba when it is importable. The twins round transcendental functions differently in
-        the last bit, so samples agree to about 1e-15 of the regions' scale (see the tests).
 
     Examples
     --------
@@ -359,7 +361,6 @@ def sample_regions(
     if int(n_samples) < 1:
         raise InvalidProblemError("n_samples", f"must be a positive integer, got {n_samples}")
     n_samples = int(n_samples)
-    backend = resolve_backend(backend)
     plan = plan_regions(regions)
     n, _, dim = regions.centres.shape
     rng_u, rng_rej = (np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(2))
@@ -379,9 +380,9 @@ def sample_regions(
         frame, prm = _lens_frames(ca[sel], ra[sel], cb, rb)
         owner = np.repeat(np.arange(int(sel.sum())), n_samples)
         no_box, boxes = np.zeros(len(frame), dtype=np.bool_), np.zeros((len(frame), dim + 1, dim))
-        pts = _map(frame, prm, boxes, no_box, owner, u[sel].reshape(-1, dim), backend)
+        pts = _map_proposals(frame, prm, boxes, no_box, owner, u[sel].reshape(-1, dim))
         out[sel] = pts.reshape(-1, n_samples, dim)
     sel = plan.kind == KIND_REJECT
     if sel.any():
-        out[sel] = _reject_fill(regions, rows[sel], plan, u[sel], rng_rej, backend)
+        out[sel] = _reject_fill(regions, rows[sel], plan, u[sel], rng_rej)
     return out
