@@ -10,6 +10,7 @@ on the faces of the unit cube), and that it needs no numba: the sampler is numpy
 
 from __future__ import annotations
 
+import math
 import subprocess
 import sys
 import textwrap
@@ -469,3 +470,26 @@ def test_without_numba_solvers_imports_and_samples_alike(tmp_path: Path) -> None
                 assert_inside(reg, pts)
         vol = box_proposals(packed.centres, packed.radii, packed.n_balls).volume
         assert np.array_equal(got[f"v{dim}"], vol)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_cap_heights_of_thin_caps_keep_their_relative_precision(dim: int) -> None:
+    """Caps of a share down to 1e-30 of the ball: the height's size matches the share to
+    rounding, relative (the 3-D root lost every digit below a share of about 1e-16, and
+    2e-5 of it at 1e-12, through 1 - 2w and 1 + 2 cos(.))."""
+    share = np.logspace(-30, 0, 61)
+    full = np.pi if dim == 2 else 4.0 * np.pi / 3.0
+    h = _cap_heights(np.ones_like(share), share * full, dim)
+    assert np.allclose(_stable_cap_size(h, dim), share * full, rtol=1e-12, atol=0)
+
+
+def _stable_cap_size(h: np.ndarray, dim: int) -> np.ndarray:
+    """Size of the cap (3-D) or segment (2-D) of height ``h`` of the unit ball, without
+    cancellation: the segment's angle from ``h = 2 sin^2(phi / 4)``, and ``phi - sin phi``
+    by its Taylor series where the difference cancels."""
+    if dim == 3:
+        return np.pi * h * h * (3.0 - h) / 3.0
+    phi = 4.0 * np.arcsin(np.sqrt(np.clip(h / 2.0, 0.0, 1.0)))
+    terms = [(-1) ** k * phi ** (2 * k + 3) / math.factorial(2 * k + 3) for k in range(8)]
+    series = np.sum(terms, axis=0)
+    return 0.5 * np.where(phi < 0.5, series, phi - np.sin(phi))

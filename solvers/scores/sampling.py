@@ -83,7 +83,10 @@ def _ball_points(centre: FloatArray, radius: FloatArray, u: FloatArray) -> Float
 def _phi_minus_sin(phi: FloatArray) -> FloatArray:
     """``phi - sin(phi)``, by its series below 0.25 where the difference cancels."""
     p2 = phi * phi
-    series = phi * p2 / 6.0 * (1.0 - p2 / 20.0 * (1.0 - p2 / 42.0 * (1.0 - p2 / 72.0)))
+    # six terms: the first omitted one is below 1e-18 of the sum for phi < 0.25 (four
+    # terms left about 2e-12 of it near 0.25)
+    series = 1.0 - p2 / 110.0 * (1.0 - p2 / 156.0)
+    series = phi * p2 / 6.0 * (1.0 - p2 / 20.0 * (1.0 - p2 / 42.0 * (1.0 - p2 / 72.0 * series)))
     return np.where(phi < 0.25, series, phi - np.sin(phi))
 
 
@@ -122,8 +125,11 @@ def _cap_heights(r: FloatArray, size: FloatArray, dim: int) -> FloatArray:
     rp, sp = r[pos], size[pos]
     if dim == 3:
         w = np.minimum(np.maximum(sp / (4.0 * np.pi * (rp * rp * rp) / 3.0), 0.0), 1.0)
-        # t^2 (3 - t) = 4 w with t = h / r in [0, 2]: the trigonometric root of the cubic.
-        t = 1.0 + 2.0 * np.cos((2.0 * np.pi - np.arccos(1.0 - 2.0 * w)) / 3.0)
+        # t^2 (3 - t) = 4 w with t = h / r in [0, 2]: the trigonometric root of the cubic,
+        # t = 1 + 2 cos((2 pi - arccos(1 - 2w)) / 3), written without its two cancellations
+        # (1 - 2w, and 1 + 2 cos(.) near t = 0) that lost all digits of thin caps (w < 1e-16)
+        x = 2.0 * np.arcsin(np.sqrt(w)) / 3.0  # = arccos(1 - 2w) / 3
+        t = 2.0 * np.sin(0.5 * x) ** 2 + np.sqrt(3.0) * np.sin(x)
         out[pos] = rp * np.minimum(np.maximum(t, 0.0), 2.0)
         return out
     big_m = np.minimum(np.maximum(2.0 * sp / (rp * rp), 0.0), 2.0 * np.pi)
