@@ -12,10 +12,11 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["advance"]
+# numba freezes these module-level ints into the compiled code as constants; its on-disk
+# cache is keyed on this file alone, so a change of the slots must come with a touch here
+from .state import CENTRAL, DIAMETER, DIRTY, HANDOVER_AT, HANDOVER_TO
 
-# Slots of the flags array (see sim.state).
-_CENTRAL, _HANDOVER_AT, _HANDOVER_TO, _DIAMETER, _DIRTY = 0, 1, 2, 3, 4
+__all__ = ["advance"]
 
 
 @njit(cache=True)
@@ -155,6 +156,31 @@ def advance(  # type: ignore[no-untyped-def]
     amplitudes, wavevectors, frequencies, phases, floats, ints, k0, k1,
     m_real, m_central, m_stressed, m_cost, m_broken, m_diameter, m_central_node,
 ):  # fmt: skip
+    """Advance the state by steps ``k0 .. k1 - 1`` in place, filling the metrics of each.
+
+    The arguments are the arrays of :class:`sim.state.SimState` and of the scenario in
+    field order, the constants of :func:`sim.state.constants`, the step range and the
+    metric arrays of :class:`sim.state.Metrics` (all but ``decision_time``), as
+    ``sim.engine`` passes them; the same step as :func:`sim.dynamics.advance`.
+
+    Examples
+    --------
+    >>> from sim.config import SimConfig
+    >>> from sim.scenario import draw_scenario
+    >>> from sim.state import Metrics, constants, initial_state
+    >>> cfg = SimConfig(n_robots=4)
+    >>> sc = draw_scenario(cfg, 0)
+    >>> s, m = initial_state(cfg, sc, 0), Metrics.empty(2)
+    >>> advance(
+    ...     s.pos, s.ref, sc.goals, s.real, s.central, s.table_time, s.table_pos, s.table_ref,
+    ...     s.sent_time, s.sent_pos, s.sent_ref, s.delete_at, s.add_at, s.confirm_delay,
+    ...     s.confirm_at, s.confirm_ok, s.news_at, s.flags, sc.amplitudes, sc.wavevectors,
+    ...     sc.frequencies, sc.phases, *constants(cfg), 0, 2, m.real_links, m.central_links,
+    ...     m.stressed_links, m.cost, m.broken_links, m.diameter, m.central_node,
+    ... )
+    >>> int(m.real_links[0]) == int(np.triu(initial_state(cfg, sc, 0).real, 1).sum())
+    True
+    """
     n, dim = pos.shape
     n_modes = amplitudes.shape[0]
     dt, big_r, rho, c_max = floats[0], floats[1], floats[2], floats[3]
@@ -180,9 +206,9 @@ def advance(  # type: ignore[no-untyped-def]
                 n_central += 1
     for k in range(k0, k1):
         # 1. metrics of step k
-        if flags[_DIRTY]:
-            flags[_DIAMETER] = _diameter(real)
-            flags[_DIRTY] = 0
+        if flags[DIRTY]:
+            flags[DIAMETER] = _diameter(real)
+            flags[DIRTY] = 0
         cost, stressed = 0.0, 0
         for e in range(m):
             excess = _dist(pos, li[e], lj[e]) - rho * big_r
@@ -193,8 +219,8 @@ def advance(  # type: ignore[no-untyped-def]
         m_central[k] = n_central
         m_stressed[k] = stressed
         m_cost[k] = cost
-        m_diameter[k] = flags[_DIAMETER]
-        m_central_node[k] = flags[_CENTRAL]
+        m_diameter[k] = flags[DIAMETER]
+        m_central_node[k] = flags[CENTRAL]
         # 2. planning: toward the goals, restrained by the kept links
         for i in range(n):
             s = 0.0
@@ -234,8 +260,8 @@ def advance(  # type: ignore[no-untyped-def]
         relink = n_broken > 0
         if n_broken:
             m_broken[k] = n_broken
-            flags[_DIRTY] = 1
-            _hops_from(real, flags[_CENTRAL], hops)
+            flags[DIRTY] = 1
+            _hops_from(real, flags[CENTRAL], hops)
             for e in range(m):
                 i, j = li[e], lj[e]
                 if not real[i, j]:
@@ -258,9 +284,9 @@ def advance(  # type: ignore[no-untyped-def]
                 for j in range(i + 1, n):
                     if central[i, j]:
                         n_central += 1
-        if flags[_HANDOVER_AT] == kk:
-            flags[_CENTRAL] = flags[_HANDOVER_TO]
-            flags[_HANDOVER_AT] = -1
+        if flags[HANDOVER_AT] == kk:
+            flags[CENTRAL] = flags[HANDOVER_TO]
+            flags[HANDOVER_AT] = -1
         if relink:
             m = _relink(real, li, lj, nbr, deg)
         # 6. communication round
@@ -285,7 +311,7 @@ def _events(  # type: ignore[no-untyped-def]
                 real[i, j] = False
                 real[j, i] = False
                 delete_at[i, j] = -1
-                flags[_DIRTY] = 1
+                flags[DIRTY] = 1
                 changed = True
     for i in range(n):
         for j in range(i + 1, n):
@@ -302,7 +328,7 @@ def _events(  # type: ignore[no-untyped-def]
                 confirm_ok[i, j] = ok
                 confirm_at[i, j] = kk + confirm_delay[i, j]
                 add_at[i, j] = -1
-                flags[_DIRTY] = 1
+                flags[DIRTY] = 1
     for i in range(n):
         for j in range(i + 1, n):
             if confirm_at[i, j] == kk:

@@ -35,7 +35,8 @@ FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
 BoolArray = NDArray[np.bool_]
 
-# Slots of SimState.flags (a small int64 array so that the numba kernel can update them).
+# Slots of SimState.flags (a small int64 array so that the numba kernel can update them);
+# sim._kernels imports them, and its numba cache has to be refreshed if they ever change.
 CENTRAL, HANDOVER_AT, HANDOVER_TO, DIAMETER, DIRTY = range(5)
 
 #: Relative slack of the restraint test, so that a link projected to exactly the planning
@@ -90,11 +91,31 @@ class SimState:
     flags: IntArray
 
     def copy(self) -> SimState:
-        """A deep copy (used to run both backends from one state)."""
+        """A deep copy (used to run both backends from one state).
+
+        Examples
+        --------
+        >>> from sim.scenario import draw_scenario
+        >>> cfg = SimConfig(n_robots=4)
+        >>> s = initial_state(cfg, draw_scenario(cfg, 0), 0)
+        >>> t = s.copy(); t.flags[CENTRAL] = 3
+        >>> int(s.flags[CENTRAL]), int(t.flags[CENTRAL])
+        (0, 3)
+        """
         return SimState(**{k: v.copy() for k, v in vars(self).items()})
 
     def pending(self) -> BoolArray:
-        """Symmetric mask of the pairs with an order or a confirmation in flight."""
+        """Symmetric mask of the pairs with an order or a confirmation in flight.
+
+        Examples
+        --------
+        >>> from sim.scenario import draw_scenario
+        >>> cfg = SimConfig(n_robots=4)
+        >>> s = initial_state(cfg, draw_scenario(cfg, 0), 0)
+        >>> s.delete_at[0, 2] = 7
+        >>> np.argwhere(s.pending()).tolist()
+        [[0, 2], [2, 0]]
+        """
         up = (self.delete_at >= 0) | (self.add_at >= 0) | (self.confirm_at >= 0)
         return up | up.T
 
@@ -114,6 +135,15 @@ class Metrics:
 
     @classmethod
     def empty(cls, steps: int) -> Metrics:
+        """Metrics for ``steps`` steps: zeros, and NaN decision times (no decision yet).
+
+        Examples
+        --------
+        >>> m = Metrics.empty(3)
+        >>> m.diameter.tolist(), bool(np.isnan(m.decision_time).all())
+        ([0, 0, 0], True)
+        """
+
         def ints() -> IntArray:
             return np.zeros(steps, dtype=np.int64)
 
@@ -137,6 +167,28 @@ def initial_state(config: SimConfig, scenario: Scenario, central_node: int) -> S
     state on that graph, robot ``l`` holding robot ``i``'s start with timestamp
     ``-hop_delay * hops(l, i)`` (so that report ages match the hop structure, as the
     estimator assumes).
+
+    Parameters
+    ----------
+    config : SimConfig
+        Team size, radii and delays.
+    scenario : Scenario
+        Start positions (and the rest of the drawn world).
+    central_node : int
+        The initial central node.
+
+    Returns
+    -------
+    SimState
+        No order in flight; ``flags`` hold the central node and ask for the diameter.
+
+    Examples
+    --------
+    >>> from sim.scenario import draw_scenario
+    >>> cfg = SimConfig(n_robots=5)
+    >>> s = initial_state(cfg, draw_scenario(cfg, 1), 2)
+    >>> int(s.flags[CENTRAL]), bool(np.array_equal(s.real, s.real.T)), s.table_pos.shape
+    (2, True, (5, 5, 2))
     """
     n, dim = config.n_robots, config.dimension
     start = scenario.start.copy()
@@ -172,6 +224,23 @@ def constants(config: SimConfig) -> tuple[FloatArray, IntArray]:
 
     Floats: ``dt, R, rho_m, c_max, plan_radius, tolerance, a = exp(-lambda dt),
     b = (1 - a) / lambda, reference step length``. Ints: ``hop_steps, projection sweeps``.
+
+    Parameters
+    ----------
+    config : SimConfig
+        The run's configuration.
+
+    Returns
+    -------
+    floats : ndarray of float64, shape (9,)
+    ints : ndarray of int64, shape (2,)
+
+    Examples
+    --------
+    >>> cfg = SimConfig(n_robots=4)
+    >>> floats, ints = constants(cfg)
+    >>> float(floats[0]) == cfg.dt, int(ints[0]) == cfg.hop_steps
+    (True, True)
     """
     lam, dt = config.gain, config.dt
     a = float(np.exp(-lam * dt))

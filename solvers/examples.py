@@ -13,13 +13,11 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.sparse import coo_array
-from scipy.sparse.csgraph import connected_components, minimum_spanning_tree
 from scipy.spatial.distance import pdist, squareform
 
 from .errors import InvalidProblemError
 from .geometry import Region
-from .graph import diameter, hop_distances
+from .graph import diameter, hop_distances, is_connected, minimum_spanning_tree_mask
 from .problem import Parameters, Problem
 from .regions import EstimatorParameters, ReportTable, estimate_regions
 
@@ -52,6 +50,13 @@ class Team:
 
     @property
     def n(self) -> int:
+        """Number of robots.
+
+        Examples
+        --------
+        >>> random_team(12, seed=3).n
+        12
+        """
         return len(self.positions)
 
 
@@ -89,17 +94,10 @@ def random_team(
         iu, ju = np.triu_indices(n, 1)
         within = dist[iu, ju] <= 1.0 + 1e-12
         comm = np.stack([iu[within], ju[within]], axis=1)
-        graph = coo_array((np.ones(len(comm)), (comm[:, 0], comm[:, 1])), shape=(n, n))
-        if connected_components(graph, directed=False)[0] != 1:
+        if not is_connected(n, comm):
             continue
         # A random spanning tree: the MST of random weights.
-        w = rng.random(len(comm)) + 1.0
-        tree = minimum_spanning_tree(coo_array((w, (comm[:, 0], comm[:, 1])), shape=(n, n)))
-        t = tree.tocoo()
-        in_tree = set(
-            zip(np.minimum(t.row, t.col).tolist(), np.maximum(t.row, t.col).tolist(), strict=True)
-        )
-        tree_mask = np.array([(int(i), int(j)) in in_tree for i, j in comm])
+        tree_mask = minimum_spanning_tree_mask(n, comm, rng.random(len(comm)) + 1.0)
         extra = rng.permutation(np.flatnonzero(~tree_mask))[: max(0, n_base - (n - 1))]
         base_mask = tree_mask.copy()
         base_mask[extra] = True
@@ -118,7 +116,28 @@ def ball_regions(
     max_radius: float = 0.15,
     seed: int = 0,
 ) -> list[Region]:
-    """A ball per node, of random radius, containing the node's true position."""
+    """A ball per node, of random radius, containing the node's true position.
+
+    Parameters
+    ----------
+    positions : ndarray of float, shape (n, dim)
+        True positions.
+    min_radius, max_radius : float
+        Range of the uniform radii.
+    seed : int
+        Seed of the radii and of the offsets of the centres (uniform in each ball).
+
+    Returns
+    -------
+    list of Region
+        One ball per node.
+
+    Examples
+    --------
+    >>> pos = random_team(10, seed=2).positions
+    >>> all(bool(r.contains(p)) for r, p in zip(ball_regions(pos, seed=4), pos))
+    True
+    """
     rng = np.random.default_rng(seed)
     n, dim = positions.shape
     radii = np.asarray(min_radius + (max_radius - min_radius) * rng.random(size=(n,)))
@@ -143,6 +162,31 @@ def estimator_regions(
     Theorem 1 bound for that age, so the report is drawn uniformly in the ball of that
     radius around the true position. The estimator then builds the one-hop lenses and the
     multi-hop intersections, which contain every true position.
+
+    Parameters
+    ----------
+    team : Team
+        The team; its central node knows its own position exactly.
+    estimator : EstimatorParameters
+        Theorem 1 constants and signal speed (default: :data:`PAPER_ESTIMATOR`).
+    hop_delay : float
+        One-hop delay in seconds.
+    seed : int
+        Seed of the simulated report errors.
+    shrink : bool
+        Whether to tighten the regions by the kept links (:func:`estimate_regions`).
+
+    Returns
+    -------
+    list of Region
+        The region of every node, in node order.
+
+    Examples
+    --------
+    >>> team = random_team(15, seed=1)
+    >>> regs = estimator_regions(team, seed=2)
+    >>> all(bool(r.contains(p)) for r, p in zip(regs, team.positions))
+    True
     """
     rng = np.random.default_rng(seed)
     n, dim = team.positions.shape
@@ -178,7 +222,28 @@ def estimator_problem(
     parameters: Parameters | None = None,
     shrink: bool = False,
 ) -> tuple[Problem, Team]:
-    """Like :func:`random_problem`, with the paper's regions built by the estimator."""
+    """Like :func:`random_problem`, with the paper's regions built by the estimator.
+
+    Parameters
+    ----------
+    n, seed, dim, diameter_slack, parameters
+        As for :func:`random_problem`.
+    shrink : bool
+        Whether the estimator tightens the regions by the kept links.
+
+    Returns
+    -------
+    problem : Problem
+        The problem, its regions from :func:`estimator_regions` (seed ``seed + 1``).
+    team : Team
+        The team it came from, with the true positions.
+
+    Examples
+    --------
+    >>> pb, team = estimator_problem(12, seed=5)
+    >>> len(pb.regions) == team.n == 12
+    True
+    """
     problem, team = random_problem(n, seed, dim, diameter_slack, parameters)
     regions = estimator_regions(team, seed=seed + 1, shrink=shrink)
     return replace(problem, regions=regions), team
@@ -195,8 +260,35 @@ def random_problem(
 ) -> tuple[Problem, Team]:
     """A random problem with ball regions, and the team it came from.
 
-    ``diameter_bound`` is the base graph's diameter plus ``diameter_slack`` unless
-    ``diameter_slack`` is None (then ``parameters.diameter_bound`` is kept).
+    Parameters
+    ----------
+    n : int
+        Number of robots.
+    seed : int
+        Seed of the team (:func:`random_team`); the regions use ``seed + 1``.
+    dim : int
+        2 or 3.
+    diameter_slack : int or None
+        ``diameter_bound`` is the base graph's diameter plus ``diameter_slack``; when None,
+        ``parameters.diameter_bound`` is kept.
+    parameters : Parameters, optional
+        Decision parameters (default: ``Parameters(cost_threshold=0.02)``).
+    comm_degree, base_degree : float
+        Average degrees of the communication graph and of the base graph.
+
+    Returns
+    -------
+    problem : Problem
+        Nodes ``0..n-1``, the team's links and candidate links, ball regions.
+    team : Team
+        The team, with the true positions.
+
+    Examples
+    --------
+    >>> from solvers.graph import diameter, hop_distances
+    >>> pb, team = random_problem(20, seed=1)
+    >>> pb.parameters.diameter_bound == diameter(hop_distances(20, team.links)) + 2
+    True
     """
     team = random_team(n, comm_degree, base_degree, dim=dim, seed=seed)
     par = parameters or Parameters(cost_threshold=0.02)
@@ -214,7 +306,19 @@ def random_problem(
 
 
 def example_problem() -> Problem:
-    """The built-in example: 20 robots in 3-D, ball regions, diameter bound 8."""
+    """The built-in example: 20 robots in 3-D, ball regions, diameter bound 8.
+
+    Returns
+    -------
+    Problem
+        ``random_problem(20, seed=7)`` with ``diameter_bound=8`` and ``cost_threshold=0.02``.
+
+    Examples
+    --------
+    >>> pb = example_problem()
+    >>> len(pb.nodes), pb.parameters.diameter_bound
+    (20, 8)
+    """
     problem, _ = random_problem(
         20,
         seed=7,

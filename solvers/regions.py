@@ -34,8 +34,6 @@ from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import shortest_path
 
 from .ballsets import (
     _TOL,
@@ -47,6 +45,7 @@ from .ballsets import (
 )
 from .errors import InvalidProblemError
 from .geometry import Region
+from .graph import UNREACHABLE, hop_distances
 from .reports import EstimatorParameters, Report, ReportTable, _finite, _node, _position
 
 __all__ = [
@@ -79,11 +78,11 @@ def _delay(field: str, value: ArrayLike) -> FloatArray:
 
 def _shortest_path_tree(central: int, links: IntArray, n: int) -> tuple[IntArray, IntArray]:
     """BFS depths from the central node and, for each node, its lowest-index parent."""
+    hops = hop_distances(n, links, sources=[central])[0]
+    depth = np.where(hops == UNREACHABLE, -1, hops).astype(np.int64)
+    # every arc (a -> b) one level down is a candidate parent link of b
     a = np.concatenate([links[:, 0], links[:, 1]])
     b = np.concatenate([links[:, 1], links[:, 0]])
-    adj = coo_matrix((np.ones(len(a)), (a, b)), shape=(n, n)).tocsr()
-    dist = shortest_path(adj, method="D", unweighted=True, indices=central)
-    depth = np.where(np.isfinite(dist), dist, -1).astype(np.int64)
     step = (depth[a] >= 0) & (depth[b] == depth[a] + 1)
     parents = np.full(n, n, dtype=np.int64)
     np.minimum.at(parents, b[step], a[step])

@@ -13,14 +13,20 @@ from solvers import _graph_kernels
 from solvers.errors import InvalidProblemError
 from solvers.graph import (
     UNREACHABLE,
-    _arcs,
     adjacency,
+    bfs_tree_mask,
+    breadth_first_tree,
     bridges,
     central_node,
     diameter,
     eccentricities,
     hop_distances,
     is_connected,
+    link_arcs,
+    link_ids,
+    link_mask,
+    minimum_spanning_tree_mask,
+    neighbour_rows,
 )
 
 Graph = tuple[int, NDArray[np.int64]]
@@ -156,7 +162,7 @@ def test_bridge_kernel_as_plain_python_matches(graph: Graph) -> None:
     # the code path used when numba is not installed
     n, links = graph
     kernel = getattr(_graph_kernels.bridge_mask, "py_func", _graph_kernels.bridge_mask)
-    indptr, heads, ids, _ = _arcs(n, links)
+    indptr, heads, ids = link_arcs(n, links)
     np.testing.assert_array_equal(kernel(indptr, heads, ids, len(links)), bridges(n, links))
 
 
@@ -189,3 +195,112 @@ def test_central_node_of_nothing_is_rejected() -> None:
         central_node(np.zeros(0, dtype=np.int32))
     with pytest.raises(InvalidProblemError):
         central_node(np.zeros(3, dtype=np.int32), current=5)
+
+
+# --- arcs, link look-up and spanning trees ---------------------------------------------------
+
+
+@settings(max_examples=100, deadline=None)
+@given(graphs())
+def test_link_arcs_layout_matches_brute_force(graph: Graph) -> None:
+    n, links = graph
+    indptr, heads, ids = link_arcs(n, links)
+    assert indptr.dtype == heads.dtype == ids.dtype == np.int64
+    nbr, deg = neighbour_rows(n, links)
+    for u in range(n):
+        # the documented order: links where u comes first, then where it comes second
+        ref = [(int(b), e) for e, (a, b) in enumerate(links) if a == u]
+        ref += [(int(a), e) for e, (a, b) in enumerate(links) if b == u]
+        arcs = slice(indptr[u], indptr[u + 1])
+        assert list(zip(heads[arcs].tolist(), ids[arcs].tolist(), strict=True)) == ref
+        assert nbr[u, : deg[u]].tolist() == [h for h, _ in ref]
+        assert np.all(nbr[u, deg[u] :] == -1)
+
+
+@settings(max_examples=100, deadline=None)
+@given(graphs(), st.data())
+def test_link_ids_and_mask_match_brute_force(graph: Graph, data: st.DataObject) -> None:
+    n, links = graph
+    node = st.integers(0, n - 1)
+    pairs = np.array(data.draw(st.lists(st.tuples(node, node), max_size=8)), dtype=np.int64)
+    if len(links):  # some real links, in either orientation
+        rows = data.draw(st.lists(st.integers(0, len(links) - 1), max_size=5))
+        flip = data.draw(st.lists(st.booleans(), min_size=len(rows), max_size=len(rows)))
+        real = np.array(
+            [links[r][::-1] if f else links[r] for r, f in zip(rows, flip, strict=True)],
+            dtype=np.int64,
+        )
+        pairs = np.concatenate([pairs.reshape(-1, 2), real.reshape(-1, 2)])
+    pairs = pairs.reshape(-1, 2)
+    index = {frozenset(e): k for k, e in enumerate(links.tolist())}
+    ref_ids = [index.get(frozenset(p), -1) for p in pairs.tolist()]
+    assert link_ids(n, links, pairs).tolist() == ref_ids
+    wanted = {frozenset(p) for p in pairs.tolist()}
+    got = link_mask(n, links, pairs)
+    assert got.dtype == np.bool_
+    assert got.tolist() == [frozenset(e) in wanted for e in links.tolist()]
+
+
+@settings(max_examples=150, deadline=None)
+@given(graphs(), st.data())
+def test_bfs_tree_is_a_shortest_path_tree_of_the_roots_component(
+    graph: Graph, data: st.DataObject
+) -> None:
+    n, links = graph
+    root = data.draw(st.integers(0, n - 1))
+    g = _nx(n, links)
+    depth = nx.single_source_shortest_path_length(g, root)
+    order, pred = breadth_first_tree(n, links, root)
+    assert order[0] == root and sorted(order.tolist()) == sorted(depth)
+    assert [depth[v] for v in order.tolist()] == sorted(depth.values())
+    for v in range(n):
+        if v == root or v not in depth:
+            assert pred[v] < 0
+        else:
+            assert g.has_edge(v, int(pred[v])) and depth[int(pred[v])] == depth[v] - 1
+    keep = bfs_tree_mask(n, links, root)
+    assert keep.dtype == np.bool_ and keep.shape == (len(links),)
+    tree = _nx(n, links[keep])
+    assert tree.number_of_edges() == len(depth) - 1
+    assert nx.is_tree(tree.subgraph(depth)) if len(depth) > 1 else not keep.any()
+    # every node sits in the tree at its graph distance from the root: depth <= radius bound
+    assert nx.single_source_shortest_path_length(tree, root) == depth
+
+
+@settings(max_examples=150, deadline=None)
+@given(graphs(), st.data())
+def test_minimum_spanning_tree_mask_matches_networkx(graph: Graph, data: st.DataObject) -> None:
+    n, links = graph
+    ties = data.draw(st.booleans())  # few distinct weights: many equally good trees
+    rng = np.random.default_rng(data.draw(st.integers(0, 2**32 - 1)))
+    weights = rng.integers(1, 4, len(links)) * 1.0 if ties else rng.random(len(links)) + 0.1
+    keep = minimum_spanning_tree_mask(n, links, weights)
+    g = _nx(n, links)
+    for (a, b), w in zip(links.tolist(), weights.tolist(), strict=True):
+        g[a][b]["weight"] = w
+    ref = nx.minimum_spanning_tree(g)
+    forest = _nx(n, links[keep])
+    assert nx.is_forest(forest)
+    assert forest.number_of_edges() == n - nx.number_connected_components(g)
+    assert float(weights[keep].sum()) == pytest.approx(ref.size(weight="weight"), abs=1e-9)
+
+
+def test_tree_helpers_reject_bad_input() -> None:
+    links = np.array([[0, 1], [1, 2]])
+    with pytest.raises(InvalidProblemError) as err:
+        link_ids(3, links, [[0, 3]])
+    assert err.value.field == "pairs"
+    with pytest.raises(InvalidProblemError) as err:
+        link_mask(3, links, [[0, 1, 2]])
+    assert err.value.field == "pairs"
+    with pytest.raises(InvalidProblemError) as err:
+        breadth_first_tree(3, links, 3)
+    assert err.value.field == "root"
+    for weights in ([1.0, 0.0], [1.0, np.nan], [1.0]):
+        with pytest.raises(InvalidProblemError) as err:
+            minimum_spanning_tree_mask(3, links, weights)
+        assert err.value.field == "weights"
+    empty = np.zeros((0, 2), dtype=np.int64)
+    assert link_ids(3, empty, [[0, 1]]).tolist() == [-1]
+    assert minimum_spanning_tree_mask(3, empty, np.zeros(0)).tolist() == []
+    assert bfs_tree_mask(1, empty, 0).tolist() == []

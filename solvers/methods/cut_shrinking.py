@@ -30,6 +30,7 @@ from numpy.typing import NDArray
 from .. import _graph_kernels
 from .._graph_kernels import njit
 from ..errors import InvalidProblemError
+from ..graph import link_arcs
 
 __all__ = ["minimal_cuts"]
 
@@ -100,16 +101,9 @@ def _shrink_cuts(
     return out[:k]
 
 
-def _arc_lists(n: int, links: Int) -> tuple[Int, Int, Int]:
-    """Both orientations of every link sorted by tail: (indptr, heads, link id of each arc)."""
-    m = links.shape[0]
-    tails = np.concatenate([links[:, 0], links[:, 1]])
-    order = np.argsort(tails, kind="stable")
-    heads = np.concatenate([links[:, 1], links[:, 0]])[order].astype(np.int64)
-    arc_link = np.concatenate([np.arange(m), np.arange(m)])[order].astype(np.int64)
-    indptr = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(np.bincount(tails, minlength=n), out=indptr[1:])
-    return indptr, heads, arc_link
+# The kernels take the arc layout of solvers.graph.link_arcs; covering.py and the kernel
+# tests import it under this name.
+_arc_lists = link_arcs
 
 
 def _split(flat: Int) -> list[Int]:
@@ -262,7 +256,7 @@ def minimal_cuts(
     [[5]]
     """
     deleted = np.flatnonzero(~keep) if order is None else np.asarray(order, dtype=np.int64)
-    arcs = _arc_lists(n, links)
+    arcs = link_arcs(n, links)
     pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
     links = np.asarray(links, dtype=np.int64)
     return _shrink(links, arcs, keep.copy(), deleted, pairs, int(diameter_bound), backend)

@@ -17,12 +17,11 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 
 from ..decision import Limit, Status
 from ..decremental import DecrementalEccentricity
-from ..graph import central_node, eccentricities, hop_distances
+from ..graph import bfs_tree_mask, central_node, eccentricities, hop_distances
 from ..problem import budget_slack
 from .base import base_graph_too_wide
 from .layered import build_layered
@@ -337,7 +336,7 @@ def _initial_incumbent(
     """A certified decision to fall back on: greedy deletions, all links, or a BFS tree."""
     if tree:
         dist = hop_distances(n, links)
-        keep = _bfs_tree(n, links, central_node(eccentricities(dist)))
+        keep = bfs_tree_mask(n, links, central_node(eccentricities(dist)))
     elif objective == "keep_most" and float(cost.sum()) <= budget_limit + budget_slack(cost):
         keep = np.ones(len(links), dtype=bool)
     else:
@@ -346,17 +345,6 @@ def _initial_incumbent(
             return None
         keep = found
     return keep if certify(n, links, keep, cost, budget_limit).ok(tau) else None
-
-
-def _bfs_tree(n: int, links: NDArray[np.int64], root: int) -> NDArray[np.bool_]:
-    """Mask of the links of a breadth-first-search tree from ``root``."""
-    from scipy.sparse.csgraph import breadth_first_order
-
-    graph = sp.csr_array((np.ones(len(links)), (links[:, 0], links[:, 1])), shape=(n, n))
-    _, pred = breadth_first_order(graph, root, directed=False)
-    child = np.flatnonzero(pred >= 0)
-    tree_pairs = {(int(min(v, pred[v])), int(max(v, pred[v]))) for v in child}
-    return np.array([(int(min(a, b)), int(max(a, b))) in tree_pairs for a, b in links])
 
 
 def violated_nodes(n: int, kept: NDArray[np.int64], tau: int) -> NDArray[np.int64]:

@@ -16,11 +16,17 @@ import time
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.sparse import coo_array
-from scipy.sparse.csgraph import breadth_first_order, minimum_spanning_tree
 
 from ..decision import Limit, Status
-from ..graph import central_node, eccentricities, hop_distances
+from ..graph import (
+    bfs_tree_mask,
+    breadth_first_tree,
+    central_node,
+    eccentricities,
+    hop_distances,
+    link_ids,
+    minimum_spanning_tree_mask,
+)
 from .base import DecisionContext, MethodResult, OptionSpec, base_graph_too_wide
 
 __all__ = ["MST_DIAMETER_OPTIONS", "mst", "mst_diameter", "spanning_tree_mask"]
@@ -32,29 +38,44 @@ MST_DIAMETER_OPTIONS = {
 }
 
 
-def spanning_tree_mask(n: int, links: NDArray[np.int64], cost: NDArray[np.float64]) -> NDArray:
+def spanning_tree_mask(
+    n: int, links: NDArray[np.int64], cost: NDArray[np.float64]
+) -> NDArray[np.bool_]:
     """Mask over ``links`` of a minimum spanning tree of the estimated costs.
 
     All spanning trees have ``n - 1`` links, so shifting every weight by 1 leaves the
     minimiser unchanged while keeping zero-cost links, which a sparse matrix would drop.
+
+    Parameters
+    ----------
+    n : int
+        Number of nodes.
+    links : ndarray of int, shape (m, 2)
+        Base links, no duplicates.
+    cost : ndarray of float, shape (m,)
+        Estimated link costs (any sign; zero costs are fine).
+
+    Returns
+    -------
+    ndarray of bool, shape (m,)
+        The kept links: a minimum spanning forest, all False for fewer than two nodes.
+
+    Examples
+    --------
+    >>> links = np.array([[0, 1], [1, 2], [0, 2]])
+    >>> spanning_tree_mask(3, links, np.array([0.0, 0.5, 0.2])).tolist()
+    [True, False, True]
     """
     if n <= 1 or len(links) == 0:
         return np.zeros(len(links), dtype=bool)
-    weights = cost - cost.min() + 1.0
-    graph = coo_array((weights, (links[:, 0], links[:, 1])), shape=(n, n)).tocsr()
-    tree = minimum_spanning_tree(graph).tocoo()
-    chosen = {(int(min(i, j)), int(max(i, j))) for i, j in zip(tree.row, tree.col, strict=True)}
-    return np.array([(int(i), int(j)) in chosen for i, j in links], dtype=bool)
+    return minimum_spanning_tree_mask(n, links, cost - cost.min() + 1.0)
 
 
 def _tree_diameter_path(n: int, tree_links: NDArray[np.int64]) -> tuple[int, list[int]]:
     """Diameter of a tree and the node sequence of one longest path (double sweep)."""
-    graph = coo_array(
-        (np.ones(len(tree_links)), (tree_links[:, 0], tree_links[:, 1])), shape=(n, n)
-    ).tocsr()
-    order, _ = breadth_first_order(graph, 0, directed=False)
+    order, _ = breadth_first_tree(n, tree_links, 0)
     far = int(order[-1])
-    order, pred = breadth_first_order(graph, far, directed=False)
+    order, pred = breadth_first_tree(n, tree_links, far)
     end = int(order[-1])
     path = [end]
     while path[-1] != far:
@@ -67,7 +88,26 @@ def _tree_diameter(n: int, tree_links: NDArray[np.int64]) -> int:
 
 
 def mst(ctx: DecisionContext) -> MethodResult:
-    """Method B: keep a minimum spanning tree of the estimated costs, no additions."""
+    """Method B: keep a minimum spanning tree of the estimated costs, no additions.
+
+    Parameters
+    ----------
+    ctx : DecisionContext
+        The scored problem; only ``link_cost`` and the graph are used.
+
+    Returns
+    -------
+    MethodResult
+        Every link off the tree deleted; the diameter bound is not enforced.
+
+    Examples
+    --------
+    >>> from solvers.decide import decide
+    >>> from solvers.examples import example_problem
+    >>> pb = example_problem()
+    >>> len(decide(pb, "mst").deleted_links) == len(pb.links) - (len(pb.nodes) - 1)
+    True
+    """
     pb = ctx.problem
     t0 = time.perf_counter()
     keep = spanning_tree_mask(pb.n, pb.links, ctx.link_cost)
@@ -81,7 +121,28 @@ def mst(ctx: DecisionContext) -> MethodResult:
 
 
 def mst_diameter(ctx: DecisionContext) -> MethodResult:
-    """Method C: the MST repaired by diameter-path swaps, with the BFS-tree fallback."""
+    """Method C: the MST repaired by diameter-path swaps, with the BFS-tree fallback.
+
+    Parameters
+    ----------
+    ctx : DecisionContext
+        The scored problem; option ``max_swaps`` caps the swaps.
+
+    Returns
+    -------
+    MethodResult
+        A spanning tree within the diameter bound when one is found (FEASIBLE), otherwise
+        nothing deleted; INFEASIBLE when the base graph itself is too wide.
+        ``extra["swaps"]`` counts the swaps made.
+
+    Examples
+    --------
+    >>> from solvers.decide import decide
+    >>> from solvers.examples import example_problem
+    >>> d = decide(example_problem(), "mst_diameter")
+    >>> d.status.value, d.diameter_after_deletion <= 8
+    ('FEASIBLE', True)
+    """
     pb = ctx.problem
     n, links, cost = pb.n, pb.links, ctx.link_cost
     bound = pb.parameters.diameter_bound
@@ -161,7 +222,7 @@ def _best_swap(
     """
     tree_hops = hop_distances(n, links[keep]).astype(np.int64)
     ends = np.array(path, dtype=np.int64)
-    path_links = _link_ids(n, links, np.stack([ends[:-1], ends[1:]], axis=1))
+    path_links = link_ids(n, links, np.stack([ends[:-1], ends[1:]], axis=1))
     outside = np.flatnonzero(~keep)
     best: tuple[int, float, int, int] | None = None
     for f, a, b in zip(path_links.tolist(), path[:-1], path[1:], strict=True):
@@ -186,18 +247,7 @@ def _best_swap(
     return best
 
 
-def _link_ids(n: int, links: NDArray[np.int64], pairs: NDArray[np.int64]) -> NDArray[np.int64]:
-    """Row of ``links`` (no duplicates, either orientation) holding each pair of ``pairs``."""
-    codes = links.min(axis=1) * n + links.max(axis=1)
-    order = np.argsort(codes, kind="stable")
-    wanted = pairs.min(axis=1) * n + pairs.max(axis=1)
-    return order[np.searchsorted(codes[order], wanted)].astype(np.int64)
-
-
 def _bfs_tree_mask(n: int, links: NDArray[np.int64], current: int) -> NDArray[np.bool_]:
     """The BFS tree from the graph's central node (minimum depth, so diameter <= 2 radius)."""
     root = central_node(eccentricities(hop_distances(n, links)), current)
-    graph = coo_array((np.ones(len(links)), (links[:, 0], links[:, 1])), shape=(n, n)).tocsr()
-    _, pred = breadth_first_order(graph, root, directed=False)
-    chosen = {(min(int(v), int(p)), max(int(v), int(p))) for v, p in enumerate(pred) if p >= 0}
-    return np.array([(int(i), int(j)) in chosen for i, j in links], dtype=bool)
+    return bfs_tree_mask(n, links, root)
