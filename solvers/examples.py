@@ -17,9 +17,10 @@ from scipy.spatial.distance import pdist, squareform
 
 from .errors import InvalidProblemError
 from .geometry import Region
-from .graph import diameter, hop_distances, is_connected, minimum_spanning_tree_mask
+from .graph import diameter, hop_distances, is_connected
 from .problem import Parameters, Problem
 from .regions import EstimatorParameters, ReportTable, estimate_regions
+from .trees import minimum_spanning_tree_mask
 
 #: Estimator constants of the generated "paper regions" (R = 1): Theorem 1 gain, disturbance
 #: bound and signal speed, with the paper's one-hop delay of 0.5 s.

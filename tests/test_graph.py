@@ -14,8 +14,6 @@ from solvers.errors import InvalidProblemError
 from solvers.graph import (
     UNREACHABLE,
     adjacency,
-    bfs_tree_mask,
-    breadth_first_tree,
     bridges,
     central_node,
     diameter,
@@ -23,10 +21,14 @@ from solvers.graph import (
     hop_distances,
     is_connected,
     link_arcs,
+    neighbour_rows,
+)
+from solvers.trees import (
+    bfs_tree_mask,
+    breadth_first_tree,
     link_ids,
     link_mask,
     minimum_spanning_tree_mask,
-    neighbour_rows,
 )
 
 Graph = tuple[int, NDArray[np.int64]]

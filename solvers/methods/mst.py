@@ -18,15 +18,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..decision import Limit, Status
-from ..graph import (
-    bfs_tree_mask,
-    breadth_first_tree,
-    central_node,
-    eccentricities,
-    hop_distances,
-    link_ids,
-    minimum_spanning_tree_mask,
-)
+from ..graph import central_node, eccentricities, hop_distances
+from ..trees import bfs_tree_mask, breadth_first_tree, link_ids, minimum_spanning_tree_mask
 from .base import DecisionContext, MethodResult, OptionSpec, base_graph_too_wide
 
 __all__ = ["MST_DIAMETER_OPTIONS", "mst", "mst_diameter", "spanning_tree_mask"]
