@@ -348,6 +348,7 @@ def test_operation_ids_are_clean(live_server: str) -> None:
         "create_decision_batch",
         "evaluate_decision",
         "build_regions",
+        "score_links",
         "list_methods",
         "health_live",
         "health_ready",
