@@ -80,8 +80,9 @@ _COVERING_SHARE = 0.6
 _MIN_TREE_SECONDS = 0.05
 _MIN_RESUME_SECONDS = 0.5
 
-# Method C's swaps cost seconds at a few hundred nodes; the fallback keeps its MST and
-# BFS-tree steps only.
+# The fallback runs once the time limit has passed: Method C's swaps (0.09 s at N = 400,
+# 1.1 s at N = 1000, measured) would overrun it further, so it keeps its MST and BFS-tree
+# steps only.
 _FALLBACK_SWAPS = 0
 
 
