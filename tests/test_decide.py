@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import replace
-from typing import Any
 
 import networkx as nx
 import numpy as np
@@ -29,6 +28,7 @@ from solvers import (
 )
 from solvers.examples import example_problem, random_problem
 from solvers.geometry import Region
+from tests.problems import point_problem
 
 
 def graph_of(problem: Problem, links: list[tuple[object, object]]) -> nx.Graph:
@@ -368,25 +368,13 @@ def test_unvalidated_disconnected_graph_reports_no_diameter(method: str) -> None
     assert math.isfinite(d.cost_after) is connected
 
 
-def _points(pos: list[tuple[float, float]], links: list[tuple[int, int]], **par: Any) -> Problem:
-    """Point regions: a link costs 0, or c_max R (1 - rho_m) when longer than rho_m R."""
-    return Problem(
-        nodes=list(range(len(pos))),
-        links=links,
-        candidate_links=[],
-        central_node=0,
-        regions=[Region.ball([x, y, 0.0], 0.0) for x, y in pos],
-        parameters=Parameters(**par),
-    )
-
-
 SQUARE = [(0.0, 0.0), (0.9, 0.0), (0.9, 0.9), (0.0, 0.9)]
 CYCLE = [(0, 1), (1, 2), (2, 3), (3, 0)]
 
 
 def test_a_budget_met_exactly_is_met_under_both_budget_rules() -> None:
     # deleting one link of the 4-cycle leaves 3 x 0.4 = 1.2000000000000002 (a float sum)
-    problem = _points(SQUARE, CYCLE, diameter_bound=3, budget=1.2)
+    problem = point_problem(SQUARE, CYCLE, diameter_bound=3, budget=1.2)
     for rule in ("final", "paper"):
         d = decide(problem, "greedy", budget_rule=rule)
         assert d.status is Status.FEASIBLE and d.budget_met and len(d.deleted_links) == 1
@@ -394,7 +382,7 @@ def test_a_budget_met_exactly_is_met_under_both_budget_rules() -> None:
 
 def test_budget_tolerance_is_relative_to_the_cost_scale() -> None:
     # costs 4e-10 per link against a budget of 0: the budget is missed, at any scale
-    line = _points([(0.0, 0.0), (0.9, 0.0), (1.8, 0.0)], [(0, 1), (1, 2)], diameter_bound=2)
+    line = point_problem([(0.0, 0.0), (0.9, 0.0), (1.8, 0.0)], [(0, 1), (1, 2)], diameter_bound=2)
     for c_max in (1e-9, 1.0):
         problem = replace(line, parameters=replace(line.parameters, c_max=c_max, budget=0.0))
         for method in ("greedy", "mst", "mst_diameter"):
@@ -404,7 +392,7 @@ def test_budget_tolerance_is_relative_to_the_cost_scale() -> None:
 
 
 def test_a_budget_below_the_cheapest_graph_is_infeasible_for_every_method() -> None:
-    problem = _points(SQUARE, CYCLE, diameter_bound=3, budget=0.5)  # an MST costs 1.2
+    problem = point_problem(SQUARE, CYCLE, diameter_bound=3, budget=0.5)  # an MST costs 1.2
     for method in sorted(METHODS):
         d = decide(problem, method)
         assert d.status is Status.INFEASIBLE and "budget" in d.message, (method, d.message)
@@ -412,9 +400,11 @@ def test_a_budget_below_the_cheapest_graph_is_infeasible_for_every_method() -> N
 
 def test_deletions_do_not_depend_on_the_order_links_are_listed() -> None:
     for order in ("cost", "paper"):
-        forward = decide(_points(SQUARE, CYCLE, diameter_bound=3), "greedy", candidate_order=order)
+        forward = decide(
+            point_problem(SQUARE, CYCLE, diameter_bound=3), "greedy", candidate_order=order
+        )
         backward = decide(
-            _points(SQUARE, CYCLE[::-1], diameter_bound=3), "greedy", candidate_order=order
+            point_problem(SQUARE, CYCLE[::-1], diameter_bound=3), "greedy", candidate_order=order
         )
         assert {frozenset(e) for e in forward.deleted_links} == {
             frozenset(e) for e in backward.deleted_links

@@ -18,8 +18,8 @@ from numpy.typing import NDArray
 from benchmarks.reference_greedy import reference_greedy
 from solvers import Parameters, Problem, Status, decide
 from solvers.examples import random_problem
-from solvers.geometry import Region
 from solvers.scores import link_scores
+from tests.problems import point_problem
 
 
 def _scores(problem: Problem) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -88,25 +88,13 @@ def test_zero_cost_links_are_deletion_candidates_at_the_default_threshold() -> N
     assert checked >= 5  # the scan found enough instances to mean something
 
 
-def _points(pos: list[tuple[float, float]], links: list[tuple[int, int]], **par: Any) -> Problem:
-    """Point regions: a link costs 0 up to rho_m R and c_max R (1 - rho_m) beyond it."""
-    return Problem(
-        nodes=list(range(len(pos))),
-        links=links,
-        candidate_links=[],
-        central_node=0,
-        regions=[Region.ball([x, y, 0.0], 0.0) for x, y in pos],
-        parameters=Parameters(**par),
-    )
-
-
 CYCLE = [(0, 1), (1, 2), (2, 3), (3, 0)]
 
 
 def test_a_zero_cost_cycle_loses_one_link_at_c_bar_zero() -> None:
     # side 0.5 < rho_m R = 0.6: every link costs exactly 0 = c_bar
     square = [(0.0, 0.0), (0.5, 0.0), (0.5, 0.5), (0.0, 0.5)]
-    problem = _points(square, CYCLE, diameter_bound=3)
+    problem = point_problem(square, CYCLE, diameter_bound=3)
     cost, _ = _scores(problem)
     np.testing.assert_array_equal(cost, 0.0)
     for order in ("cost", "paper"):
@@ -122,7 +110,7 @@ def test_a_zero_cost_cycle_loses_one_link_at_c_bar_zero() -> None:
 def test_a_cost_equal_to_c_bar_is_a_candidate_and_none_is_above_it() -> None:
     # a 0.5 x 0.9 rectangle: the 0.5 sides cost 0, the 0.9 sides cost c_max R (1 - rho_m)
     rect = [(0.0, 0.0), (0.5, 0.0), (0.5, 0.9), (0.0, 0.9)]
-    problem = _points(rect, CYCLE, diameter_bound=3)
+    problem = point_problem(rect, CYCLE, diameter_bound=3)
     cost, _ = _scores(problem)
     stretched = float(cost.max())
     np.testing.assert_allclose(cost, [0.0, 0.4, 0.0, 0.4], atol=1e-12)
