@@ -493,3 +493,16 @@ def _stable_cap_size(h: np.ndarray, dim: int) -> np.ndarray:
     terms = [(-1) ** k * phi ** (2 * k + 3) / math.factorial(2 * k + 3) for k in range(8)]
     series = np.sum(terms, axis=0)
     return 0.5 * np.where(phi < 0.5, series, phi - np.sin(phi))
+
+
+def test_very_thin_lenses_keep_their_shape() -> None:
+    """Two unit balls whose lens is 2t thick: in units of t the lens's shape tends to a limit,
+    so the axial spread of its samples must not depend on t (below t = 1e-8 the samples
+    used to collapse onto the two tips: spread 0.62 t at 1e-8, t at 1e-9, for 0.41 t)."""
+    spreads = []
+    for t in (1e-4, 1e-8, 1e-10):
+        d = 2.0 - 2.0 * t
+        lens = Region(np.array([[0.0, 0.0, 0.0], [d, 0.0, 0.0]]), np.array([1.0, 1.0]))
+        x = sample_regions(pack_regions([lens]), 4096, seed=0)[0]
+        spreads.append(float(np.std(x[:, 0] - d / 2.0)) / t)
+    assert np.allclose(spreads, spreads[0], rtol=1e-3), spreads
