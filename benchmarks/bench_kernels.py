@@ -36,6 +36,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks.bench_milp import bench_instances
+from solvers._graph_kernels import NUMBA_AVAILABLE
 from solvers.decide import resolve_options, scored_context
 from solvers.decremental import DecrementalEccentricity
 from solvers.examples import estimator_problem, random_problem
@@ -140,7 +141,10 @@ KERNELS: dict[str, tuple[str, Callable[[int], Call], tuple[int, ...]]] = {
 
 def main(argv: list[str] | None = None) -> int:
     """Parse the flags, time every kernel on both backends, print, write ``--out``."""
-    ap = argparse.ArgumentParser(description=" ".join(__doc__.split("\n\n")[0].split()))
+    ap = argparse.ArgumentParser(
+        description=" ".join(__doc__.split("\n\n")[0].split()),
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
     add = ap.add_argument
     add("--kernels", default=",".join(KERNELS), help="comma-separated, from: " + ", ".join(KERNELS))
     add("--sizes", type=int_list(2), default=None, help="team sizes N (default: per kernel)")
@@ -151,6 +155,8 @@ def main(argv: list[str] | None = None) -> int:
     unknown = [k for k in chosen if k not in KERNELS]
     if unknown or not chosen:
         ap.error(f"--kernels: unknown {unknown}; choose from {list(KERNELS)}")
+    if not NUMBA_AVAILABLE:  # the "numba" column would time plain Python
+        ap.error("numba is not installed: there are no compiled kernels to time")
     run = run_record("benchmarks/bench_kernels.py", vars(args))
     print(f"{'kernel':15} {'N':>5} {'numba ms':>10} {'numpy ms':>10} {'numpy/numba':>12}  what")
     rows: list[dict[str, Any]] = []

@@ -136,6 +136,19 @@ def prepare_evaluation(request: EvaluateRequest, settings: Settings) -> Prepared
     """Check an evaluation request (the proposed links are checked by the worker)."""
     check_size(len(request.problem.nodes), settings)
     given = request.options.model_dump(exclude_none=True)
+    loc: Loc = ("body", "options")
+    if request.method is not None:  # a decision's own options: checked as for its method
+        chosen = _options(request.method, given, loc)
+        given = {name: chosen[name] for name in ScoringOptions.model_fields}
+    for name in given:
+        if name not in ScoringOptions.model_fields:
+            raise EdgeError.invalid(
+                [*loc, name],
+                f"{name!r} is not a scoring option (they are: "
+                f"{', '.join(ScoringOptions.model_fields)}); give `method` to pass a"
+                " decision's own options",
+                "unknown_option",
+            )
     options = {
         name: given.get(name, COMMON_OPTIONS[name].default) for name in ScoringOptions.model_fields
     }

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from typing import Any
 
@@ -246,8 +246,16 @@ def _finish(
             scoring=scoring, build=result.build_seconds, solve=result.solve_seconds, total=total
         ),
         options={k: v for k, v in opts.items() if k != "validate"},
-        details={str(k): _json_value(v) for k, v in result.extra.items()},
+        details=_details(result.extra, problem.nodes),
     )
+
+
+def _details(extra: Mapping[str, Any], nodes: Sequence[Any]) -> dict[str, Any]:
+    """A method's ``extra`` as JSON data, node indices (``sources``) as the problem's labels."""
+    details = {str(k): _json_value(v) for k, v in extra.items()}
+    if isinstance(details.get("sources"), list):
+        details["sources"] = [nodes[int(i)] for i in details["sources"]]
+    return details
 
 
 def _json_value(value: Any) -> Any:

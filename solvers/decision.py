@@ -93,10 +93,14 @@ class Decision:
         Every option in effect, defaults filled in.
     details : mapping
         What the method reports of its own work, as JSON values (non-finite numbers as
-        None): ``milp`` its ``formulation``, ``rounds``, ``cuts`` (and per formulation
-        ``lp_rounds``, ``mip_rounds``, ``diameter_cuts``, ``directed_cuts``, ``sources``);
-        ``relaxation`` its ``lp_bound``, ``mst_bound``, ``sources``, ``source_mode``,
-        ``rounds``; ``mst_diameter`` its ``swaps``; empty for the others.
+        None, nodes as the problem's labels). ``milp``: ``formulation``, ``rounds``,
+        ``cuts``, and ``presolve`` ("mst" when a minimum spanning tree met the bound and no
+        model was built); then per formulation: covering ``lp_rounds``, ``mip_rounds``,
+        ``diameter_cuts``, ``directed_cuts``; layered ``aggregated``, ``strict``,
+        ``sources``; center ``variables``, ``depth``, ``centre`` ("node" or "link").
+        ``relaxation``: ``lp_bound``, ``mst_bound``, ``sources``, ``source_mode`` ("all",
+        "generate", or None without an LP round), ``rounds``. ``mst_diameter``:
+        ``swaps``. Empty for the others.
     """
 
     deleted_links: tuple[Link, ...]

@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 
 from .decide import COMMON_OPTIONS, check_options, resolve_options, scored_context
 from .decision import graph_cost
-from .errors import InvalidProblemError
+from .errors import InvalidProblemError, UnknownOptionError
 from .graph import UNREACHABLE, central_node, eccentricities, hop_distances
 from .problem import Link, Node, Problem, budget_slack
 
@@ -119,6 +119,8 @@ def evaluate(
     >>> ev.feasible, abs(ev.cost_after_deletion - d.cost_after_deletion) < 1e-12
     (True, True)
     """
+    if "validate" in options:  # a method option, but evaluate has no unvalidated path
+        raise UnknownOptionError("evaluate", "validate", "evaluate always validates the problem")
     if method is not None:
         chosen = resolve_options(method, options)
         options = {name: chosen[name] for name in _OPTIONS}

@@ -464,3 +464,23 @@ def test_details_report_each_methods_own_work_as_json() -> None:
     assert decide(problem, "greedy").details == {}
     for d in (milp, relaxed, decide(problem, "mst_diameter")):
         assert json.loads(json.dumps(d.details, allow_nan=False)) == d.details
+
+
+def test_details_name_nodes_by_their_labels_and_keep_one_key_set() -> None:
+    # the sources came back as internal indices, and the relaxation's keys varied by path
+    problem, _ = random_problem(12, seed=1)
+    labelled = replace(
+        problem,
+        nodes=[f"r{i}" for i in problem.nodes],
+        links=[(f"r{u}", f"r{v}") for u, v in problem.links],
+        candidate_links=[(f"r{u}", f"r{v}") for u, v in problem.candidate_links],
+        central_node=f"r{problem.central_node}",
+    )
+    for method, options in (("relaxation", {}), ("milp", {"formulation": "layered"})):
+        d = decide(labelled, method, **options)
+        assert d.details["sources"] and set(d.details["sources"]) <= set(labelled.nodes)
+    keys = set(decide(labelled, "relaxation").details)
+    wide = replace(labelled, parameters=replace(labelled.parameters, diameter_bound=1))
+    loose = replace(labelled, parameters=replace(labelled.parameters, diameter_bound=11))
+    assert set(decide(wide, "relaxation").details) == keys
+    assert set(decide(loose, "relaxation").details) == keys

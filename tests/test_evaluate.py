@@ -168,3 +168,5 @@ def test_a_decision_evaluates_with_its_own_method_and_options(method: str) -> No
         evaluate(problem, [], [], method=method, time_limt=1.0)
     with pytest.raises(UnknownMethodError):
         evaluate(problem, [], [], method="no_such_method")
+    with pytest.raises(UnknownOptionError, match="always validates"):  # was taken, then ignored
+        evaluate(problem, [], [], method=method, validate=False)

@@ -72,7 +72,7 @@ def test_request_and_response_schemas_carry_examples() -> None:
 
 
 def test_each_option_choice_set_is_one_shared_component() -> None:
-    # a choice set written inline in both ScoringOptions and Options became two enum classes
+    # a choice set written inline in both the scoring options and Options became two enum classes
     # in the generated client (options_reading_type_0 and scoring_options_reading_type_0);
     # the choices themselves are pinned to the registry by tests/test_options_schema.py
     schemas = document()["components"]["schemas"]
@@ -85,7 +85,7 @@ def test_each_option_choice_set_is_one_shared_component() -> None:
                 out[name] = ref
         return out
 
-    scoring, every = refs("ScoringOptions"), refs("Options")
+    scoring, every = refs("LinkScoreOptions"), refs("Options")
     assert scoring and scoring.items() <= every.items()
     assert all("enum" in schemas[ref.rsplit("/", 1)[1]] for ref in every.values())
     models = ROOT / "client" / "topoctl_client" / "models"

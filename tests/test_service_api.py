@@ -215,6 +215,31 @@ def test_evaluate_confirms_the_service_decision(live_server: str) -> None:
     assert ev["central_node"] == decision["central_node"]
 
 
+def test_evaluate_takes_a_decisions_own_method_and_options(live_server: str) -> None:
+    # a milp decision's options (time_limit, formulation, ...) were refused as extra fields
+    problem = problem_to_dict(example_problem())
+    body = {"problem": problem, "method": "milp", "options": {"time_limit": 5.0, "seed": 2}}
+    decision = post(live_server, "/v1/decisions", body).json()
+    proposal = {
+        "problem": problem,
+        "deleted_links": decision["deleted_links"],
+        "added_links": decision["added_links"],
+        "options": decision["options"],
+    }
+    r = post(live_server, "/v1/decisions/evaluate", {**proposal, "method": decision["method"]})
+    assert r.status_code == 200, r.text
+    ev = r.json()
+    assert ev["feasible"] is True
+    assert ev["cost_after_deletion"] == pytest.approx(decision["cost_after_deletion"], rel=1e-12)
+    without = post(live_server, "/v1/decisions/evaluate", proposal)
+    assert without.status_code == 422
+    assert ["body", "options", "formulation"] in [e["loc"] for e in without.json()["detail"]]
+    typo = {**proposal, "method": "milp", "options": {"time_limt": 1.0}}
+    bad = post(live_server, "/v1/decisions/evaluate", typo)
+    assert bad.status_code == 422
+    assert bad.json()["detail"][0]["loc"][:2] == ["body", "options"]
+
+
 def test_evaluate_names_a_bad_proposed_link(live_server: str) -> None:
     request = {**EVALUATE_REQUEST, "deleted_links": [["a", "b"], ["a", "d"]]}
     r = post(live_server, "/v1/decisions/evaluate", request)

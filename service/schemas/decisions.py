@@ -36,7 +36,7 @@ from .examples import (
     EVALUATION,
 )
 from .meta import FieldError, OptionValue, Provenance, ResponseModel
-from .options import Options, ScoringOptions
+from .options import Options
 from .problem import Problem
 
 __all__ = [
@@ -149,9 +149,12 @@ class Decision(ResponseModel):
         description="Every option in effect, defaults filled in (they depend on the method)."
     )
     details: dict[str, Any] = Field(
-        description="What the method reports of its own work: milp its formulation, rounds"
-        " and cuts; relaxation its lp_bound, mst_bound, sources, source_mode and rounds;"
-        " mst_diameter its swaps; empty for the others and when no solver result came back."
+        description="What the method reports of its own work (nodes as labels): milp its"
+        " formulation, rounds and cuts, presolve ('mst' when no model was built), and per"
+        " formulation lp_rounds, mip_rounds, diameter_cuts, directed_cuts (covering),"
+        " aggregated, strict, sources (layered), variables, depth, centre (center);"
+        " relaxation its lp_bound, mst_bound, sources, source_mode and rounds; mst_diameter"
+        " its swaps; empty for the others and when no solver result came back."
     )
     provenance: Provenance
 
@@ -217,7 +220,17 @@ class EvaluateRequest(StrictModel):
     problem: Problem
     deleted_links: list[Link] = Field(default_factory=list, description="E_d (base links).")
     added_links: list[Link] = Field(default_factory=list, description="E_f (candidate links).")
-    options: ScoringOptions = Field(default_factory=ScoringOptions)
+    method: MethodName | None = Field(
+        default=None,
+        description="The method whose options `options` may carry: a decision's `method`, to"
+        " score its proposal with the decision's own `options` (checked as for that method)."
+        " Without it only the scoring options (those of ScoringOptions) are accepted.",
+    )
+    options: Options = Field(
+        default_factory=Options,
+        description="The scoring options (reading, score_method, score_samples, seed,"
+        " central_node_rule) and, with `method`, any other option of that method (not used).",
+    )
 
 
 class Evaluation(ResponseModel):

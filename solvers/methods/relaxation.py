@@ -121,10 +121,12 @@ def relaxation(ctx: DecisionContext) -> MethodResult:
     nothing = np.zeros(len(links), dtype=bool)
     if before > tau:
         message = base_graph_too_wide(before, tau)
-        return MethodResult(nothing, added, Status.INFEASIBLE, message=message)
+        return MethodResult(nothing, added, Status.INFEASIBLE, message=message, extra=dict(_NO_LP))
     if n < 2 or len(links) == 0:
         total = float(cost.sum())
-        return MethodResult(nothing, added, Status.OPTIMAL, objective=total, bound=total)
+        return MethodResult(
+            nothing, added, Status.OPTIMAL, objective=total, bound=total, extra=dict(_NO_LP)
+        )
     fixed = fixed_links(n, links, cost, keep_zero_cost=True)
     tree = spanning_tree_mask(n, links, cost)
     # every connected kept graph costs at least a spanning tree (costs are >= 0)
@@ -140,7 +142,7 @@ def relaxation(ctx: DecisionContext) -> MethodResult:
             objective=mst_bound,
             bound=mst_bound,
             diameter_before=before,
-            extra={"lp_bound": None, "mst_bound": mst_bound, "sources": [], "rounds": 0},
+            extra={**_NO_LP, "mst_bound": mst_bound},
         )
     scale = float(pb.parameters.max_link_cost)
     # the spanning tree, repaired, competes with the rounded LP answers; repaired first so
@@ -203,5 +205,13 @@ def relaxation(ctx: DecisionContext) -> MethodResult:
     )
 
 
+# the details of an answer reached without any LP round
+_NO_LP: dict[str, Any] = {
+    "lp_bound": None,
+    "mst_bound": None,
+    "sources": [],
+    "source_mode": None,
+    "rounds": 0,
+}
 # seconds past the deadline allowed for the greedy fallback's pruning
 _GRACE = 0.2

@@ -18,6 +18,7 @@ from .decision_request_method import DecisionRequestMethod
 from .error_message import ErrorMessage
 from .estimator_constants import EstimatorConstants
 from .evaluate_request import EvaluateRequest
+from .evaluate_request_method_type_0 import EvaluateRequestMethodType0
 from .evaluation import Evaluation
 from .field_error import FieldError
 from .formulation import Formulation
@@ -50,7 +51,6 @@ from .regions_request_reports import RegionsRequestReports
 from .regions_response import RegionsResponse
 from .report import Report
 from .score_method import ScoreMethod
-from .scoring_options import ScoringOptions
 from .status import Status
 from .timings import Timings
 from .validation_error import ValidationError
@@ -77,6 +77,7 @@ __all__ = (
     "ErrorMessage",
     "EstimatorConstants",
     "EvaluateRequest",
+    "EvaluateRequestMethodType0",
     "Evaluation",
     "FieldError",
     "Formulation",
@@ -109,7 +110,6 @@ __all__ = (
     "RegionsResponse",
     "Report",
     "ScoreMethod",
-    "ScoringOptions",
     "Status",
     "Timings",
     "ValidationError",

@@ -11,7 +11,9 @@ T = TypeVar("T", bound="DecisionDetails")
 
 @_attrs_define
 class DecisionDetails:
-    """What the method reports of its own work: milp its formulation, rounds and cuts; relaxation its lp_bound, mst_bound,
+    """What the method reports of its own work (nodes as labels): milp its formulation, rounds and cuts, presolve ('mst'
+    when no model was built), and per formulation lp_rounds, mip_rounds, diameter_cuts, directed_cuts (covering),
+    aggregated, strict, sources (layered), variables, depth, centre (center); relaxation its lp_bound, mst_bound,
     sources, source_mode and rounds; mst_diameter its swaps; empty for the others and when no solver result came back.
 
     """

@@ -5,11 +5,12 @@ from typing import TYPE_CHECKING, Any, Self, TypeVar, cast
 
 from attrs import define as _attrs_define
 
+from ..models.evaluate_request_method_type_0 import EvaluateRequestMethodType0
 from ..types import UNSET, Unset
 
 if TYPE_CHECKING:
+    from ..models.options import Options
     from ..models.problem import Problem
-    from ..models.scoring_options import ScoringOptions
 
 
 T = TypeVar("T", bound="EvaluateRequest")
@@ -23,13 +24,17 @@ class EvaluateRequest:
         problem (Problem): One decision period: nodes, base and candidate links, central node, regions.
         added_links (list[list[int | str]] | Unset): E_f (candidate links).
         deleted_links (list[list[int | str]] | Unset): E_d (base links).
-        options (ScoringOptions | Unset): Options that change how links are scored, and the central node rule.
+        method (EvaluateRequestMethodType0 | None | Unset): The method whose options `options` may carry: a decision's
+            `method`, to score its proposal with the decision's own `options` (checked as for that method). Without it only
+            the scoring options (those of ScoringOptions) are accepted.
+        options (Options | Unset): Every option of every method; give only those the chosen method takes.
     """
 
     problem: Problem
     added_links: list[list[int | str]] | Unset = UNSET
     deleted_links: list[list[int | str]] | Unset = UNSET
-    options: ScoringOptions | Unset = UNSET
+    method: EvaluateRequestMethodType0 | None | Unset = UNSET
+    options: Options | Unset = UNSET
 
     def to_dict(self) -> dict[str, Any]:
         problem = self.problem.to_dict()
@@ -58,6 +63,14 @@ class EvaluateRequest:
 
                 deleted_links.append(deleted_links_item)
 
+        method: None | str | Unset
+        if isinstance(self.method, Unset):
+            method = UNSET
+        elif isinstance(self.method, EvaluateRequestMethodType0):
+            method = self.method.value
+        else:
+            method = self.method
+
         options: dict[str, Any] | Unset = UNSET
         if not isinstance(self.options, Unset):
             options = self.options.to_dict()
@@ -73,6 +86,8 @@ class EvaluateRequest:
             field_dict["added_links"] = added_links
         if deleted_links is not UNSET:
             field_dict["deleted_links"] = deleted_links
+        if method is not UNSET:
+            field_dict["method"] = method
         if options is not UNSET:
             field_dict["options"] = options
 
@@ -80,8 +95,8 @@ class EvaluateRequest:
 
     @classmethod
     def from_dict(cls, src_dict: Mapping[str, Any]) -> Self:
+        from ..models.options import Options
         from ..models.problem import Problem
-        from ..models.scoring_options import ScoringOptions
 
         d = dict(src_dict)
         problem = Problem.from_dict(d.pop("problem"))
@@ -126,17 +141,35 @@ class EvaluateRequest:
 
                 deleted_links.append(deleted_links_item)
 
+        def _parse_method(data: object) -> EvaluateRequestMethodType0 | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, str):
+                    raise TypeError()
+                method_type_0 = EvaluateRequestMethodType0(data)
+
+                return method_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(EvaluateRequestMethodType0 | None | Unset, data)
+
+        method = _parse_method(d.pop("method", UNSET))
+
         _options = d.pop("options", UNSET)
-        options: ScoringOptions | Unset
+        options: Options | Unset
         if isinstance(_options, Unset):
             options = UNSET
         else:
-            options = ScoringOptions.from_dict(_options)
+            options = Options.from_dict(_options)
 
         evaluate_request = cls(
             problem=problem,
             added_links=added_links,
             deleted_links=deleted_links,
+            method=method,
             options=options,
         )
 
