@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 from solvers import InvalidProblemError, _graph_kernels
 from solvers.decide import COMMON_OPTIONS, scored_context
 from solvers.examples import random_problem
-from solvers.graph import hop_distances
+from solvers.graph import hop_distances, link_arcs
 from solvers.methods.covering_cuts import (
     _diameter_cuts,
     _Instance,
@@ -26,7 +26,7 @@ from solvers.methods.covering_cuts import (
     minimal_cuts,
     violated_pairs,
 )
-from solvers.methods.cut_shrinking import _arc_lists, _bounded_bfs, _bounded_bfs_numpy
+from solvers.methods.cut_shrinking import _bounded_bfs, _bounded_bfs_numpy
 from solvers.methods.mst import spanning_tree_mask
 
 Int = NDArray[np.int64]
@@ -82,7 +82,7 @@ def test_bounded_bfs_backends_match_networkx(
 ) -> None:
     n, links, keep, bound, _ = case
     src %= n
-    indptr, heads, arc_link = _arc_lists(n, links)
+    indptr, heads, arc_link = link_arcs(n, links)
     fast = np.empty(n, dtype=np.int64)
     _bounded_bfs(indptr, heads, arc_link, keep, src, bound, fast, np.empty(n, dtype=np.int64))
     slow = _bounded_bfs_numpy(indptr, heads, arc_link, keep, src, bound)
@@ -144,7 +144,7 @@ def test_diameter_cut_rows_agree(n: int, seed: int, bound: int) -> None:
     links, cost, keep = _tree_case(n, seed)
     fixed = np.zeros(len(links), dtype=bool)
     free = np.flatnonzero(~fixed)
-    inst = _Instance(n, links, cost, bound, fixed, free, free.copy(), _arc_lists(n, links))
+    inst = _Instance(n, links, cost, bound, fixed, free, free.copy(), link_arcs(n, links))
     rows = {}
     for backend in ("numba", "numpy"):
         rows[backend] = _Rows(free.size, 2 * len(links))

@@ -36,7 +36,7 @@ from numpy.typing import NDArray
 from scipy.sparse import csr_array
 
 from ..decision import Limit, Status
-from ..graph import eccentricities, hop_distances
+from ..graph import eccentricities, hop_distances, link_arcs
 from .base import base_graph_too_wide
 from .covering_cuts import (
     _EPS,
@@ -49,7 +49,6 @@ from .covering_cuts import (
     _Rows,
     repair,
 )
-from .cut_shrinking import _arc_lists
 from .mip import FormulationResult, certify, solve_highs
 
 __all__ = ["solve_covering"]
@@ -184,7 +183,7 @@ class _Search:
         free = np.flatnonzero(~fixed)
         column = np.full(m, -1, dtype=np.int64)
         column[free] = np.arange(free.size)
-        self.inst = _Instance(n, links, cost, bound, fixed, free, column, _arc_lists(n, links))
+        self.inst = _Instance(n, links, cost, bound, fixed, free, column, link_arcs(n, links))
         self.rows = _Rows(free.size, 2 * m)
         self.objective, self.tree, self.budget_limit = objective, tree, budget_limit
         fixed_cost = float(cost[fixed].sum())

@@ -101,11 +101,6 @@ def _shrink_cuts(
     return out[:k]
 
 
-# The kernels take the arc layout of solvers.graph.link_arcs; covering.py and the kernel
-# tests import it under this name.
-_arc_lists = link_arcs
-
-
 def _split(flat: Int) -> list[Int]:
     return [c[:-1] for c in np.split(flat, np.flatnonzero(flat < 0) + 1)[:-1]]
 
