@@ -30,17 +30,13 @@ import argparse
 import asyncio
 import contextlib
 import ipaddress
-import itertools
 import json
 import math
 import os
 import socket
 import sys
-import threading
-import time
-from collections import Counter
 from collections.abc import Iterator, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 from urllib.parse import urlsplit
@@ -50,12 +46,12 @@ import httpx
 from topoctl.arguments import int_at_least
 from topoctl.run_record import run_record, write_strict_json
 
-from .procstats import MemorySampler, machine_busy, server_pid
+from .load_phases import LIMITS, PhaseResult, run_phase
+from .procstats import MemorySampler, server_pid
 
 __all__ = ["PhaseResult", "build_bodies", "main", "run_load"]
 
 TARGETS = {"p50_ms": 5.0, "throughput_rps": 300.0}
-_ACCEPTED = ("OPTIMAL", "FEASIBLE")
 
 
 def build_bodies(n: int, seeds: int, options: dict[str, Any]) -> list[bytes]:
@@ -99,186 +95,6 @@ def check_loopback(url: str) -> str:
 # ------------------------------------------------------------------------------ client side
 
 
-@dataclass
-class PhaseResult:
-    """What one phase measured (latencies in milliseconds)."""
-
-    name: str
-    requests: int = 0
-    wall_s: float = 0.0
-    rate_rps: float = 0.0
-    # None when nothing was measured (no answer; no request for the CPU statistics)
-    p50_ms: float | None = None
-    p99_ms: float | None = None
-    max_ms: float | None = None
-    errors: dict[str, int] = field(default_factory=dict)
-    client_cpu_pct: float | None = None  # of one core
-    server_cpu_pct: float | None = None  # of one core, all server processes together
-    machine_cpu_pct: float | None = None  # of one core, every process on the machine
-    other_cpu_pct: float | None = None  # machine - client - server: a noisy run shows here
-    client_ms_per_request: float | None = None  # CPU
-    server_main_ms_per_request: float | None = None  # CPU of the uvicorn process
-    server_workers_ms_per_request: float | None = None  # CPU of its children (solvers)
-    target_rate_rps: float | None = None
-
-
-def _quantile(sorted_ms: Sequence[float], q: float) -> float:
-    return sorted_ms[min(len(sorted_ms) - 1, int(q * len(sorted_ms)))]
-
-
-class _Tally:
-    """Latencies and errors of one phase; the schedule shared by its clients."""
-
-    def __init__(
-        self, requests: int, seconds: float, rate: float | None, answers: dict[int, Any]
-    ) -> None:
-        self.requests, self.seconds, self.rate, self.answers = requests, seconds, rate, answers
-        self.latencies: list[float] = []
-        self.errors: Counter[str] = Counter()
-        self.sent = 0
-        self.t0 = time.perf_counter()
-        self._slots = itertools.count()
-        self._lock = threading.Lock()
-
-    def next_slot(self) -> tuple[int, float] | None:
-        """(request index, seconds to wait before sending it), or None when the phase ends.
-
-        With a rate the k-th request (over all clients) is not sent before t0 + k / rate;
-        without one a client sends again as soon as its previous answer is in.
-        """
-        with self._lock:
-            k = next(self._slots)
-        if k >= self.requests or time.perf_counter() - self.t0 >= self.seconds:
-            return None
-        wait = 0.0 if self.rate is None else self.t0 + k / self.rate - time.perf_counter()
-        return k, max(wait, 0.0)
-
-    def record(self, item: int, latency: float, response: httpx.Response | Exception) -> None:
-        """Count one answer (or transport error) to body ``item``."""
-        with self._lock:
-            self.sent += 1
-            if isinstance(response, Exception):
-                self.errors[type(response).__name__] += 1
-                return
-            self.latencies.append(latency)
-        if response.status_code != 200:
-            self.errors[f"http {response.status_code}"] += 1
-            return
-        decision = response.json()
-        if decision.get("status") not in _ACCEPTED:
-            self.errors[f"status {decision.get('status')}"] += 1
-        answer = tuple(json.dumps(decision.get(k)) for k in _ANSWER)
-        if self.answers.setdefault(item, answer) != answer:
-            self.errors["differs from the first answer"] += 1
-
-
-_ANSWER = ("deleted_links", "added_links", "central_node", "fallback_central_node")
-_HEADERS = {"content-type": "application/json"}
-_LIMITS = httpx.Limits(max_connections=1, max_keepalive_connections=1)
-
-
-async def _async_client(http: httpx.AsyncClient, bodies: list[bytes], tally: _Tally) -> None:
-    while (slot := tally.next_slot()) is not None:
-        k, wait = slot
-        if wait > 0:
-            await asyncio.sleep(wait)
-        item = k % len(bodies)
-        start = time.perf_counter()
-        try:
-            response: httpx.Response | Exception = await http.post(
-                "/v1/decisions", content=bodies[item], headers=_HEADERS
-            )
-        except httpx.HTTPError as exc:
-            response = exc
-        tally.record(item, time.perf_counter() - start, response)
-
-
-def _thread_client(http: httpx.Client, bodies: list[bytes], tally: _Tally) -> None:
-    while (slot := tally.next_slot()) is not None:
-        k, wait = slot
-        if wait > 0:
-            time.sleep(wait)
-        item = k % len(bodies)
-        start = time.perf_counter()
-        try:
-            response: httpx.Response | Exception = http.post(
-                "/v1/decisions", content=bodies[item], headers=_HEADERS
-            )
-        except httpx.HTTPError as exc:
-            response = exc
-        tally.record(item, time.perf_counter() - start, response)
-
-
-def _phase(
-    name: str,
-    clients: Sequence[httpx.Client | httpx.AsyncClient],
-    bodies: list[bytes],
-    limits: tuple[int, float, float | None],
-    answers: dict[int, Any],
-    sampler: MemorySampler | None,
-) -> PhaseResult:
-    """Run every client until ``limits`` = (requests, seconds, rate or None) is reached."""
-    cpu0 = time.process_time()
-    tree0, main0 = sampler.cpu_seconds() if sampler else (0.0, 0.0)
-    machine0 = machine_busy()
-    tally = _Tally(*limits, answers)
-    async_clients = [c for c in clients if isinstance(c, httpx.AsyncClient)]
-    if async_clients:
-
-        async def together() -> None:
-            await asyncio.gather(*(_async_client(c, bodies, tally) for c in async_clients))
-
-        asyncio.get_event_loop().run_until_complete(together())
-    else:
-        threads = [
-            threading.Thread(target=_thread_client, args=(c, bodies, tally))
-            for c in clients
-            if isinstance(c, httpx.Client)
-        ]
-        for thread in threads:
-            thread.start()
-        for thread in threads:
-            thread.join()
-    wall = time.perf_counter() - tally.t0
-    cpu = time.process_time() - cpu0
-    machine = machine_busy() - machine0
-    tree1, main1 = sampler.cpu_seconds() if sampler else (0.0, 0.0)
-    server, main = tree1 - tree0, main1 - main0
-    ms = sorted(1000 * x for x in tally.latencies)
-    # Without a request the phase ends at once: CPU shares of that instant (thousands of
-    # per cent from timer granularity) and CPU per request mean nothing, so they stay None.
-    measured = tally.sent > 0 and wall > 0
-    share = 100 / wall if measured else None  # seconds in total -> % of one core
-    per_request = 1000 / tally.sent if measured else None  # seconds in total -> ms/request
-    served = sampler is not None and measured
-
-    def scaled(seconds_total: float, factor: float | None, known: bool = True) -> float | None:
-        return seconds_total * factor if factor is not None and known else None
-
-    result = PhaseResult(
-        name=name,
-        requests=tally.sent,
-        wall_s=wall,
-        rate_rps=tally.sent / wall if wall > 0 else 0.0,
-        errors=dict(tally.errors),
-        client_cpu_pct=scaled(cpu, share),
-        server_cpu_pct=scaled(server, share, served),
-        machine_cpu_pct=scaled(machine, share),
-        other_cpu_pct=scaled(machine - cpu - server, share, served),
-        client_ms_per_request=scaled(cpu, per_request),
-        server_main_ms_per_request=scaled(main, per_request, served),
-        server_workers_ms_per_request=scaled(server - main, per_request, served),
-        target_rate_rps=limits[2],
-    )
-    if ms:
-        result.p50_ms, result.p99_ms, result.max_ms = (
-            _quantile(ms, 0.5),
-            _quantile(ms, 0.99),
-            ms[-1],
-        )
-    return result
-
-
 def run_load(url: str, args: argparse.Namespace, pid: int | None) -> dict[str, Any]:
     """Warm up, then run the latency and the throughput phase; return the report."""
     bodies = build_bodies(args.nodes, args.seeds, args.options)
@@ -288,7 +104,7 @@ def run_load(url: str, args: argparse.Namespace, pid: int | None) -> dict[str, A
     # clients' set-up cost (an SSL context each, even for http) stays out of the timings.
     kind = httpx.AsyncClient if args.mode == "asyncio" else httpx.Client
     clients: list[httpx.Client | httpx.AsyncClient] = [
-        kind(base_url=url, timeout=30.0, trust_env=False, limits=_LIMITS)
+        kind(base_url=url, timeout=30.0, trust_env=False, limits=LIMITS)
         for _ in range(args.clients)
     ]
     loop = asyncio.new_event_loop()
@@ -296,12 +112,13 @@ def run_load(url: str, args: argparse.Namespace, pid: int | None) -> dict[str, A
     try:
         with sampler or contextlib.nullcontext():
             common = (clients, bodies)
-            warm = _phase("warm-up", *common, (args.warmup, args.seconds, None), answers, sampler)
-            steady_from = sampler.elapsed() if sampler else 0.0
-            latency = _phase(
-                "latency", *common, (args.requests, args.seconds, args.rate), answers, sampler
+            warm = run_phase(
+                "warm-up", *common, (args.warmup, args.seconds, None), answers, sampler
             )
-            throughput = _phase(
+            steady_from = sampler.elapsed() if sampler else 0.0
+            paced = (args.requests, args.seconds, args.rate)
+            latency = run_phase("latency", *common, paced, answers, sampler)
+            throughput = run_phase(
                 "throughput", *common, (args.requests, args.seconds, None), answers, sampler
             )
     finally:
@@ -375,6 +192,11 @@ def print_report(report: dict[str, Any]) -> None:
                 f"after warm-up {m['steady_start_mib']:.1f} -> {m['steady_growth_mib']:+.1f} "
                 f"({m['steady_slope_mib_per_min']:+.2f} MiB/min)"
             )
+    elif memory:
+        print(
+            f"server memory: {memory['samples']} samples, fewer than 2 after the warm-up "
+            "(a longer run or a shorter --interval gives a trend)"
+        )
     else:
         print("server memory: not sampled (server process not found)")
     for check, ok in report["checks"].items():
