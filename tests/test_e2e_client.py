@@ -33,6 +33,8 @@ from topoctl_client.api.meta import get_version  # noqa: E402
 from topoctl_client.api.methods import list_methods  # noqa: E402
 from topoctl_client.api.regions import build_regions  # noqa: E402
 from topoctl_client.models import (  # noqa: E402
+    BatchItemDecision,
+    BatchItemError,
     Decision,
     DecisionBatchRequest,
     DecisionBatchResponse,
@@ -131,7 +133,12 @@ def test_batch_answers_each_item(client: Client) -> None:
     assert isinstance(answer, DecisionBatchResponse)
     codes = [item.status_code for item in answer.items]
     assert codes == [200, 422, 200]
-    first, third = answer.items[0].decision, answer.items[2].decision
+    # the union is parsed by kind: a decided item's decision is no Optional
+    decided, refused, again = answer.items
+    assert isinstance(decided, BatchItemDecision) and isinstance(again, BatchItemDecision)
+    assert isinstance(refused, BatchItemError) and refused.decision is None
+    assert isinstance(refused.detail, list) and refused.detail[0].loc[-1] == "radius"
+    first, third = decided.decision, again.decision
     assert isinstance(first, Decision) and isinstance(third, Decision)
     assert first.to_dict() | {"timings": None} == third.to_dict() | {"timings": None}
 

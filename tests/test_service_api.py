@@ -79,6 +79,7 @@ def test_published_examples_are_what_the_server_answers(live_server: str) -> Non
     batch = post(live_server, "/v1/decisions/batch", BATCH_REQUEST).json()
     expected = BATCH_RESPONSE["items"]
     assert [i["status_code"] for i in batch["items"]] == [i["status_code"] for i in expected]
+    assert [i["kind"] for i in batch["items"]] == [i["kind"] for i in expected]
     assert batch["items"][1]["detail"] == expected[1]["detail"]
 
 
@@ -157,6 +158,7 @@ def test_batch_one_bad_item_does_not_sink_the_others(live_server: str) -> None:
     results = r.json()["items"]
     assert [x["index"] for x in results] == [0, 1, 2, 3]
     assert [x["status_code"] for x in results] == [200, 422, 200, 422]
+    assert [x["kind"] for x in results] == ["decision", "error", "decision", "error"]
     alone = post(live_server, "/v1/decisions", DECISION_REQUEST).json()
     assert without_timings(results[0]["decision"]) == without_timings(alone)
     assert results[2]["decision"]["method"] == "mst"

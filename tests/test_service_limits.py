@@ -133,7 +133,10 @@ def test_too_many_nodes_or_items_is_413(tight_server: str) -> None:
         tight_server, "/v1/decisions/batch", {"items": [DECISION_REQUEST, {"problem": problem}]}
     )
     assert r.status_code == 200
-    assert [x["status_code"] for x in r.json()["items"]] == [200, 413]
+    assert [(x["kind"], x["status_code"]) for x in r.json()["items"]] == [
+        ("decision", 200),
+        ("error", 413),
+    ]
 
 
 # --- saturation and the hard deadline ----------------------------------------------------------
@@ -177,7 +180,10 @@ def test_full_pool_is_503_with_retry_after(tight_server: str) -> None:
         assert r.headers["retry-after"] == "2"
         assert "busy" in r.json()["detail"]
         batch = post(tight_server, "/v1/decisions/batch", {"items": [DECISION_REQUEST]})
-        assert batch.status_code == 200 and batch.json()["items"][0]["status_code"] == 503
+        assert batch.status_code == 200, batch.text
+        item = batch.json()["items"][0]
+        assert (item["kind"], item["status_code"], item["decision"]) == ("error", 503, None)
+        assert "no solver slot" in item["detail"]
     finally:
         worker.join()
     assert answers[0].status_code == 200

@@ -107,8 +107,15 @@ async def create_decision(
 
 
 def _item_answer(index: int, status_code: int = 200, detail: Any = None) -> dict[str, Any]:
-    """A batch item's result without a decision (yet)."""
-    return {"index": index, "status_code": status_code, "decision": None, "detail": detail}
+    """A batch item's result without a decision (yet): an error unless one is set."""
+    kind = "decision" if status_code == 200 else "error"
+    return {
+        "kind": kind,
+        "index": index,
+        "status_code": status_code,
+        "decision": None,
+        "detail": detail,
+    }
 
 
 def _prepare_items(
@@ -146,12 +153,12 @@ async def _batch_item(
         async with gate:  # FIFO: the items are taken up in their order
             answer["decision"] = await _decide(prepared, pool, loc, arrival)
     except EdgeError as exc:
-        answer.update(status_code=exc.status_code, detail=exc.detail)
+        answer.update(kind="error", status_code=exc.status_code, detail=exc.detail)
     except PoolError as exc:
-        answer.update(status_code=503, detail=f"no solver slot is available: {exc}")
+        answer.update(kind="error", status_code=503, detail=f"no solver slot is available: {exc}")
     except Exception as exc:  # a bug on one item must not sink the others
         logger.exception("unexpected error on batch item %d", index, exc_info=exc)
-        answer.update(status_code=500, detail=f"internal error: {type(exc).__name__}")
+        answer.update(kind="error", status_code=500, detail=f"internal error: {type(exc).__name__}")
     return answer
 
 
@@ -168,7 +175,8 @@ async def create_decision_batch(
     """Validate and solve every item on its own; a bad item does not sink the others.
 
     Each result carries the status code the item would have had alone (200, 413, 422, 503,
-    or 500 for an unexpected error) and either its decision or its error detail; a solver
+    or 500 for an unexpected error) and either its decision (``kind`` "decision") or its
+    error detail (``kind`` "error"); a solver
     that crashed on an item is a decision with status NUMERICAL_ERROR, like a lone request.
     At most ``pool_size`` items of one batch are solved at a time, so that one batch does
     not fill the waiting line; an item's time limit and hard deadline start when it is taken

@@ -2,6 +2,8 @@
 
 from .common import Ball, BallIntersectionRegion, BallRegion, Link, NodeId, Point, Region
 from .decisions import (
+    BatchItemDecision,
+    BatchItemError,
     BatchItemResult,
     Decision,
     DecisionBatchRequest,
@@ -39,6 +41,8 @@ __all__ = [
     "Ball",
     "BallIntersectionRegion",
     "BallRegion",
+    "BatchItemDecision",
+    "BatchItemError",
     "BatchItemResult",
     "CandidateLinkScore",
     "Decision",

@@ -11,7 +11,7 @@ Examples
 
 from __future__ import annotations
 
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 from pydantic import (
     ConfigDict,
@@ -42,6 +42,8 @@ from .options import Options
 from .problem import Problem
 
 __all__ = [
+    "BatchItemDecision",
+    "BatchItemError",
     "BatchItemResult",
     "Decision",
     "DecisionBatchRequest",
@@ -255,17 +257,37 @@ class DecisionBatchRequest(StrictModel):
     )
 
 
-class BatchItemResult(ResponseModel):
-    """The answer to one batch item: the status code it would get alone, and its body."""
+class BatchItemDecision(ResponseModel):
+    """A batch item that was decided (``kind`` "decision"): status code 200 and its decision."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [BATCH_RESPONSE["items"][0]]})
+
+    kind: Literal["decision"] = Field(description="Tells this result from an error.")
+    index: int = Field(description="Position of the item in the request.")
+    status_code: Literal[200] = Field(description="Always 200.")
+    decision: Decision
+    # kept (always null) so that both kinds carry the same fields
+    detail: None = Field(description="Always null for a decided item.")
+
+
+class BatchItemError(ResponseModel):
+    """A batch item that was not decided (``kind`` "error"): its status code and detail."""
 
     model_config = ConfigDict(json_schema_extra={"examples": [BATCH_RESPONSE["items"][1]]})
 
+    kind: Literal["error"] = Field(description="Tells this result from a decision.")
     index: int = Field(description="Position of the item in the request.")
-    status_code: int = Field(description="200, or the error status (413, 422, 503, 500).")
-    decision: Decision | None = None
-    detail: list[FieldError] | str | None = Field(
-        default=None, description="Validation errors (422) or an error message (other codes)."
+    status_code: int = Field(
+        description="The status the item would get alone: 413, 422, 503 or 500."
     )
+    decision: None = Field(description="Always null for an error.")
+    detail: list[FieldError] | str = Field(
+        description="Validation errors (422) or an error message (other codes)."
+    )
+
+
+# ``kind`` discriminates, so a typed client gets a non-optional decision (or detail)
+BatchItemResult = Annotated[BatchItemDecision | BatchItemError, Field(discriminator="kind")]
 
 
 class DecisionBatchResponse(ResponseModel):

@@ -134,8 +134,9 @@ BATCH_REQUEST: dict[str, Any] = {
 
 BATCH_RESPONSE: dict[str, Any] = {
     "items": [
-        {"index": 0, "status_code": 200, "decision": DECISION, "detail": None},
+        {"kind": "decision", "index": 0, "status_code": 200, "decision": DECISION, "detail": None},
         {
+            "kind": "error",
             "index": 1,
             "status_code": 422,
             "decision": None,

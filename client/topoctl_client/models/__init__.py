@@ -3,7 +3,8 @@
 from .ball import Ball
 from .ball_intersection_region import BallIntersectionRegion
 from .ball_region import BallRegion
-from .batch_item_result import BatchItemResult
+from .batch_item_decision import BatchItemDecision
+from .batch_item_error import BatchItemError
 from .budget_rule import BudgetRule
 from .candidate_link_score import CandidateLinkScore
 from .candidate_order import CandidateOrder
@@ -61,7 +62,8 @@ __all__ = (
     "Ball",
     "BallIntersectionRegion",
     "BallRegion",
-    "BatchItemResult",
+    "BatchItemDecision",
+    "BatchItemError",
     "BudgetRule",
     "CandidateLinkScore",
     "CandidateOrder",

@@ -86,7 +86,8 @@ def sync_detailed(
      Validate and solve every item on its own; a bad item does not sink the others.
 
     Each result carries the status code the item would have had alone (200, 413, 422, 503,
-    or 500 for an unexpected error) and either its decision or its error detail; a solver
+    or 500 for an unexpected error) and either its decision (``kind`` "decision") or its
+    error detail (``kind`` "error"); a solver
     that crashed on an item is a decision with status NUMERICAL_ERROR, like a lone request.
     At most ``pool_size`` items of one batch are solved at a time, so that one batch does
     not fill the waiting line; an item's time limit and hard deadline start when it is taken
@@ -127,7 +128,8 @@ def sync(
      Validate and solve every item on its own; a bad item does not sink the others.
 
     Each result carries the status code the item would have had alone (200, 413, 422, 503,
-    or 500 for an unexpected error) and either its decision or its error detail; a solver
+    or 500 for an unexpected error) and either its decision (``kind`` "decision") or its
+    error detail (``kind`` "error"); a solver
     that crashed on an item is a decision with status NUMERICAL_ERROR, like a lone request.
     At most ``pool_size`` items of one batch are solved at a time, so that one batch does
     not fill the waiting line; an item's time limit and hard deadline start when it is taken
@@ -163,7 +165,8 @@ async def asyncio_detailed(
      Validate and solve every item on its own; a bad item does not sink the others.
 
     Each result carries the status code the item would have had alone (200, 413, 422, 503,
-    or 500 for an unexpected error) and either its decision or its error detail; a solver
+    or 500 for an unexpected error) and either its decision (``kind`` "decision") or its
+    error detail (``kind`` "error"); a solver
     that crashed on an item is a decision with status NUMERICAL_ERROR, like a lone request.
     At most ``pool_size`` items of one batch are solved at a time, so that one batch does
     not fill the waiting line; an item's time limit and hard deadline start when it is taken
@@ -202,7 +205,8 @@ async def asyncio(
      Validate and solve every item on its own; a bad item does not sink the others.
 
     Each result carries the status code the item would have had alone (200, 413, 422, 503,
-    or 500 for an unexpected error) and either its decision or its error detail; a solver
+    or 500 for an unexpected error) and either its decision (``kind`` "decision") or its
+    error detail (``kind`` "error"); a solver
     that crashed on an item is a decision with status NUMERICAL_ERROR, like a lone request.
     At most ``pool_size`` items of one batch are solved at a time, so that one batch does
     not fill the waiting line; an item's time limit and hard deadline start when it is taken
