@@ -23,6 +23,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from solvers import (
     InvalidProblemError,
@@ -133,12 +134,21 @@ def regions(payload: Mapping[str, Any]) -> dict[str, Any]:
 
     ``payload`` uses node indices: ``central_node``, ``central_position`` (a coordinate
     list), ``now``, ``reports`` ``{index: [coordinates, timestamp]}``, ``links`` (index
-    pairs), ``hop_delay`` (a number or one per link), ``estimator`` (the four constants),
+    pairs), ``predicted`` ``{index: coordinates}`` (the nominal predictions given; the others
+    hold their reported position), ``hop_delay`` (a number or one per link), ``estimator``
+    (the four constants),
     ``kept_links``, ``shrink``, ``shrink_rounds``, ``on_inconsistent`` and ``n_nodes``.
     """
     try:
         table = {int(i): Report(pos, ts) for i, (pos, ts) in payload["reports"].items()}
         inconsistent: list[int] = []
+        predicted = {int(i): np.asarray(p, dtype=float) for i, p in payload["predicted"].items()}
+
+        def predict(
+            node: int, position: NDArray[np.float64], t_from: float, t_to: float
+        ) -> NDArray[np.float64]:
+            return predicted.get(node, position)
+
         found = estimate_regions(
             payload["central_node"],
             payload["central_position"],
@@ -147,6 +157,7 @@ def regions(payload: Mapping[str, Any]) -> dict[str, Any]:
             payload["now"],
             EstimatorParameters(**payload["estimator"]),
             payload["hop_delay"],
+            predict if predicted else None,
             shrink=payload["shrink"],
             n_nodes=payload["n_nodes"],
             shrink_rounds=payload["shrink_rounds"],

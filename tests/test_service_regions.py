@@ -4,6 +4,7 @@ its errors naming the field."""
 from __future__ import annotations
 
 import copy
+from typing import Any
 
 from service.schemas.examples import (
     REGIONS_REQUEST,
@@ -163,3 +164,35 @@ def test_regions_offer_the_papers_uncapped_hop_ball(live_server: str) -> None:
     assert capped["kind"] == "ball_intersection"
     assert sorted(b["radius"] for b in capped["balls"])[1] == 3.0
     assert paper["kind"] == "ball"  # B(c, 5) contains the report's ball
+
+
+def test_regions_centre_the_theorem_1_ball_on_a_given_prediction(live_server: str) -> None:
+    # r2 moved on its planned path since its report; r1 holds (no prediction given)
+    request = copy.deepcopy(REGIONS_REQUEST)
+    request["reports"]["r2"]["predicted_position"] = {"x": 4.2, "y": 0.1, "z": 0.3}
+    r = post(live_server, "/v1/regions", request)
+    assert r.status_code == 200, r.text
+    table = ReportTable(0)
+    table.record(1, [2.0, 0.0, 0.0], 9.5)
+    table.record(2, [4.0, 0.0, 0.0], 9.0)
+    calls: list[tuple[int, float, float]] = []
+
+    def predict(node: int, position: Any, t_from: float, t_to: float) -> Any:
+        calls.append((node, t_from, t_to))
+        return [4.2, 0.1, 0.3] if node == 2 else position
+
+    params = EstimatorParameters(1.0, 0.1, 4.0, 3.0)
+    ref = estimate_regions(0, [0.0, 0.0, 0.0], table, [[0, 1], [1, 2]], 10.0, params, 0.5, predict)
+    assert sorted(calls) == [(1, 9.5, 10.0), (2, 9.0, 10.0)]
+    assert r.json()["regions"] == [region_to_dict(x) for x in ref]
+    # the prediction moved the answer (3-D, since the prediction has a z), and it still
+    # contains the predicted position, where Theorem 1 puts the node's ball
+    plain = post(live_server, "/v1/regions", REGIONS_REQUEST).json()["regions"]
+    answer = r.json()["regions"]
+    assert answer[2] != plain[2] and "z" in answer[0]["centre"]
+    assert ref[2].contains([4.2, 0.1, 0.3])
+    # a prediction is a point like any other: a bad one is named
+    request["reports"]["r2"]["predicted_position"] = {"x": 4.2}
+    bad = post(live_server, "/v1/regions", request)
+    assert bad.status_code == 422
+    assert bad.json()["detail"][0]["loc"] == ["body", "reports", "r2", "predicted_position", "y"]

@@ -62,8 +62,10 @@ def regions_payload(body: RegionsRequest, settings: Settings) -> dict[str, Any]:
             ["body", "central_node"], f"unknown node {body.central_node!r}", "invalid_input"
         )
     points = [body.central_position, *(r.position for r in body.reports.values())]
+    points += [r.predicted_position for r in body.reports.values() if r.predicted_position]
     dim = 3 if any(p.z is not None for p in points) else 2
     reports: dict[int, tuple[list[float], float]] = {}
+    predicted: dict[int, list[float]] = {}
     for key, report in body.reports.items():
         i = keys.get(key)
         if i is None:
@@ -79,6 +81,8 @@ def regions_payload(body: RegionsRequest, settings: Settings) -> dict[str, Any]:
                 "invalid_input",
             )
         reports[i] = (_coords(report.position, dim), report.timestamp)
+        if report.predicted_position is not None:
+            predicted[i] = _coords(report.predicted_position, dim)
     missing = [nodes[i] for i in range(len(nodes)) if i != central and i not in reports]
     if missing:
         raise EdgeError.invalid(
@@ -104,6 +108,7 @@ def regions_payload(body: RegionsRequest, settings: Settings) -> dict[str, Any]:
         "central_position": _coords(body.central_position, dim),
         "now": body.now,
         "reports": reports,
+        "predicted": predicted,
         "links": links,
         "hop_delay": body.hop_delay,
         "estimator": body.estimator.model_dump(),

@@ -148,6 +148,17 @@ _COST = (
     " graph's cost is infinite) or unknown."
 )
 _HOPS = "Hop diameter of {}; null for a disconnected graph or when unknown."
+_CENTRAL = (
+    "Central node of {}: a node of least eccentricity there; on a tie the current central"
+    " node if it is one of them, else the first in the order of `problem.nodes`"
+    " (with central_node_rule `fixed`: always the current one)."
+)
+# Algorithm 1 tests the budget on E - E_d: additions may not form, and the bound must hold
+# without them; an added link's own estimated cost is in cost_after.
+_BUDGET_MET = (
+    "cost_after_deletion <= budget - budget_margin [C - delta]: the budget is tested on"
+    " E - E_d, as in Algorithm 1; the links added (E_f) are not counted (compare cost_after)."
+)
 
 
 class Timings(ResponseModel):
@@ -181,15 +192,17 @@ class Decision(ResponseModel):
 
     deleted_links: list[Link] = Field(description="E_d, a subset of the base links.")
     added_links: list[Link] = Field(description="E_f, candidate links to add.")
-    central_node: NodeId = Field(description="Central node of (E - E_d) + E_f.")
-    fallback_central_node: NodeId = Field(description="Central node of E - E_d.")
+    central_node: NodeId = Field(description=_CENTRAL.format("(E - E_d) + E_f"))
+    fallback_central_node: NodeId = Field(
+        description=_CENTRAL.format("E - E_d") + " The one to hand over to if no addition forms."
+    )
     cost_before: float | None = Field(description=_COST.format("E"))
     cost_after_deletion: float | None = Field(description=_COST.format("E - E_d"))
     cost_after: float | None = Field(description=_COST.format("(E - E_d) + E_f"))
     diameter_before: int | None = Field(description=_HOPS.format("E"))
     diameter_after_deletion: int | None = Field(description=_HOPS.format("E - E_d"))
     diameter_after: int | None = Field(description=_HOPS.format("(E - E_d) + E_f"))
-    budget_met: bool | None = Field(description="cost_after_deletion <= budget - margin.")
+    budget_met: bool | None = Field(description=_BUDGET_MET)
     method: MethodName = Field(
         description="The method that decided (see GET /v1/methods); pass it to"
         " /v1/decisions/evaluate as is."
@@ -332,11 +345,11 @@ class Evaluation(ResponseModel):
     diameter_before: int | None = Field(description=_HOPS.format("E"))
     diameter_after_deletion: int | None = Field(description=_HOPS.format("E - E_d"))
     diameter_after: int | None = Field(description=_HOPS.format("(E - E_d) + E_f"))
-    central_node: NodeId = Field(description="Central node of (E - E_d) + E_f.")
-    fallback_central_node: NodeId = Field(description="Central node of E - E_d.")
-    budget_met: bool = Field(
-        description="cost_after_deletion <= budget - margin (never for a disconnected graph)."
+    central_node: NodeId = Field(description=_CENTRAL.format("(E - E_d) + E_f"))
+    fallback_central_node: NodeId = Field(
+        description=_CENTRAL.format("E - E_d") + " The one to hand over to if no addition forms."
     )
+    budget_met: bool = Field(description=_BUDGET_MET + " Never for a disconnected graph.")
     diameter_met: bool = Field(description="diameter_after_deletion <= diameter_bound.")
     feasible: bool = Field(description="Connected, within the bound and the budget.")
     violations: list[str] = Field(description="Why it is not feasible (empty when it is).")

@@ -37,6 +37,12 @@ class Report(StrictModel):
 
     position: Point
     timestamp: float = Field(description="Time of the report; not after ``now``.")
+    predicted_position: Point | None = Field(
+        default=None,
+        description="Where the node's nominal trajectory puts it now, propagated from this"
+        " report (phat of Theorem 1, e.g. its reference path from the mission plan); its"
+        " Theorem 1 ball is centred here. Omitted: the reported position (the node holds it).",
+    )
 
 
 class EstimatorConstants(StrictModel):

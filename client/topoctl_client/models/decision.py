@@ -34,8 +34,11 @@ class Decision:
         Attributes:
             added_links (list[list[int | str]]): E_f, candidate links to add.
             bound (float | None): Best known lower bound of the objective.
-            budget_met (bool | None): cost_after_deletion <= budget - margin.
-            central_node (int | str): Central node of (E - E_d) + E_f.
+            budget_met (bool | None): cost_after_deletion <= budget - budget_margin [C - delta]: the budget is tested on E -
+                E_d, as in Algorithm 1; the links added (E_f) are not counted (compare cost_after).
+            central_node (int | str): Central node of (E - E_d) + E_f: a node of least eccentricity there; on a tie the
+                current central node if it is one of them, else the first in the order of `problem.nodes` (with
+                central_node_rule `fixed`: always the current one).
             cost_after (float | None): Estimated cost of (E - E_d) + E_f: its links' costs summed; null if not finite (a
                 disconnected graph's cost is infinite) or unknown.
             cost_after_deletion (float | None): Estimated cost of E - E_d: its links' costs summed; null if not finite (a
@@ -51,7 +54,9 @@ class Decision:
             diameter_after (int | None): Hop diameter of (E - E_d) + E_f; null for a disconnected graph or when unknown.
             diameter_after_deletion (int | None): Hop diameter of E - E_d; null for a disconnected graph or when unknown.
             diameter_before (int | None): Hop diameter of E; null for a disconnected graph or when unknown.
-            fallback_central_node (int | str): Central node of E - E_d.
+            fallback_central_node (int | str): Central node of E - E_d: a node of least eccentricity there; on a tie the
+                current central node if it is one of them, else the first in the order of `problem.nodes` (with
+                central_node_rule `fixed`: always the current one). The one to hand over to if no addition forms.
             gap (float | None): Relative gap between objective and bound.
             limit (Limit): Which limit stopped a method early (NONE when it ran to completion).
             message (str): What happened, in words (empty when nothing to say).
