@@ -108,8 +108,8 @@ def test_relaxation_infeasible_inputs() -> None:
 
 
 def test_relaxation_bound_above_the_budget_is_infeasible() -> None:
-    # a tight budget under diameter_bound 1 (every pair must stay linked): the LP stops
-    # without converging, but its (valid) bound exceeds the budget, which proves it
+    # a tight budget under diameter_bound 1 (every pair must stay linked): Clarabel proves
+    # the LP infeasible (a bound above the budget from a stopped LP: test_relaxation_bounds)
     problem, _ = random_problem(4, seed=3, diameter_slack=None, base_degree=3, comm_degree=3)
     cheapest = decide(
         replace(problem, parameters=replace(problem.parameters, diameter_bound=1)), "milp"
@@ -120,7 +120,7 @@ def test_relaxation_bound_above_the_budget_is_infeasible() -> None:
     assert decide(tight, "milp").status is Status.INFEASIBLE
     d = decide(tight, "relaxation")
     assert d.status is Status.INFEASIBLE and "budget" in d.message
-    assert d.bound is None and not d.deleted_links
+    assert d.bound is None and not d.deleted_links and d.limit is Limit.NONE
 
 
 @pytest.mark.parametrize("method", ["relaxation", "milp"])

@@ -197,4 +197,5 @@ class Options(ScoringOptions):
     lp_sources: Annotated[LpSources, _FROM_VALUE] | None = _opt("lp_sources")
     max_lp_size: int | None = _opt("max_lp_size", ge=1)
     lp_tolerance: float | None = _opt("lp_tolerance", ge=1e-12)
+    lp_max_iter: int | None = _opt("lp_max_iter", ge=1, le=100_000)
     kkt_solver: Annotated[KktSolver, _FROM_VALUE] | None = _opt("kkt_solver")

@@ -76,6 +76,14 @@ RELAXATION_OPTIONS = {
         "source generation (the bound stays valid either way, only weaker when loose).",
         minimum=1e-12,
     ),
+    "lp_max_iter": OptionSpec(
+        200,
+        int,
+        "Most Clarabel iterations of one LP round (200 is Clarabel's default). Unlike "
+        "time_limit, a cap that stops at the same point on any machine; a round it stops "
+        "keeps the valid Lagrangian bound of its last iterate and reports limit ITERATION.",
+        minimum=1,
+    ),
     "kkt_solver": OptionSpec(
         "faer",
         str,
@@ -192,11 +200,14 @@ def relaxation(ctx: DecisionContext) -> MethodResult:
             message += f"; the rounded cost {value:.6g} exceeds budget - budget_margin"
         elif value - bound <= 1e-9 * abs(value):  # relative: costs may be of any scale
             status, bound = Status.OPTIMAL, min(bound, value)
+    # a proof (optimality, or a bound above the budget) ends the search whatever limit
+    # stopped the last LP: the limit is reported only for answers without one
+    proven = status in (Status.OPTIMAL, Status.INFEASIBLE)
     return MethodResult(
         nothing if keep is None else ~keep,
         added,
         status,
-        run.limit,
+        Limit.NONE if proven else run.limit,
         message,
         objective=value,
         bound=None if infeasible else bound,

@@ -158,6 +158,7 @@ def lp_rounds(
             "tol_ktratio": tol,
             "direct_solve_method": opts["kkt_solver"],
             "max_threads": 1,
+            "max_iter": int(opts["lp_max_iter"]),
         }
         t_compile = time.perf_counter()
         with warnings.catch_warnings():  # "may be inaccurate": judged by the status below

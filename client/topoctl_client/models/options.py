@@ -41,6 +41,9 @@ class Options:
         kkt_solver (KktSolver | None | Unset): Clarabel's sparse factorisation of the KKT system, on one thread: 'faer'
             (about a quarter faster on the N = 200 LP) or 'qdldl' (Clarabel's default); same answers. Methods: relaxation
             (default 'faer').
+        lp_max_iter (int | None | Unset): Most Clarabel iterations of one LP round (200 is Clarabel's default). Unlike
+            time_limit, a cap that stops at the same point on any machine; a round it stops keeps the valid Lagrangian bound
+            of its last iterate and reports limit ITERATION. Methods: relaxation (default 200).
         lp_sources (LpSources | None | Unset): 'all' nodes as sources, 'generate' them from violations, or 'auto': all
             when the LP fits in max_lp_size variables. Methods: relaxation (default 'auto').
         lp_tolerance (float | None | Unset): Clarabel's gap and feasibility tolerance; null: 1e-6 with all sources, 1e-3
@@ -80,6 +83,7 @@ class Options:
     central_node_rule: CentralNodeRule | None | Unset = UNSET
     formulation: Formulation | None | Unset = UNSET
     kkt_solver: KktSolver | None | Unset = UNSET
+    lp_max_iter: int | None | Unset = UNSET
     lp_sources: LpSources | None | Unset = UNSET
     lp_tolerance: float | None | Unset = UNSET
     max_lp_size: int | None | Unset = UNSET
@@ -140,6 +144,12 @@ class Options:
             kkt_solver = self.kkt_solver.value
         else:
             kkt_solver = self.kkt_solver
+
+        lp_max_iter: int | None | Unset
+        if isinstance(self.lp_max_iter, Unset):
+            lp_max_iter = UNSET
+        else:
+            lp_max_iter = self.lp_max_iter
 
         lp_sources: None | str | Unset
         if isinstance(self.lp_sources, Unset):
@@ -242,6 +252,8 @@ class Options:
             field_dict["formulation"] = formulation
         if kkt_solver is not UNSET:
             field_dict["kkt_solver"] = kkt_solver
+        if lp_max_iter is not UNSET:
+            field_dict["lp_max_iter"] = lp_max_iter
         if lp_sources is not UNSET:
             field_dict["lp_sources"] = lp_sources
         if lp_tolerance is not UNSET:
@@ -368,6 +380,15 @@ class Options:
             return cast(KktSolver | None | Unset, data)
 
         kkt_solver = _parse_kkt_solver(d.pop("kkt_solver", UNSET))
+
+        def _parse_lp_max_iter(data: object) -> int | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(int | None | Unset, data)
+
+        lp_max_iter = _parse_lp_max_iter(d.pop("lp_max_iter", UNSET))
 
         def _parse_lp_sources(data: object) -> LpSources | None | Unset:
             if data is None:
@@ -525,6 +546,7 @@ class Options:
             central_node_rule=central_node_rule,
             formulation=formulation,
             kkt_solver=kkt_solver,
+            lp_max_iter=lp_max_iter,
             lp_sources=lp_sources,
             lp_tolerance=lp_tolerance,
             max_lp_size=max_lp_size,
