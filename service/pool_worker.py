@@ -75,16 +75,19 @@ def warm_up() -> None:
 
     The decision goes through :func:`service.tasks.solve` (the path of every request), so
     that numba's cached kernels, cvxpy and the dict conversions are loaded before the
-    first real request and it is as fast as the others.
+    first real request and it is as fast as the others. The exact methods' kernels are
+    loaded too (compiled, on a machine whose numba cache is empty: about 10 s, which a
+    request would otherwise spend inside its hard deadline).
 
     Examples
     --------
     >>> warm_up()
     """
-    import cvxpy  # noqa: F401
-
     from solvers.examples import random_problem
     from solvers.interchange import problem_to_dict
+    from solvers.methods.mip import load_solver_stack
+
+    load_solver_stack()
 
     from . import tasks
 

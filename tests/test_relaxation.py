@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+import pathlib
 import subprocess
 import sys
 import textwrap
@@ -190,6 +192,34 @@ def test_a_processs_first_call_does_not_spend_its_limit_importing_cvxpy(method: 
         assert "was not built" in message, out
     else:
         assert float(solve) > 0.05, out  # HiGHS got its time; it had 0.004 s on a first call
+
+
+def test_a_first_call_on_a_machine_does_not_spend_its_limit_compiling(
+    tmp_path: pathlib.Path,
+) -> None:
+    # with numba's cache empty (a new machine or deployment), the first relaxation call
+    # compiled the decremental kernels of its repairs after its clock had started: about
+    # 11 s, past its 10 s limit, and no LP round was started. They are loaded before the
+    # clock now, so the LP starts and the method's own time stays small.
+    script = textwrap.dedent(
+        """
+        from solvers import decide
+        from solvers.examples import random_problem
+
+        problem, _ = random_problem(8, 0, diameter_slack=1, base_degree=3.0)
+        d = decide(problem, "relaxation", time_limit=5.0)
+        print(d.status.name, d.limit.name, d.details["rounds"], d.timings.solve)
+        """
+    )
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    out = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, check=True, cwd=ROOT,
+        env=env,
+    ).stdout  # fmt: skip
+    status, limit, rounds, solve = out.split()
+    assert any(tmp_path.rglob("*.nbc")), "numba wrote no cache: the test did not compile"
+    assert limit == "NONE" and int(rounds) >= 1, out
+    assert status in ("FEASIBLE", "OPTIMAL") and float(solve) < 5.0, out
 
 
 def reference_repair(

@@ -243,11 +243,14 @@ class FormulationResult:
 
 @functools.cache
 def load_solver_stack() -> None:
-    """Import CVXPY (and through it HiGHS and Clarabel) once per process.
+    """Import CVXPY (and through it HiGHS and Clarabel) and load the compiled graph kernels,
+    once per process.
 
     ``import solvers`` leaves CVXPY unloaded (about 1 s, mostly scipy.stats, which methods
-    without a model never need). The methods that build models call this before their
-    clocks start, so that a process's first call does not spend its time limit importing.
+    without a model never need), and numba compiles a kernel at its first call (about 10 s
+    for those below on a machine whose cache is empty, then loaded from the cache). The
+    methods that build models call this before their clocks start, so that a process's
+    first call does not spend its time limit importing or compiling.
 
     Examples
     --------
@@ -257,6 +260,31 @@ def load_solver_stack() -> None:
     True
     """
     import cvxpy  # noqa: F401
+
+    load_kernels()
+
+
+@functools.cache
+def load_kernels() -> None:
+    """Run every numba kernel the exact methods call under their clocks once, on a 4-cycle
+    with a chord: all-pairs hops, bridges, the decremental deletions of the repairs and the
+    greedy, and the covering model's cut shrinking (each in the argument types it gets).
+
+    Examples
+    --------
+    >>> load_kernels()
+    """
+    from ..decremental import DecrementalEccentricity
+    from .cut_shrinking import minimal_cuts
+
+    links = np.array([[0, 1], [1, 2], [2, 3], [3, 0], [0, 2]], dtype=np.int64)
+    bridges(4, links)
+    one = DecrementalEccentricity(4, links)
+    one.deletion_keeps(0, 2, 2)
+    one.try_delete(0, 2, 2)
+    DecrementalEccentricity(4, links).try_delete_many(links[:2], 3)
+    keep = np.array([True, True, True, False, False])
+    minimal_cuts(4, links, keep, np.array([[0, 3]], dtype=np.int64), 2)
 
 
 @functools.cache
