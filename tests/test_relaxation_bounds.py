@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
-from solvers import Limit, Status, decide
+from solvers import Limit, Status, UnknownOptionError, decide
 from solvers.examples import random_problem
 from solvers.methods.layered import LayeredModel, build_layered
 from solvers.methods.mst import _bfs_tree_mask
@@ -164,3 +164,11 @@ def test_method_c_fallback_tree_grows_from_a_centre(seed: int) -> None:
         tree = nx_graph(n, links[keep])
         assert nx.is_tree(tree)
         assert nx.diameter(tree) <= 2 * radius
+
+
+@pytest.mark.parametrize("value", [0, 100_001, 2**32, 2.5, "5"])
+def test_lp_max_iter_out_of_range_is_named(value: object) -> None:
+    # Clarabel takes a 32-bit count: a larger one overflowed inside CVXPY (OverflowError)
+    problem, _ = random_problem(6, 0)
+    with pytest.raises(UnknownOptionError, match="lp_max_iter"):
+        decide(problem, "relaxation", lp_max_iter=value)

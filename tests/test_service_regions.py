@@ -196,3 +196,23 @@ def test_regions_centre_the_theorem_1_ball_on_a_given_prediction(live_server: st
     bad = post(live_server, "/v1/regions", request)
     assert bad.status_code == 422
     assert bad.json()["detail"][0]["loc"] == ["body", "reports", "r2", "predicted_position", "y"]
+
+
+def test_a_prediction_that_empties_a_region_is_named(live_server: str) -> None:
+    # the report is fine; its prediction, 400 away, leaves no point within its path balls
+    request = copy.deepcopy(REGIONS_REQUEST)
+    request["reports"]["r2"]["predicted_position"] = {"x": 400.0, "y": 0.0}
+    kept = post(live_server, "/v1/regions", request)
+    assert kept.status_code == 200, kept.text
+    assert kept.json()["inconsistent"] == ["r2"]
+    request["on_inconsistent"] = "raise"
+    refused = post(live_server, "/v1/regions", request)
+    assert refused.status_code == 422
+    error = refused.json()["detail"][0]
+    assert error["loc"] == ["body", "reports", "r2"]
+    assert "empty region" in error["msg"] and "predicted_position" in error["msg"]
+    # without a prediction the same refusal does not blame one
+    del request["reports"]["r2"]["predicted_position"]
+    request["reports"]["r2"]["position"] = {"x": 400.0, "y": 0.0}
+    plain = post(live_server, "/v1/regions", request).json()["detail"][0]
+    assert "empty region" in plain["msg"] and "predicted_position" not in plain["msg"]

@@ -153,12 +153,14 @@ async def build_regions(body: RegionsRequest, settings: SettingsDep, pool: PoolD
     out = await run_or_504(pool, "estimator", settings.default_deadline, tasks.regions, payload)
     if not out["ok"]:
         error = out["error"]
-        raise EdgeError.invalid(
-            # the core's fields are indices (table[1]): the loc says where, in labels
-            _error_loc(error["field"], body.nodes),
-            error.get("reason", error["message"]),
-            error["kind"],
-        )
+        loc = _error_loc(error["field"], body.nodes)
+        message = error.get("reason", error["message"])
+        if loc[:2] == ["body", "reports"] and len(loc) == 3:
+            report = body.reports.get(str(loc[2]))
+            if report is not None and report.predicted_position is not None:
+                message += " (its Theorem 1 ball is centred on its predicted_position)"
+        # the core's fields are indices (table[1]): the loc says where, in labels
+        raise EdgeError.invalid(loc, message, error["kind"])
     digest = input_hash(body.model_dump(mode="json"))
     return {
         "nodes": body.nodes,

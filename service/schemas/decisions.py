@@ -214,7 +214,11 @@ class Decision(ResponseModel):
         " exact methods delete nothing, heuristics return their best effort; see message),"
         " NUMERICAL_ERROR."
     )
-    limit: Limit = Field(description="The limit that stopped the method (NONE if none did).")
+    limit: Limit = Field(
+        description="The limit that stopped the method (NONE if none did). OPTIMAL and"
+        " INFEASIBLE are proofs: their limit is NONE even when a limit stopped a step on the"
+        " way (e.g. an LP round whose bound already proved infeasibility)."
+    )
     message: str = Field(description="What happened, in words (empty when nothing to say).")
     objective: float | None = Field(
         description="The method's objective value (the kept graph's cost, or the number of"
@@ -290,8 +294,9 @@ class BatchItemError(ResponseModel):
 
     kind: Literal["error"] = Field(description="Tells this result from a decision.")
     index: int = Field(description="Position of the item in the request.")
+    # a range, not the four codes: a code added later must not fail the whole batch's answer
     status_code: int = Field(
-        description="The status the item would get alone: 413, 422, 503 or 500."
+        ge=400, le=599, description="The status the item would get alone: 413, 422, 503 or 500."
     )
     decision: None = Field(description="Always null for an error.")
     detail: list[FieldError] | str = Field(

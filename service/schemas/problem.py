@@ -87,8 +87,8 @@ class Parameters(StrictModel):
     budget_margin: float = Field(
         default=_DEFAULT.budget_margin,
         ge=0.0,
-        description="Safety margin [delta] subtracted from the budget: decisions keep the"
-        " estimated cost within budget - budget_margin.",
+        description="Safety margin [delta] subtracted from the budget: a decision meets the"
+        " budget when cost_after_deletion <= budget - budget_margin.",
     )
     budget: float | None = Field(
         default=None,

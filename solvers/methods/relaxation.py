@@ -81,8 +81,10 @@ RELAXATION_OPTIONS = {
         int,
         "Most Clarabel iterations of one LP round (200 is Clarabel's default). Unlike "
         "time_limit, a cap that stops at the same point on any machine; a round it stops "
-        "keeps the valid Lagrangian bound of its last iterate and reports limit ITERATION.",
+        "keeps the valid Lagrangian bound of its last iterate, and the answer reports limit "
+        "ITERATION unless that bound proves it (OPTIMAL or INFEASIBLE: limit NONE).",
         minimum=1,
+        maximum=100_000,
     ),
     "kkt_solver": OptionSpec(
         "faer",

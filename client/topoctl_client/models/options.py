@@ -43,7 +43,8 @@ class Options:
             (default 'faer').
         lp_max_iter (int | None | Unset): Most Clarabel iterations of one LP round (200 is Clarabel's default). Unlike
             time_limit, a cap that stops at the same point on any machine; a round it stops keeps the valid Lagrangian bound
-            of its last iterate and reports limit ITERATION. Methods: relaxation (default 200).
+            of its last iterate, and the answer reports limit ITERATION unless that bound proves it (OPTIMAL or INFEASIBLE:
+            limit NONE). Methods: relaxation (default 200).
         lp_sources (LpSources | None | Unset): 'all' nodes as sources, 'generate' them from violations, or 'auto': all
             when the LP fits in max_lp_size variables. Methods: relaxation (default 'auto').
         lp_tolerance (float | None | Unset): Clarabel's gap and feasibility tolerance; null: 1e-6 with all sources, 1e-3

@@ -18,8 +18,8 @@ class Parameters:
         alpha (float | Unset): Threshold of the risk score P>(alpha), reported per base link by POST /v1/scores
             (risk_score); no method uses it. Default: 0.8.
         budget (float | None | Unset): Total cost budget [C], >= 0; null (or +Infinity) for no budget.
-        budget_margin (float | Unset): Safety margin [delta] subtracted from the budget: decisions keep the estimated
-            cost within budget - budget_margin. Default: 0.0.
+        budget_margin (float | Unset): Safety margin [delta] subtracted from the budget: a decision meets the budget
+            when cost_after_deletion <= budget - budget_margin. Default: 0.0.
         c_max (float | Unset): Cost slope of a stretched link. Default: 1.0.
         communication_radius (float | Unset): Communication radius [R], > 0. Default: 1.0.
         cost_threshold (float | Unset): Links costing at least this are deletion candidates [c_bar]. Default: 0.0.
