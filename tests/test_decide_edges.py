@@ -13,6 +13,7 @@ import pytest
 from solvers import (
     METHODS,
     InvalidProblemError,
+    Limit,
     Status,
     UnknownOptionError,
     decide,
@@ -24,7 +25,9 @@ from tests.problems import point_problem
 
 @pytest.mark.parametrize("method", sorted(METHODS))
 def test_links_come_back_written_as_the_caller_wrote_them(method: str) -> None:
-    problem, _ = random_problem(16, seed=4, diameter_slack=2)
+    # 12 nodes: milp proves its optimum in well under a second there (16 nodes took its whole
+    # 10 s limit, so its answer depended on the machine's load)
+    problem, _ = random_problem(12, seed=4, diameter_slack=2)
     flipped = replace(
         problem,
         links=[(b, a) for a, b in problem.links],
@@ -34,6 +37,7 @@ def test_links_come_back_written_as_the_caller_wrote_them(method: str) -> None:
     assert d.deleted_links and set(d.deleted_links) <= set(flipped.links)
     assert set(d.added_links) <= set(flipped.candidate_links)
     same = decide(problem, method)
+    assert d.status is same.status and d.limit is same.limit is Limit.NONE
     assert {frozenset(e) for e in d.deleted_links} == {frozenset(e) for e in same.deleted_links}
 
 
