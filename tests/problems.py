@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+from dataclasses import replace
 from typing import Any
 
 import networkx as nx
@@ -10,6 +11,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from solvers import Parameters, Problem, Region
+from solvers.scores import link_scores
 
 __all__ = [
     "Table",
@@ -85,3 +87,32 @@ def brute_force(
     if objective == "cost":
         return float(totals[good].min())
     return float((~masks[good]).sum(axis=1).min())
+
+
+def greedy_scores(problem: Problem) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """(base link costs, candidate confidences) in the problem's indexed order."""
+    idx = problem.indexed()
+    par = problem.parameters
+    args = (par.communication_radius, par.rho_m, par.alpha, par.c_max)
+    base = link_scores(idx.regions, idx.links, *args)
+    cand = link_scores(idx.regions, idx.candidate_links, *args)
+    return base.estimated_cost, cand.confidence_score
+
+
+def reference_decision(problem: Problem, order: str, rule: str = "final") -> Any:
+    """The reference greedy (networkx, benchmarks.reference_greedy) on the core's scores."""
+    from benchmarks.reference_greedy import reference_greedy
+
+    idx = problem.indexed()
+    cost, confidence = greedy_scores(problem)
+    indexed = replace(
+        problem,
+        links=problem.link_labels(idx.links),
+        candidate_links=problem.link_labels(idx.candidate_links),
+    )
+    return reference_greedy(
+        indexed,
+        candidate_order=order,
+        budget_rule=rule,
+        scores=(cost, confidence, np.zeros(len(confidence))),
+    )

@@ -12,30 +12,9 @@ from typing import Any
 
 import pytest
 
-from benchmarks.reference_greedy import reference_greedy
-from solvers import Decision, Problem, Status, decide
+from solvers import Status, decide
 from solvers.examples import random_problem
-from solvers.scores import link_scores
-from tests.problems import point_problem
-
-
-def _reference(problem: Problem, order: str, rule: str) -> Decision:
-    idx = problem.indexed()
-    par = problem.parameters
-    args = (par.communication_radius, par.rho_m, par.alpha, par.c_max)
-    base = link_scores(idx.regions, idx.links, *args)
-    cand = link_scores(idx.regions, idx.candidate_links, *args)
-    indexed = replace(
-        problem,
-        links=problem.link_labels(idx.links),
-        candidate_links=problem.link_labels(idx.candidate_links),
-    )
-    return reference_greedy(
-        indexed,
-        candidate_order=order,
-        budget_rule=rule,
-        scores=(base.estimated_cost, cand.confidence_score, cand.estimated_cost),
-    )
+from tests.problems import point_problem, reference_decision
 
 
 def _same(a: Iterable[tuple[Any, Any]], b: Iterable[tuple[Any, Any]]) -> bool:
@@ -43,7 +22,7 @@ def _same(a: Iterable[tuple[Any, Any]], b: Iterable[tuple[Any, Any]]) -> bool:
 
 
 @pytest.mark.parametrize("order", ["cost", "paper"])
-def test_paper_budget_rule_equals_the_reference(order: str) -> None:
+def test_paper_budget_rule_equals_thereference_decision(order: str) -> None:
     # the paper rule's running cost drops with every accepted deletion, on budgets where
     # the rule bites (at 0.97 of the total it deletes many links, at 0.95 none)
     checked = 0
@@ -53,7 +32,7 @@ def test_paper_budget_rule_equals_the_reference(order: str) -> None:
         for share in (0.99, 0.97, 0.96):
             pb = replace(problem, parameters=replace(problem.parameters, budget=share * total))
             d = decide(pb, "greedy", candidate_order=order, budget_rule="paper")
-            ref = _reference(pb, order, "paper")
+            ref = reference_decision(pb, order, "paper")
             assert _same(d.deleted_links, ref.deleted_links), (seed, share)
             checked += len(ref.deleted_links) > 1
     assert checked > 5
@@ -68,7 +47,9 @@ def test_a_base_graph_exactly_at_the_bound_is_feasible(order: str) -> None:
         d = decide(problem, "greedy", candidate_order=order)
         assert d.diameter_before == problem.parameters.diameter_bound
         assert d.status is not Status.INFEASIBLE, seed
-        assert _same(d.deleted_links, _reference(problem, order, "final").deleted_links), seed
+        assert _same(d.deleted_links, reference_decision(problem, order, "final").deleted_links), (
+            seed
+        )
         hits += bool(d.deleted_links)
     assert hits > 0
 
@@ -89,6 +70,6 @@ def test_paper_rule_accepts_a_deletion_that_meets_a_zero_budget_exactly() -> Non
     problem = point_problem(square, [(0, 1), (1, 2), (2, 3), (3, 0)], diameter_bound=3, budget=0.0)
     for order in ("cost", "paper"):
         d = decide(problem, "greedy", candidate_order=order, budget_rule="paper")
-        ref = _reference(problem, order, "paper")
+        ref = reference_decision(problem, order, "paper")
         assert d.deleted_links == ((0, 1),) and _same(d.deleted_links, ref.deleted_links)
         assert d.status is Status.FEASIBLE and d.budget_met

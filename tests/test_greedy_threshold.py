@@ -13,39 +13,10 @@ from typing import Any
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from numpy.typing import NDArray
 
-from benchmarks.reference_greedy import reference_greedy
-from solvers import Parameters, Problem, Status, decide
+from solvers import Parameters, Status, decide
 from solvers.examples import random_problem
-from solvers.scores import link_scores
-from tests.problems import point_problem
-
-
-def _scores(problem: Problem) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """(base link costs, candidate confidences) in the problem's indexed order."""
-    idx = problem.indexed()
-    par = problem.parameters
-    args = (par.communication_radius, par.rho_m, par.alpha, par.c_max)
-    base = link_scores(idx.regions, idx.links, *args)
-    cand = link_scores(idx.regions, idx.candidate_links, *args)
-    return base.estimated_cost, cand.confidence_score
-
-
-def _reference(problem: Problem, order: str, rule: str = "final") -> Any:
-    idx = problem.indexed()
-    cost, confidence = _scores(problem)
-    indexed = replace(
-        problem,
-        links=problem.link_labels(idx.links),
-        candidate_links=problem.link_labels(idx.candidate_links),
-    )
-    return reference_greedy(
-        indexed,
-        candidate_order=order,
-        budget_rule=rule,
-        scores=(cost, confidence, np.zeros(len(confidence))),
-    )
+from tests.problems import greedy_scores, point_problem, reference_decision
 
 
 def _same(a: Any, b: Any) -> bool:
@@ -54,14 +25,14 @@ def _same(a: Any, b: Any) -> bool:
 
 @settings(max_examples=40, deadline=None)
 @given(n=st.integers(4, 24), seed=st.integers(0, 10_000), order=st.sampled_from(["cost", "paper"]))
-def test_greedy_at_the_default_threshold_equals_the_networkx_reference(
+def test_greedy_at_the_default_threshold_equals_the_networkxreference_decision(
     n: int, seed: int, order: str
 ) -> None:
     # c_bar = 0: every zero-cost link (both regions well within rho_m R) is a candidate too
     problem, _ = random_problem(n, seed=seed, diameter_slack=1, parameters=Parameters())
     assert problem.parameters.cost_threshold == 0.0
     d = decide(problem, "greedy", candidate_order=order)
-    ref = _reference(problem, order)
+    ref = reference_decision(problem, order)
     assert _same(d.deleted_links, ref.deleted_links)
     assert _same(d.added_links, ref.added_links)
     assert d.central_node == ref.central_node
@@ -74,11 +45,11 @@ def test_zero_cost_links_are_deletion_candidates_at_the_default_threshold() -> N
     checked = 0
     for seed in range(40):
         problem, _ = random_problem(12, seed=seed, diameter_slack=1, parameters=Parameters())
-        cost, _ = _scores(problem)
+        cost, _ = greedy_scores(problem)
         idx = problem.indexed()
         labels = problem.link_labels(idx.links)
         zero = {frozenset(e) for e, c in zip(labels, cost, strict=True) if c == 0.0}
-        ref = _reference(problem, "paper")
+        ref = reference_decision(problem, "paper")
         if not zero & {frozenset(e) for e in ref.deleted_links}:
             continue
         d = decide(problem, "greedy", candidate_order="paper")
@@ -95,7 +66,7 @@ def test_a_zero_cost_cycle_loses_one_link_at_c_bar_zero() -> None:
     # side 0.5 < rho_m R = 0.6: every link costs exactly 0 = c_bar
     square = [(0.0, 0.0), (0.5, 0.0), (0.5, 0.5), (0.0, 0.5)]
     problem = point_problem(square, CYCLE, diameter_bound=3)
-    cost, _ = _scores(problem)
+    cost, _ = greedy_scores(problem)
     np.testing.assert_array_equal(cost, 0.0)
     for order in ("cost", "paper"):
         for rule in ("final", "paper"):
@@ -104,23 +75,23 @@ def test_a_zero_cost_cycle_loses_one_link_at_c_bar_zero() -> None:
             assert d.deleted_links == ((0, 1),), (order, rule)
             assert d.status is Status.FEASIBLE and d.diameter_after_deletion == 3
             assert d.cost_after_deletion == 0.0
-            assert _same(d.deleted_links, _reference(problem, order, rule).deleted_links)
+            assert _same(d.deleted_links, reference_decision(problem, order, rule).deleted_links)
 
 
 def test_a_cost_equal_to_c_bar_is_a_candidate_and_none_is_above_it() -> None:
     # a 0.5 x 0.9 rectangle: the 0.5 sides cost 0, the 0.9 sides cost c_max R (1 - rho_m)
     rect = [(0.0, 0.0), (0.5, 0.0), (0.5, 0.9), (0.0, 0.9)]
     problem = point_problem(rect, CYCLE, diameter_bound=3)
-    cost, _ = _scores(problem)
+    cost, _ = greedy_scores(problem)
     stretched = float(cost.max())
     np.testing.assert_allclose(cost, [0.0, 0.4, 0.0, 0.4], atol=1e-12)
     for order in ("cost", "paper"):
         at = replace(problem, parameters=replace(problem.parameters, cost_threshold=stretched))
         d = decide(at, "greedy", candidate_order=order)
         assert d.deleted_links == ((3, 0),), order  # the first stretched pair (i, j) = (0, 3)
-        assert _same(d.deleted_links, _reference(at, order).deleted_links)
+        assert _same(d.deleted_links, reference_decision(at, order).deleted_links)
         above = float(np.nextafter(stretched, np.inf))
         over = replace(problem, parameters=replace(problem.parameters, cost_threshold=above))
         d = decide(over, "greedy", candidate_order=order)
         assert d.deleted_links == (), order  # no link reaches c_bar
-        assert _same(d.deleted_links, _reference(over, order).deleted_links)
+        assert _same(d.deleted_links, reference_decision(over, order).deleted_links)
