@@ -76,8 +76,8 @@ def warm_up() -> None:
     The decision goes through :func:`service.tasks.solve` (the path of every request), so
     that numba's cached kernels, cvxpy and the dict conversions are loaded before the
     first real request and it is as fast as the others. The exact methods' kernels are
-    loaded too (compiled, on a machine whose numba cache is empty: about 10 s, which a
-    request would otherwise spend inside its hard deadline).
+    loaded too (compiled, on a machine whose numba cache is empty: 13.5 s measured, which
+    a request would otherwise spend inside its hard deadline).
 
     Examples
     --------

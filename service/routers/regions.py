@@ -62,7 +62,9 @@ def regions_payload(body: RegionsRequest, settings: Settings) -> dict[str, Any]:
             ["body", "central_node"], f"unknown node {body.central_node!r}", "invalid_input"
         )
     points = [body.central_position, *(r.position for r in body.reports.values())]
-    points += [r.predicted_position for r in body.reports.values() if r.predicted_position]
+    points += [
+        r.predicted_position for r in body.reports.values() if r.predicted_position is not None
+    ]
     dim = 3 if any(p.z is not None for p in points) else 2
     reports: dict[int, tuple[list[float], float]] = {}
     predicted: dict[int, list[float]] = {}

@@ -247,8 +247,8 @@ def load_solver_stack() -> None:
     once per process.
 
     ``import solvers`` leaves CVXPY unloaded (about 1 s, mostly scipy.stats, which methods
-    without a model never need), and numba compiles a kernel at its first call (about 10 s
-    for those below on a machine whose cache is empty, then loaded from the cache). The
+    without a model never need), and numba compiles a kernel at its first call (13.5 s
+    for those below, measured on a machine whose cache was empty; 0.02 s from the cache). The
     methods that build models call this before their clocks start, so that a process's
     first call does not spend its time limit importing or compiling.
 
