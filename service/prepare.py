@@ -82,8 +82,8 @@ def check_size(n_nodes: int, settings: Settings) -> None:
 
 def core_problem(problem: Problem, loc: Loc) -> dict[str, Any]:
     """The core's dict form of ``problem``, validated by the core (errors under ``loc``)."""
-    data = to_core(problem)
     try:
+        data = to_core(problem)
         problem_of(data).validate()
     except InvalidProblemError as exc:
         raise EdgeError.invalid(

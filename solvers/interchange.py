@@ -125,7 +125,7 @@ def problem_from_dict(data: Mapping[str, Any]) -> Problem:
     --------
     >>> pb = problem_from_dict({
     ...     "nodes": [0, 1], "links": [[0, 1]], "central_node": 0,
-    ...     "regions": [{"kind": "ball", "centre": {"x": 0, "y": 0}, "radius": 0.1},
+    ...     "regions": [{"kind": "ball", "centre": {"x": 0, "y": 0, "z": 0}, "radius": 0.1},
     ...                 {"kind": "ball", "centre": {"x": 0.5, "y": 0, "z": 0}, "radius": 0.1}],
     ...     "parameters": {"diameter_bound": 3, "budget": None}})
     >>> pb.links, pb.regions[0].dim, pb.parameters.budget, pb.parameters.diameter_bound
@@ -135,6 +135,9 @@ def problem_from_dict(data: Mapping[str, Any]) -> Problem:
     Traceback (most recent call last):
     ...
     solvers.errors.InvalidProblemError: extra: unknown field
+
+    A team is planar or 3-D throughout: a centre without ``z`` beside one with it is an
+    error, not a robot at ``z = 0``.
     """
     if not isinstance(data, Mapping):
         raise InvalidProblemError("problem", f"must be an object, got {type(data).__name__}")
@@ -188,10 +191,11 @@ def parameters_from_dict(data: Mapping[str, Any]) -> Parameters:
 
 
 def _dimension(regions: Any) -> int:
-    """3 as soon as one centre has a ``z`` (the others then sit at ``z = 0``), else 2.
+    """3 as soon as one centre has a ``z``, else 2.
 
     Every centre is looked at, so that a ``z`` given anywhere is neither dropped nor left
-    unchecked; shape errors are left to the parser.
+    unchecked: in a 3-D team the parser then names the first centre without one (a team is
+    planar or 3-D throughout); shape errors are left to the parser.
     """
     if not isinstance(regions, list | tuple):
         return 2

@@ -43,8 +43,13 @@ def point_to_dict(point: Sequence[float]) -> dict[str, float]:
     return {axis: float(v) for axis, v in zip(_AXES, point, strict=False)}
 
 
+_ONE_DIMENSION = (
+    "other points of this team {} z (a team is planar or 3-D throughout; write z = 0 where it is 0)"
+)
+
+
 def point_from_dict(data: Mapping[str, Any], field: str, dim: int | None = None) -> list[float]:
-    """``{x, y[, z]}`` to a coordinate list; ``z`` defaults to 0 when ``dim`` is 3.
+    """``{x, y[, z]}`` to a coordinate list of ``dim`` coordinates.
 
     Parameters
     ----------
@@ -53,8 +58,9 @@ def point_from_dict(data: Mapping[str, Any], field: str, dim: int | None = None)
     field : str
         Dotted path of the point in the input, used to name it in errors.
     dim : int, optional
-        The dimension the caller expects (3 puts a missing ``z`` at 0); by default 3
-        when ``z`` is given, else 2.
+        The dimension of the team the point belongs to: 3 requires ``z`` (a team is planar
+        or 3-D throughout, so a forgotten ``z`` is an error, not a robot at ``z = 0``), 2
+        forbids it; by default 3 when ``z`` is given, else 2.
 
     Returns
     -------
@@ -64,13 +70,18 @@ def point_from_dict(data: Mapping[str, Any], field: str, dim: int | None = None)
     Raises
     ------
     InvalidProblemError
-        For a point that is not an object, a missing or unknown coordinate, or a
-        coordinate that is not a finite number (naming ``field.x``, ``field.y`` ...).
+        For a point that is not an object, a missing or unknown coordinate (``z`` included,
+        in a team of the other dimension), or a coordinate that is not a finite number
+        (naming ``field.x``, ``field.y`` ...).
 
     Examples
     --------
-    >>> point_from_dict({"x": 1, "y": 2}, "regions[0].centre", dim=3)
-    [1.0, 2.0, 0.0]
+    >>> point_from_dict({"x": 1, "y": 2, "z": 0.5}, "regions[0].centre")
+    [1.0, 2.0, 0.5]
+    >>> point_from_dict({"x": 1, "y": 2}, "regions[0].centre", dim=3)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    solvers.errors.InvalidProblemError: regions[0].centre.z: missing coordinate: other points ...
     >>> point_from_dict({"x": 1}, "regions[0].centre")
     Traceback (most recent call last):
     ...
@@ -85,7 +96,13 @@ def point_from_dict(data: Mapping[str, Any], field: str, dim: int | None = None)
         if axis not in data:
             raise InvalidProblemError(f"{field}.{axis}", "missing coordinate")
     want = dim or (3 if "z" in data else 2)
-    coords = [data.get(axis, 0.0) for axis in _AXES[:want]]
+    if want == 3 and "z" not in data:
+        raise InvalidProblemError(
+            f"{field}.z", f"missing coordinate: {_ONE_DIMENSION.format('have')}"
+        )
+    if want == 2 and "z" in data:
+        raise InvalidProblemError(f"{field}.z", f"unexpected: {_ONE_DIMENSION.format('lack')}")
+    coords = [data[axis] for axis in _AXES[:want]]
     for axis, v in zip(_AXES, coords, strict=False):
         if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
             raise InvalidProblemError(f"{field}.{axis}", f"must be a finite number, got {v!r}")
@@ -160,7 +177,7 @@ def region_from_dict(data: Mapping[str, Any], field: str, dim: int | None = None
     Examples
     --------
     >>> data = {"kind": "ball_intersection", "balls": [
-    ...     {"centre": {"x": 0, "y": 0}, "radius": 1},
+    ...     {"centre": {"x": 0, "y": 0, "z": 0}, "radius": 1},
     ...     {"centre": {"x": 1, "y": 0, "z": 0.5}, "radius": 1}]}
     >>> region = region_from_dict(data, "regions[2]", dim=3)
     >>> region.kind, region.centres.tolist()

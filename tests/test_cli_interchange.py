@@ -71,23 +71,28 @@ def test_planar_points_default_z_and_bad_fields() -> None:
     assert info.value.field == "regions[2].radius"
 
 
-def test_a_z_anywhere_makes_the_team_3d_and_is_checked() -> None:
-    # the dimension is read from every centre, as the service reads it: a first region
-    # without z must neither drop the others' z nor leave them unchecked
+def test_a_team_mixing_planar_and_3d_centres_is_refused_at_the_first_without_z() -> None:
+    # the dimension is read from every centre: a z given anywhere is neither dropped nor left
+    # unchecked, and a centre without z in a 3-D team is an error, not a robot at z = 0
     data = problem_to_dict(example_problem())
     assert all("z" in r["centre"] for r in data["regions"])
     without = json.loads(json.dumps(data))
-    del without["regions"][0]["centre"]["z"]
-    explicit = json.loads(json.dumps(without))
-    explicit["regions"][0]["centre"]["z"] = 0.0
-    a, b = problem_from_dict(without), problem_from_dict(explicit)
-    assert all(r.dim == 3 for r in a.regions)
-    for ra, rb in zip(a.regions, b.regions, strict=True):
-        np.testing.assert_array_equal(ra.centres, rb.centres)
-    assert decide(a).deleted_links == decide(b).deleted_links
-    without["regions"][1]["centre"]["z"] = "abc"
-    with pytest.raises(InvalidProblemError) as info:
+    del without["regions"][3]["centre"]["z"]
+    del without["regions"][5]["centre"]["z"]
+    with pytest.raises(InvalidProblemError, match="other points of this team have z") as info:
         problem_from_dict(without)
+    assert info.value.field == "regions[3].centre.z"
+    planar = json.loads(json.dumps(data))
+    for region in planar["regions"]:
+        del region["centre"]["z"]
+    assert all(r.dim == 2 for r in problem_from_dict(planar).regions)
+    planar["regions"][4]["centre"]["z"] = 0.0  # one z makes the team 3-D: the rest lack it
+    with pytest.raises(InvalidProblemError) as info:
+        problem_from_dict(planar)
+    assert info.value.field == "regions[0].centre.z"
+    data["regions"][1]["centre"]["z"] = "abc"
+    with pytest.raises(InvalidProblemError) as info:
+        problem_from_dict(data)
     assert info.value.field == "regions[1].centre.z"
 
 

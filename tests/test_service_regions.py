@@ -91,7 +91,7 @@ def test_regions_name_a_report_from_the_future(live_server: str) -> None:
     del request["reports"]["r1"]
     r = post(live_server, "/v1/regions", request)
     assert r.status_code == 422
-    assert r.json()["detail"][0]["loc"] == ["body", "reports"]
+    assert r.json()["detail"][0]["loc"] == ["body", "reports", "r1"]
     assert "'r1'" in r.json()["detail"][0]["msg"]
 
 
@@ -169,6 +169,11 @@ def test_regions_offer_the_papers_uncapped_hop_ball(live_server: str) -> None:
 def test_regions_centre_the_theorem_1_ball_on_a_given_prediction(live_server: str) -> None:
     # r2 moved on its planned path since its report; r1 holds (no prediction given)
     request = copy.deepcopy(REGIONS_REQUEST)
+    for point in (
+        request["central_position"],
+        *(r["position"] for r in request["reports"].values()),
+    ):
+        point["z"] = 0.0  # a 3-D team throughout
     request["reports"]["r2"]["predicted_position"] = {"x": 4.2, "y": 0.1, "z": 0.3}
     r = post(live_server, "/v1/regions", request)
     assert r.status_code == 200, r.text

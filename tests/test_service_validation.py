@@ -279,8 +279,14 @@ def test_evaluate_and_regions_validate_too(live_server: str) -> None:
     assert body["msg"] == "duplicate link: links[0] (either way round)"
 
 
-def test_mixed_planar_and_3d_points_make_a_3d_team(live_server: str) -> None:
+def test_a_problem_mixing_planar_and_3d_points_is_a_422_at_the_first_without_z(
+    live_server: str,
+) -> None:
+    # a forgotten z is an error, not a robot at z = 0 (scored as if it flew at sea level)
     mixed = request_with(lambda r: r["problem"]["regions"][2]["centre"].update(z=0.5))
+    loc = [*PB, "regions", 0, "centre", "z"]
+    assert_422(post(live_server, "/v1/decisions", mixed), loc, "have z")
+    assert_422(post(live_server, "/v1/scores", {"problem": mixed["problem"]}), loc, "have z")
 
     def all_3d(r: dict[str, Any]) -> None:
         for region in r["problem"]["regions"]:
@@ -288,13 +294,36 @@ def test_mixed_planar_and_3d_points_make_a_3d_team(live_server: str) -> None:
 
     explicit = copy.deepcopy(mixed)
     all_3d(explicit)
-    a, b = (post(live_server, "/v1/decisions", x) for x in (mixed, explicit))
-    assert a.status_code == b.status_code == 200, a.text
-    # Points without z sit at z = 0 of a 3-D team (3-D balls score unlike planar discs).
-    assert a.json()["provenance"]["input_hash"] == b.json()["provenance"]["input_hash"]
-    assert a.json()["cost_before"] == b.json()["cost_before"]
+    a = post(live_server, "/v1/decisions", explicit)
+    assert a.status_code == 200, a.text
+    # 3-D balls score unlike planar discs: the z = 0 written out still makes the team 3-D
     planar = post(live_server, "/v1/decisions", DECISION_REQUEST).json()
     assert a.json()["cost_before"] != planar["cost_before"]
+    # within one intersection too, named down to the ball
+    explicit["problem"]["regions"][1] = {
+        "kind": "ball_intersection",
+        "balls": [
+            {"centre": {"x": 0.5, "y": 0.0, "z": 0.0}, "radius": 0.1},
+            {"centre": {"x": 0.5, "y": 0.05}, "radius": 0.1},
+        ],
+    }
+    loc = [*PB, "regions", 1, "balls", 1, "centre", "z"]
+    assert_422(post(live_server, "/v1/decisions", explicit), loc, "missing coordinate")
+
+
+def test_a_regions_request_mixing_planar_and_3d_points_is_a_422(live_server: str) -> None:
+    request = copy.deepcopy(REGIONS_REQUEST)
+    request["reports"]["r2"]["position"]["z"] = 1.0
+    assert_422(post(live_server, "/v1/regions", request), ["body", "central_position", "z"])
+    request["central_position"]["z"] = 0.0
+    assert_422(
+        post(live_server, "/v1/regions", request), ["body", "reports", "r1", "position", "z"]
+    )
+    request["reports"]["r1"]["position"]["z"] = 0.0
+    assert post(live_server, "/v1/regions", request).status_code == 200
+    request["reports"]["r1"]["predicted_position"] = {"x": 2.0, "y": 0.1}
+    loc = ["body", "reports", "r1", "predicted_position", "z"]
+    assert_422(post(live_server, "/v1/regions", request), loc, "have z")
 
 
 def test_a_batch_items_errors_carry_ctx_as_a_whole_requests_do(live_server: str) -> None:

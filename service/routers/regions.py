@@ -15,7 +15,7 @@ from fastapi import APIRouter
 from .. import tasks
 from ..config import Settings
 from ..deps import PoolDep, SettingsDep
-from ..errors import EdgeError, field_loc
+from ..errors import EdgeError, Loc, field_loc
 from ..prepare import check_size
 from ..provenance import input_hash, provenance
 from ..schemas import ErrorMessage, Point, RegionsRequest, RegionsResponse
@@ -61,17 +61,28 @@ def regions_payload(body: RegionsRequest, settings: Settings) -> dict[str, Any]:
         raise EdgeError.invalid(
             ["body", "central_node"], f"unknown node {body.central_node!r}", "invalid_input"
         )
-    points = [body.central_position, *(r.position for r in body.reports.values())]
-    points += [
-        r.predicted_position for r in body.reports.values() if r.predicted_position is not None
-    ]
-    dim = 3 if any(p.z is not None for p in points) else 2
+    points: list[tuple[Loc, Point]] = [(("body", "central_position"), body.central_position)]
+    for key, r in body.reports.items():
+        points.append((("body", "reports", key, "position"), r.position))
+        if r.predicted_position is not None:
+            points.append((("body", "reports", key, "predicted_position"), r.predicted_position))
+    dim = 3 if any(p.z is not None for _, p in points) else 2
+    for where, p in points:
+        if dim == 3 and p.z is None:  # a forgotten z is not a robot at z = 0
+            raise EdgeError.invalid(
+                [*where, "z"],
+                "missing coordinate: other points of this request have z (a team is planar"
+                " or 3-D throughout; write z = 0 where it is 0)",
+                "invalid_input",
+            )
     reports: dict[int, tuple[list[float], float]] = {}
     predicted: dict[int, list[float]] = {}
     for key, report in body.reports.items():
         i = keys.get(key)
         if i is None:
-            raise EdgeError.invalid(["body", "reports", key], "unknown node", "invalid_input")
+            raise EdgeError.invalid(
+                ["body", "reports", key], f"unknown node {key!r} (not in nodes)", "invalid_input"
+            )
         if report.timestamp > body.now:
             raise EdgeError.invalid(
                 ["body", "reports", key, "timestamp"], "lies after now", "invalid_input"
@@ -88,7 +99,9 @@ def regions_payload(body: RegionsRequest, settings: Settings) -> dict[str, Any]:
     missing = [nodes[i] for i in range(len(nodes)) if i != central and i not in reports]
     if missing:
         raise EdgeError.invalid(
-            ["body", "reports"], f"no report for node {missing[0]!r}", "invalid_input"
+            ["body", "reports", str(missing[0])],
+            f"no report for node {missing[0]!r}",
+            "invalid_input",
         )
     links: list[list[int]] = []
     for k, link in enumerate(body.links):

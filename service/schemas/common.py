@@ -112,7 +112,8 @@ Link = Annotated[
 
 
 class Point(StrictModel):
-    """A position; ``z`` omitted for a planar team (a team is 3-D when any point has ``z``)."""
+    """A position; ``z`` omitted for a planar team, given on every point of a 3-D team (a
+    request that mixes the two is a 422 naming the first point without ``z``)."""
 
     model_config = ConfigDict(json_schema_extra={"examples": [{"x": 0.5, "y": 0.0, "z": 1.2}]})
 
@@ -122,7 +123,8 @@ class Point(StrictModel):
         default=None,
         ge=-MAX_LENGTH,
         le=MAX_LENGTH,
-        description="Omitted (or null) for planar teams.",
+        description="Omitted (or null) on every point of a planar team; given on every point"
+        " of a 3-D team.",
         exclude_if=lambda z: z is None,  # answers omit it too
     )
 

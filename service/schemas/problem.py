@@ -19,6 +19,7 @@ from typing import Any
 
 from pydantic import ConfigDict, Field, field_validator
 
+from solvers import InvalidProblemError
 from solvers import Parameters as CoreParameters
 
 from .common import MAX_LENGTH, Link, NodeId, Region, StrictModel
@@ -27,6 +28,11 @@ from .examples import PARAMETERS, PROBLEM
 __all__ = ["Parameters", "Problem", "to_core"]
 
 _DEFAULT = CoreParameters()
+
+_ONE_DIMENSION = (
+    "other points of this team have z (a team is planar or 3-D throughout; write z = 0 where"
+    " it is 0)"
+)
 
 
 #: Largest cost slope taken: with R at most MAX_LENGTH, sums of link costs stay finite.
@@ -135,15 +141,23 @@ class Problem(StrictModel):
 def to_core(problem: Problem) -> dict[str, Any]:
     """The core's dict form of a validated problem (planar points get no ``z``).
 
-    A team is 3-D as soon as one point has ``z``, and the others sit at ``z = 0`` (as the
-    core reads it too); writing those zeros out makes the input hash the same whether the
-    caller wrote them or not.
+    Raises
+    ------
+    InvalidProblemError
+        When some centres have ``z`` and others do not (a team is planar or 3-D
+        throughout), naming the first centre without it: a forgotten ``z`` would otherwise
+        put a robot at ``z = 0``, a wrong position and no error.
     """
     data = problem.model_dump(exclude_none=True)
-    regions = data["regions"]
-    centres = [ball["centre"] for r in regions for ball in (r["balls"] if "balls" in r else (r,))]
-    with_z = sum("z" in c for c in centres)
-    if 0 < with_z < len(centres):
-        for c in centres:
-            c.setdefault("z", 0.0)
+    centres = [
+        (f"regions[{k}].centre", r["centre"])
+        if "centre" in r
+        else (f"regions[{k}].balls[{j}].centre", b["centre"])
+        for k, r in enumerate(data["regions"])
+        for j, b in enumerate(r.get("balls") or (r,))
+    ]
+    if any("z" in c for _, c in centres):
+        for field, c in centres:
+            if "z" not in c:
+                raise InvalidProblemError(f"{field}.z", f"missing coordinate: {_ONE_DIMENSION}")
     return data

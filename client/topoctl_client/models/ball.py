@@ -17,7 +17,8 @@ class Ball:
     """A closed ball: ``centre`` and ``radius >= 0``.
 
     Attributes:
-        centre (Point): A position; ``z`` omitted for a planar team (a team is 3-D when any point has ``z``).
+        centre (Point): A position; ``z`` omitted for a planar team, given on every point of a 3-D team (a
+            request that mixes the two is a 422 naming the first point without ``z``).
         radius (float): Radius, >= 0 (0 for an exactly known point).
     """
 

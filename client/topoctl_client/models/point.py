@@ -12,12 +12,13 @@ T = TypeVar("T", bound="Point")
 
 @_attrs_define
 class Point:
-    """A position; ``z`` omitted for a planar team (a team is 3-D when any point has ``z``).
+    """A position; ``z`` omitted for a planar team, given on every point of a 3-D team (a
+    request that mixes the two is a 422 naming the first point without ``z``).
 
-    Attributes:
-        x (float):
-        y (float):
-        z (float | None | Unset): Omitted (or null) for planar teams.
+        Attributes:
+            x (float):
+            y (float):
+            z (float | None | Unset): Omitted (or null) on every point of a planar team; given on every point of a 3-D team.
     """
 
     x: float

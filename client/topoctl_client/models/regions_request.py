@@ -24,7 +24,8 @@ class RegionsRequest:
     Attributes:
         central_node (int | str): A node label: an integer (|label| <= 2**53 - 1) or a string of at most 256 characters.
             1 and "1" are different labels.
-        central_position (Point): A position; ``z`` omitted for a planar team (a team is 3-D when any point has ``z``).
+        central_position (Point): A position; ``z`` omitted for a planar team, given on every point of a 3-D team (a
+            request that mixes the two is a 422 naming the first point without ``z``).
         estimator (EstimatorConstants): Constants of the estimator (Assumption 1, the medium and the radius).
         hop_delay (float | list[float]): One-hop delay (s) of every link, or one per link in the order of ``links``; > 0
             on every link of the reports' paths that does not end at the central node (a message crossing a link of length d

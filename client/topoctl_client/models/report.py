@@ -19,7 +19,8 @@ class Report:
     """Where a node was (``position``) at ``timestamp``, as the central node's table holds it.
 
     Attributes:
-        position (Point): A position; ``z`` omitted for a planar team (a team is 3-D when any point has ``z``).
+        position (Point): A position; ``z`` omitted for a planar team, given on every point of a 3-D team (a
+            request that mixes the two is a 422 naming the first point without ``z``).
         timestamp (float): Time of the report; not after ``now``.
         predicted_position (None | Point | Unset): Where the node's nominal trajectory puts it now, propagated from this
             report (phat of Theorem 1, e.g. its reference path from the mission plan); its Theorem 1 ball is centred here.
