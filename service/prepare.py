@@ -59,6 +59,7 @@ class PreparedDecision:
     deadline: float
     digest: str
     central_node: Any
+    note: str = ""  # what the server changed in the request, said in the answer's message
 
 
 @dataclass(frozen=True, slots=True)
@@ -119,8 +120,12 @@ def prepare_decision(
     method = request.method
     given = request.options.model_dump(exclude_none=True)
     options = _options(method, given, (*loc, "options"))
+    note = ""
     if "time_limit" in options:
-        limit = min(given.get("time_limit", settings.default_time_limit), settings.max_time_limit)
+        asked = given.get("time_limit", settings.default_time_limit)
+        limit = min(asked, settings.max_time_limit)
+        if asked > limit:
+            note = f"time_limit {asked:g} s capped to {limit:g} s, this server's largest"
         options["time_limit"] = float(limit)
         deadline = limit + settings.deadline_margin
     else:
@@ -128,7 +133,7 @@ def prepare_decision(
     problem = core_problem(request.problem, (*loc, "problem"))
     digest = input_hash({"problem": problem, "method": method, "options": options})
     return PreparedDecision(
-        problem, method, options, deadline, digest, request.problem.central_node
+        problem, method, options, deadline, digest, request.problem.central_node, note
     )
 
 
@@ -163,10 +168,17 @@ def prepare_evaluation(request: EvaluateRequest, settings: Settings) -> Prepared
 def finish_decision(prepared: PreparedDecision, result: dict[str, Any], wall: float) -> dict:
     """A worker's decision with the server's wall time and the provenance block."""
     result["timings"]["wall"] = wall
+    result["message"] = _with_note(result["message"], prepared.note)
     result["provenance"] = provenance(
         prepared.digest, result["options"].get("seed"), result["method"]
     )
     return result
+
+
+def _with_note(message: str, note: str) -> str:
+    if not note:
+        return message
+    return f"{message}; {note}" if message else note
 
 
 def unchanged_decision(
@@ -190,7 +202,7 @@ def unchanged_decision(
         "method": prepared.method,
         "status": status,
         "limit": limit,
-        "message": message,
+        "message": _with_note(message, prepared.note),
         "objective": None,
         "bound": None,
         "gap": None,

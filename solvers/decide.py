@@ -196,9 +196,10 @@ def _finish(
         new_central = central_node(ecc_after, current)
     diameter_kept = int(ecc_kept.max())
     diameter_after = int(ecc_after.max())
-    kept_sum = float(cost[~result.deleted].sum())
+    # exactly rounded sums (fsum): deleting links never raises a cost, even by one ulp
+    kept_sum = math.fsum(cost[~result.deleted])
     cost_kept = graph_cost(kept_sum, diameter_kept < UNREACHABLE)
-    cost_added = float(ctx.candidate_scores.estimated_cost[result.added].sum())
+    added_cost = ctx.candidate_scores.estimated_cost[result.added]
     # an infinite cost never fits, not even with no budget (budget = inf)
     limit = par.budget - par.budget_margin
     budget_met = math.isfinite(cost_kept) and cost_kept <= limit + budget_slack(cost)
@@ -228,9 +229,12 @@ def _finish(
         added_links=tuple(problem.link_labels(added, problem.candidate_links)),
         central_node=problem.nodes[new_central],
         fallback_central_node=problem.nodes[fallback],
-        cost_before=graph_cost(float(cost.sum()), diameter_before < UNREACHABLE),
+        cost_before=graph_cost(math.fsum(cost), diameter_before < UNREACHABLE),
         cost_after_deletion=cost_kept,
-        cost_after=graph_cost(kept_sum + cost_added, diameter_after < UNREACHABLE),
+        cost_after=graph_cost(
+            math.fsum(np.concatenate([cost[~result.deleted], added_cost])),
+            diameter_after < UNREACHABLE,
+        ),
         diameter_before=_hops(diameter_before),
         diameter_after_deletion=_hops(diameter_kept),
         diameter_after=_hops(diameter_after),

@@ -150,9 +150,10 @@ def evaluate(
     else:
         fallback = central_node(ecc_kept, current) if d_kept is not None else current
         new_central = central_node(ecc_after, current) if d_after is not None else current
-    kept_sum = float(cost[~deleted].sum())
-    cost_kept = graph_cost(kept_sum, d_kept is not None)
-    cost_after = kept_sum + float(ctx.candidate_scores.estimated_cost[added].sum())
+    # exactly rounded sums (fsum): deleting links never raises a cost, even by one ulp
+    cost_kept = graph_cost(math.fsum(cost[~deleted]), d_kept is not None)
+    added_cost = ctx.candidate_scores.estimated_cost[added]
+    cost_after = math.fsum(np.concatenate([cost[~deleted], added_cost]))
     limit = par.budget - par.budget_margin
     budget_met = math.isfinite(cost_kept) and cost_kept <= limit + budget_slack(cost)
     diameter_met = d_kept is not None and d_kept <= par.diameter_bound
@@ -169,7 +170,7 @@ def evaluate(
             f"budget_margin ({limit:.6g})"
         )
     return Evaluation(
-        cost_before=float(cost.sum()),
+        cost_before=math.fsum(cost),
         cost_after_deletion=cost_kept,
         cost_after=graph_cost(cost_after, d_after is not None),
         connected_after_deletion=d_kept is not None,

@@ -17,7 +17,7 @@ import pytest
 
 from solvers import decide, evaluate
 from solvers.examples import random_problem
-from solvers.interchange import problem_to_dict
+from solvers.interchange import problem_from_dict, problem_to_dict
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "client"))
@@ -187,3 +187,23 @@ def test_documented_examples_are_accepted(client: Client, name: str) -> None:
     }[name]
     answer = call[0].sync_detailed(client=client, body=call[1].from_dict(example))
     assert answer.status_code == 200, answer.content
+
+
+def test_the_readme_client_example_runs_as_written(live_server: str) -> None:
+    # the README's example for another project: the client alone, plain dicts, no solvers
+    readme = (ROOT / "README.md").read_text()
+    start = readme.index("```python\nimport httpx")
+    code = readme[start + len("```python\n") : readme.index("```\n", start + 10)]
+    assert "solvers" not in code
+    assert code.count("http://127.0.0.1:8000") == 1
+    scope: dict[str, Any] = {}
+    exec(
+        code.replace("http://127.0.0.1:8000", live_server).replace("print(", "(lambda *a: a)("),
+        scope,
+    )
+    answer = scope["answer"]
+    assert isinstance(answer, Decision)
+    reference = decide(problem_from_dict(scope["problem"]), "milp", time_limit=2.0)
+    assert answer.status.value == reference.status.value == "OPTIMAL"
+    assert [list(e) for e in reference.deleted_links] == answer.deleted_links
+    assert answer.central_node == reference.central_node

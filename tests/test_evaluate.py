@@ -8,10 +8,17 @@ from dataclasses import replace
 import networkx as nx
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from solvers import InvalidProblemError, UnknownMethodError, UnknownOptionError, decide, evaluate
+from solvers import (
+    InvalidProblemError,
+    UnknownMethodError,
+    UnknownOptionError,
+    decide,
+    evaluate,
+    score_links,
+)
 from solvers.examples import random_problem
 
 
@@ -170,3 +177,38 @@ def test_a_decision_evaluates_with_its_own_method_and_options(method: str) -> No
         evaluate(problem, [], [], method="no_such_method")
     with pytest.raises(UnknownOptionError, match="always validates"):  # was taken, then ignored
         evaluate(problem, [], [], method=method, validate=False)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 10_000), st.data())
+def test_costs_are_exact_sums_so_deleting_never_raises_one(seed: int, data: st.DataObject) -> None:
+    # each cost is the exactly rounded sum of its links' estimated costs: summed in floating
+    # point as they came, deleting links of cost 0 could raise a cost by one ulp (a client
+    # saw cost_after_deletion above cost_before)
+    problem, _ = random_problem(14, seed=seed % 40)
+    table = score_links(problem)
+    cost = dict(zip(table.links, table.estimated_cost.tolist(), strict=True))
+    cand = dict(zip(table.candidate_links, table.candidate_estimated_cost.tolist(), strict=True))
+    zero = [e for e in problem.links if cost[e] == 0.0]
+    deleted = data.draw(st.lists(st.sampled_from(zero), unique=True)) if zero else []
+    added = data.draw(st.lists(st.sampled_from(list(cand)), unique=True)) if cand else []
+    ev = evaluate(problem, deleted, added)
+    assert ev.cost_before == math.fsum(cost.values())
+    if ev.connected_after_deletion:
+        assert ev.cost_after_deletion == ev.cost_before  # only zero-cost links went
+        kept = [c for e, c in cost.items() if e not in deleted]
+        assert ev.cost_after == math.fsum(kept + [cand[e] for e in added])
+        assert ev.cost_after >= ev.cost_after_deletion
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_a_decisions_costs_are_exact_sums_too(seed: int) -> None:
+    problem, _ = random_problem(20, seed=seed)
+    table = score_links(problem)
+    cost = dict(zip(table.links, table.estimated_cost.tolist(), strict=True))
+    cand = dict(zip(table.candidate_links, table.candidate_estimated_cost.tolist(), strict=True))
+    d = decide(problem, "greedy")
+    kept = [c for e, c in cost.items() if e not in set(d.deleted_links)]
+    assert d.cost_before == math.fsum(cost.values())
+    assert d.cost_after_deletion == math.fsum(kept) <= d.cost_before
+    assert d.cost_after == math.fsum(kept + [cand[e] for e in d.added_links])

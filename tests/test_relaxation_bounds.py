@@ -130,6 +130,18 @@ def test_a_bound_above_the_budget_from_a_stopped_lp_proves_infeasibility() -> No
     assert by_bound >= 1
 
 
+@pytest.mark.parametrize("iterations", [1, 2, 3])
+def test_a_stopped_lps_bound_is_never_below_zero(iterations: int) -> None:
+    # costs are >= 0, so 0 bounds any decision: an early iterate's Lagrangian bound (valid
+    # but negative) is reported as 0, in the details and in the message alike
+    problem, _ = random_problem(12, 0, diameter_slack=1)
+    d = decide(problem, "relaxation", lp_max_iter=iterations)
+    lp_bound = d.details["lp_bound"]
+    assert d.details["rounds"] >= 1 and lp_bound is not None
+    assert lp_bound >= 0.0
+    assert f"LP bound {lp_bound:.6g}," in d.message and "LP bound -" not in d.message
+
+
 def test_a_time_limit_stops_a_started_lp() -> None:
     # all 60 sources: an LP Clarabel needs about a minute for. A limit that lets it start
     # must also stop it (the limit is handed to Clarabel), and the answer says the clock,

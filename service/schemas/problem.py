@@ -122,7 +122,13 @@ class Problem(StrictModel):
 
     model_config = ConfigDict(json_schema_extra={"examples": [PROBLEM]})
 
-    nodes: list[NodeId] = Field(min_length=1, description="Node labels, each once.")
+    nodes: list[NodeId] = Field(
+        min_length=1,
+        description="Node labels, each once. Their order breaks ties (links of equal"
+        " estimated cost, which are common since every link shorter than rho_m R costs 0,"
+        " and central nodes of equal eccentricity): keep it stable between calls, since the"
+        " same team listed in another order can get other links of the same cost.",
+    )
     links: list[Link] = Field(description="Base links E; the graph they form must be connected.")
     candidate_links: list[Link] = Field(
         default_factory=list,

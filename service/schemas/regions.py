@@ -36,7 +36,13 @@ class Report(StrictModel):
     )
 
     position: Point
-    timestamp: float = Field(description="Time of the report; not after ``now``.")
+    timestamp: float = Field(
+        description="Time of the report; not after ``now``. Its age ``now - timestamp`` also"
+        " bounds how far the report travelled: a neighbour of the central node is taken to be"
+        " within ``signal_speed * age`` (at most ``communication_radius``) of it, so a"
+        " neighbour's report must be at least ``distance / signal_speed`` old (a report"
+        " stamped ``now`` by a synchronous simulator puts its node in ``inconsistent``)."
+    )
     predicted_position: Point | None = Field(
         default=None,
         description="Where the node's nominal trajectory puts it now, propagated from this"
@@ -102,6 +108,7 @@ class RegionsResponse(ResponseModel):
     inconsistent: list[NodeId] = Field(
         description="Nodes whose report contradicts the path constraints (an empty region),"
         " in the order of ``nodes``; with on_inconsistent 'fallback' their region is the"
-        " Theorem 1 ball alone. A sign of a faulty report, clock or estimator constant."
+        " Theorem 1 ball alone. A sign of a faulty report, clock or estimator constant (or"
+        " of reports younger than their travel time, see ``Report.timestamp``)."
     )
     provenance: Provenance

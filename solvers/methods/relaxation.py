@@ -177,7 +177,9 @@ def relaxation(ctx: DecisionContext) -> MethodResult:
     over_budget = math.isfinite(limit) and bound > limit + 1e-9 * max(abs(limit), 1e-300)
     infeasible = run.infeasible or over_budget
     extra: dict[str, Any] = {
-        "lp_bound": float(run.bound) if np.isfinite(run.bound) else None,
+        # costs are >= 0, so 0 bounds too: a stopped iterate's Lagrangian bound can dip below
+        # costs are >= 0, so 0 bounds too: a stopped iterate's Lagrangian bound can dip below
+        "lp_bound": max(float(run.bound), 0.0) if np.isfinite(run.bound) else None,
         "mst_bound": mst_bound if np.isfinite(mst_bound) else None,
         "sources": run.sources,
         "source_mode": run.mode,
@@ -195,7 +197,8 @@ def relaxation(ctx: DecisionContext) -> MethodResult:
         status, keep, value = Status.FEASIBLE, run.keep, run.value
         message = (
             f"{run.mode} sources ({len(run.sources)}), {run.rounds} LP rounds; LP bound "
-            f"{extra['lp_bound']}, spanning-tree bound {extra['mst_bound']}{run.note}"
+            f"{_number(extra['lp_bound'])}, spanning-tree bound {_number(extra['mst_bound'])}"
+            f"{run.note}"
         )
         if not certify(n, links, keep, cost, limit).budget_met:
             status = Status.NO_SOLUTION_FOUND
@@ -230,3 +233,7 @@ _NO_LP: dict[str, Any] = {
 }
 # seconds past the deadline allowed for the greedy fallback's pruning
 _GRACE = 0.2
+
+
+def _number(value: float | None) -> str:
+    return "none" if value is None else f"{value:.6g}"

@@ -23,7 +23,9 @@ class Problem:
     Attributes:
         central_node (int | str): The current central node.
         links (list[list[int | str]]): Base links E; the graph they form must be connected.
-        nodes (list[int | str]): Node labels, each once.
+        nodes (list[int | str]): Node labels, each once. Their order breaks ties (links of equal estimated cost, which
+            are common since every link shorter than rho_m R costs 0, and central nodes of equal eccentricity): keep it
+            stable between calls, since the same team listed in another order can get other links of the same cost.
         regions (list[BallIntersectionRegion | BallRegion]): One position region per node, in the order of ``nodes``.
         candidate_links (list[list[int | str]] | Unset): Links the central node may add (E_f is chosen here). A
             candidate equal to a base link is ignored: it is in the graph already.

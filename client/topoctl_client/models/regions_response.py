@@ -21,7 +21,7 @@ class RegionsResponse:
     Attributes:
         inconsistent (list[int | str]): Nodes whose report contradicts the path constraints (an empty region), in the
             order of ``nodes``; with on_inconsistent 'fallback' their region is the Theorem 1 ball alone. A sign of a faulty
-            report, clock or estimator constant.
+            report, clock or estimator constant (or of reports younger than their travel time, see ``Report.timestamp``).
         nodes (list[int | str]):
         provenance (Provenance): What produced an answer, so that it can be reproduced.
         regions (list[BallIntersectionRegion | BallRegion]):

@@ -21,7 +21,10 @@ class Report:
     Attributes:
         position (Point): A position; ``z`` omitted for a planar team, given on every point of a 3-D team (a
             request that mixes the two is a 422 naming the first point without ``z``).
-        timestamp (float): Time of the report; not after ``now``.
+        timestamp (float): Time of the report; not after ``now``. Its age ``now - timestamp`` also bounds how far the
+            report travelled: a neighbour of the central node is taken to be within ``signal_speed * age`` (at most
+            ``communication_radius``) of it, so a neighbour's report must be at least ``distance / signal_speed`` old (a
+            report stamped ``now`` by a synchronous simulator puts its node in ``inconsistent``).
         predicted_position (None | Point | Unset): Where the node's nominal trajectory puts it now, propagated from this
             report (phat of Theorem 1, e.g. its reference path from the mission plan); its Theorem 1 ball is centred here.
             Omitted: the reported position (the node holds it).
