@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from .decision import Decision, Status, Timings, graph_cost, relative_gap
+from .decision import Decision, Limit, Status, Timings, graph_cost, relative_gap
 from .errors import InvalidProblemError, UnknownMethodError
 from .graph import UNREACHABLE, central_node, eccentricities, hop_distances
 from .methods.base import (
@@ -203,7 +203,7 @@ def _finish(
     # an infinite cost never fits, not even with no budget (budget = inf)
     limit = par.budget - par.budget_margin
     budget_met = math.isfinite(cost_kept) and cost_kept <= limit + budget_slack(cost)
-    status, message = result.status, result.message
+    status, message, limit_hit, bound = result.status, result.message, result.limit, result.bound
     if status in (Status.OPTIMAL, Status.FEASIBLE):
         problem_found = _violation(diameter_kept, par.diameter_bound, budget_met)
         if problem_found:
@@ -223,6 +223,10 @@ def _finish(
                 f"no connected graph fits the budget: a minimum spanning tree, the cheapest,"
                 f" costs {cheapest:.6g} > budget - budget_margin ({limit:.6g})"
             )
+    if status is Status.INFEASIBLE and result.status is not Status.INFEASIBLE:
+        # proven here, whatever stopped the method: a proof reports no limit, and a lower
+        # bound on the cost of decisions that do not exist says nothing
+        limit_hit, bound = Limit.NONE, None
     total = time.perf_counter() - t_start
     return Decision(
         deleted_links=tuple(problem.link_labels(links[result.deleted], problem.links)),
@@ -241,11 +245,11 @@ def _finish(
         budget_met=budget_met,
         method=method,
         status=status,
-        limit=result.limit,
+        limit=limit_hit,
         message=message,
         objective=result.objective,
-        bound=result.bound,
-        gap=relative_gap(result.objective, result.bound),
+        bound=bound,
+        gap=relative_gap(result.objective, bound),
         timings=Timings(
             scoring=scoring, build=result.build_seconds, solve=result.solve_seconds, total=total
         ),

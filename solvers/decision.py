@@ -28,9 +28,10 @@ class Status(enum.StrEnum):
         not proven optimal; heuristics always end here when they succeed.
     INFEASIBLE
         No decision can meet the constraints (e.g. the base graph's diameter already exceeds
-        the bound, or a minimum spanning tree costs more than the budget); ``message`` says
-        which. A method may still return its best effort (the greedy's deletions, which
-        keep connectivity and the bound; Method B's tree); ``milp`` deletes nothing.
+        the bound, or a minimum spanning tree costs more than the budget; in tree mode, no
+        spanning tree meets them); ``message`` says which. A proof: no limit, no bound.
+        A method may still return its best effort (the greedy's deletions, which keep
+        connectivity and the bound; Method B's tree); ``milp`` deletes nothing.
     NO_SOLUTION_FOUND
         The method found no decision meeting every constraint, without proving that none
         exists. Heuristics and ``relaxation`` still return their best effort (flagged by

@@ -40,6 +40,7 @@ from numpy.typing import NDArray
 
 from ..decision import Limit, Status
 from ..graph import UNREACHABLE, eccentricities, hop_distances
+from ..problem import budget_slack
 from .mip import FormulationResult, certify, solve_highs
 
 __all__ = ["solve_center_tree", "tree_depth"]
@@ -157,7 +158,8 @@ def solve_center_tree(
                 cons.append(f[k * arcs : (k + 1) * arcs] <= support @ f[(k - 1) * arcs : k * arcs])
     cons += [arrivals == 1, x == link_use]
     if np.isfinite(budget_limit):
-        cons.append(cost @ x <= float(budget_limit))
+        # with the rounding slack decide() allows: a tree it calls within budget is feasible
+        cons.append(cost @ x <= float(budget_limit) + budget_slack(cost))
     prob = cp.Problem(cp.Minimize(cost @ x), cons)
     built = time.perf_counter() - t0
     remaining = max(float(time_limit) - built, 1e-3)

@@ -37,6 +37,7 @@ from scipy.sparse import csr_array
 
 from ..decision import Limit, Status
 from ..graph import eccentricities, hop_distances, link_arcs
+from ..problem import budget_slack
 from .base import base_graph_too_wide
 from .covering_cuts import (
     _EPS,
@@ -191,7 +192,9 @@ class _Search:
             self.weight, self.base = cost[free], fixed_cost
         else:  # minimise the deletions k - sum(x) through -sum(x)
             self.weight, self.base = -np.ones(free.size), float(free.size)
-        self.budget_rhs = budget_limit - fixed_cost if math.isfinite(budget_limit) else None
+        # with the rounding slack decide() allows: a graph it calls within budget is feasible
+        rhs = budget_limit + budget_slack(cost) - fixed_cost
+        self.budget_rhs = rhs if math.isfinite(budget_limit) else None
         self.build_s = self.solve_s = 0.0
         self.lp_rounds = self.mip_rounds = 0
         self.bound: float | None = None

@@ -59,6 +59,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InvalidProblemError
 from ..graph import hop_distances
+from ..problem import budget_slack
 
 __all__ = ["LayeredModel", "build_layered", "source_sizes"]
 
@@ -235,7 +236,8 @@ def build_layered(
         rows_x.append(np.full(m, n_rows))
         cols_x.append(np.arange(m))
         vals_x.append(cost_arr)
-        b_parts.append(np.array([float(budget_limit)]))
+        # the rounding slack decide() allows (a graph it calls within budget is feasible here)
+        b_parts.append(np.array([float(budget_limit) + budget_slack(cost_arr)]))
         n_rows += 1
     shape_w, shape_x = (n_rows, n_y + n_f), (n_rows, m)
     a_w = sp.csr_array(

@@ -144,6 +144,9 @@ def _capped_distances(
     return dist, pi, pj
 
 
+_HIGHS_TOL = 1e-6  # HiGHS's absolute MIP gap and row tolerance, in scaled cost units
+
+
 @dataclass
 class _Rounds:
     """State of the source-generation loop: timings, best bound and certified incumbent."""
@@ -170,12 +173,23 @@ class _Rounds:
         if value < self.best_value:
             self.best, self.best_value = keep, value
 
+    def tolerance(self, rel_gap: float, value: float) -> float:
+        """How far HiGHS's answer of ``value`` may lie above the optimum when it says OPTIMAL.
+
+        HiGHS prunes nodes within its gaps (``mip_rel_gap``, and an absolute 1e-6: costs
+        come in units of the largest link cost) and meets rows within 1e-6, so its dual
+        bound can end above the optimum by that much (as in the covering search).
+        """
+        if self.objective == "keep_most":
+            return 0.0  # deletions are integers, bounded by the ceiling
+        return max(max(rel_gap, _HIGHS_TOL) * abs(value), _HIGHS_TOL)
+
     def proven(self, rel_gap: float) -> bool:
-        """Whether the incumbent meets the bound within ``rel_gap``."""
+        """Whether the incumbent meets the bound within the tolerance of HiGHS's answers."""
         if self.best is None or self.bound is None:
             return False
         slack = self.best_value - self.bound
-        return slack <= rel_gap * max(abs(self.best_value), 1e-9) + 1e-12
+        return slack <= self.tolerance(rel_gap, self.best_value) * (1 + 1e-9) + 1e-12
 
     def raise_bound(self, bound: float | None) -> None:
         if bound is not None:
@@ -294,7 +308,11 @@ def solve_layered(
         if out.bound is not None:
             # keep_most minimises -kept, so m + bound bounds the (integral) deletions
             keep_most = objective == "keep_most"
-            state.raise_bound(math.ceil(out.bound + m - 1e-6) if keep_most else out.bound)
+            bound = out.bound
+            if out.objective is not None and not keep_most:
+                # valid only within HiGHS's tolerances of its own answer
+                bound = min(bound, out.objective - state.tolerance(mip_rel_gap, out.objective))
+            state.raise_bound(math.ceil(bound + m - 1e-6) if keep_most else bound)
         if out.status is Status.INFEASIBLE:
             return state.finish(
                 Status.INFEASIBLE,
@@ -306,9 +324,9 @@ def solve_layered(
         keep = out.x | fix
         cert = certify(n, lk, keep, cost_arr, budget_limit)
         if cert.ok(tau) and (not tree or int(keep.sum()) == n - 1):
-            state.offer(keep)
-            if out.status is Status.OPTIMAL:
-                return state.finish(Status.OPTIMAL, keep)
+            state.offer(keep)  # the incumbent may be better, within HiGHS's tolerances
+            if out.status is Status.OPTIMAL or state.proven(mip_rel_gap):
+                return state.finish(Status.OPTIMAL, state.best)
             return state.stop(out.limit, out.message)
         if objective == "cost" and not tree:
             repaired = repair_keep(n, lk, cost_arr, keep, fix, tau)
@@ -316,11 +334,11 @@ def solve_layered(
                 state.offer(repaired)
         ecc = eccentricities(hop_distances(n, lk[keep]))
         new = np.setdiff1d(np.flatnonzero(ecc > tau), sources)
+        if state.proven(mip_rel_gap):
+            return state.finish(Status.OPTIMAL, state.best)
         if out.status is not Status.OPTIMAL or new.size == 0:
             failed = "budget - budget_margin" if not cert.budget_met else "its own sources"
             return state.stop(out.limit, out.message or f"an answer failed the check: {failed}")
-        if state.proven(mip_rel_gap):
-            return state.finish(Status.OPTIMAL, state.best)
         sources = np.union1d(sources, new)
 
 

@@ -49,7 +49,9 @@ MIP_OPTIONS = {
         float,
         "Relative optimality gap at which the search stops; OPTIMAL then means optimal"
         " within it (the decision's gap is the proven one). HiGHS meets its rows within"
-        " 1e-6, so the covering search reads gaps below 1e-6 as 1e-6.",
+        " 1e-6 and closes on an absolute gap of 1e-6 (in units of the largest link cost), so"
+        " the searches read gaps below that as that: OPTIMAL is then optimal within it, and"
+        " the bound says so.",
         minimum=0.0,
         maximum=1.0,  # at a relative gap of 1 any feasible decision would count as optimal
     ),

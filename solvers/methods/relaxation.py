@@ -35,6 +35,7 @@ import numpy as np
 
 from ..decision import Limit, Status
 from ..graph import hop_distances
+from ..problem import budget_slack
 from .base import DecisionContext, MethodResult, OptionSpec, base_graph_too_wide
 from .greedy import confident_additions
 from .layered_solve import repair_keep
@@ -174,7 +175,9 @@ def relaxation(ctx: DecisionContext) -> MethodResult:
     bound = max(run.bound, mst_bound)
     # a valid lower bound above the budget proves that no graph fits (an infeasible LP
     # stopped early shows itself this way: its duals grow without end)
-    over_budget = math.isfinite(limit) and bound > limit + 1e-9 * max(abs(limit), 1e-300)
+    # (beyond the rounding slack decide() allows, so that what it would call within the
+    # budget is never declared infeasible here)
+    over_budget = math.isfinite(limit) and bound > limit + budget_slack(cost)
     infeasible = run.infeasible or over_budget
     extra: dict[str, Any] = {
         # costs are >= 0, so 0 bounds too: a stopped iterate's Lagrangian bound can dip below

@@ -55,8 +55,9 @@ class Options:
         max_swaps (int | None | Unset): Most diameter-path swaps Method C tries before falling back. Methods:
             mst_diameter (default 1000).
         mip_rel_gap (float | None | Unset): Relative optimality gap at which the search stops; OPTIMAL then means
-            optimal within it (the decision's gap is the proven one). HiGHS meets its rows within 1e-6, so the covering
-            search reads gaps below 1e-6 as 1e-6. Methods: milp (default 1e-06).
+            optimal within it (the decision's gap is the proven one). HiGHS meets its rows within 1e-6 and closes on an
+            absolute gap of 1e-6 (in units of the largest link cost), so the searches read gaps below that as that: OPTIMAL
+            is then optimal within it, and the bound says so. Methods: milp (default 1e-06).
         objective (None | Objective | Unset): 'cost': minimise the estimated cost kept; 'keep_most': delete the fewest
             links within the budget. Methods: milp (default 'cost'), relaxation (default 'cost').
         reading (None | Reading | Unset): Reading of the score measure: 'uniform' or 'interval'. All methods; default

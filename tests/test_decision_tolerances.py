@@ -1,0 +1,154 @@
+"""Proofs at the edges of the solvers' tolerances: what OPTIMAL, INFEASIBLE and a bound claim.
+
+An independent audit (54 000 calls against a brute force) found three ways to claim more than
+was proven: the layered formulations returned HiGHS's answer, optimal only within HiGHS's
+absolute gap of 1e-6 (in units of the largest link cost), as OPTIMAL with a bound above the
+true optimum; several methods called INFEASIBLE a budget that ``decide`` itself counts as met
+(it allows a rounding slack of 1e-9 of the largest link cost); and an INFEASIBLE that
+``decide`` proves from a method's NO_SOLUTION_FOUND kept the method's limit and bound.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import replace
+from typing import Any
+
+import networkx as nx
+import pytest
+
+from solvers import Limit, Parameters, Problem, Region, Status, decide, evaluate, score_links
+from solvers.problem import budget_slack
+
+Case = tuple[Problem, float, tuple[Any, ...]]
+
+
+def _brute_force(problem: Problem) -> Case:
+    """The cheapest deletions meeting the diameter bound (no budget), and their cost."""
+    cost = score_links(problem).estimated_cost
+    links, tau = list(problem.links), problem.parameters.diameter_bound
+    best, deleted = math.inf, ()
+    for r in range(len(links) + 1):
+        for keep in itertools.combinations(range(len(links)), r):
+            g = nx.Graph([links[k] for k in keep])
+            g.add_nodes_from(problem.nodes)
+            total = math.fsum(cost[k] for k in keep)
+            if nx.is_connected(g) and nx.diameter(g) <= tau and total < best:
+                best = total
+                deleted = tuple(e for k, e in enumerate(links) if k not in keep)
+    return problem, best, deleted
+
+
+def _tiny_link_case() -> Case:
+    # one link costs 1.4e-7 (3e-6 of the optimum, in units of the largest link cost below
+    # HiGHS's absolute gap): keeping it is "optimal" to HiGHS, deleting it is the optimum
+    at = {
+        "r9": ([0.17614217384433065, 0.5477691210540029, 0.541484075374185], 0.0),
+        "r55": ([0.05228504062461688, 0.5800293966055491, 0.609739779647615], 0.2),
+        "r43": ([0.013453820118413165, 0.6177612274596579, 0.09767542898579275], 0.05),
+        "r58": ([0.7659274348004208, 0.7751429707566184, 0.5933938052664085], 0.0),
+        "r68": ([0.7505468751647021, 0.43142432635152406, 0.5730465322813358], 0.0),
+        "r96": ([0.4480254617404475, 0.7654766087699043, 0.5629058896601772], 0.1),
+    }
+    links = [("r96", "r9"), ("r58", "r68"), ("r43", "r9"), ("r9", "r58"), ("r55", "r68")]
+    links.append(("r96", "r43"))
+    problem = Problem(
+        nodes=list(at),
+        links=links,
+        candidate_links=[],
+        central_node="r9",
+        regions=[Region.ball(*at[v]) for v in at],
+        parameters=Parameters(rho_m=0.8, cost_threshold=0.05),
+    )
+    return _brute_force(problem)
+
+
+def _slack_case() -> Case:
+    at = {
+        "r42": ([0.08911433806762278, 0.034730159179283446], 0.0),
+        "r41": ([0.6060382057987126, 0.16903048407807786], 0.1),
+        "r1": ([0.5530137397955573, 0.49152709041978665], 0.0),
+        "r26": ([0.6550265190100433, 0.39018744859793536], 0.1),
+        "r92": ([0.411087561552413, 0.9046885095766999], 0.2),
+    }
+    links = [("r41", "r26"), ("r92", "r41"), ("r41", "r42"), ("r1", "r26"), ("r92", "r42")]
+    links.append(("r42", "r26"))
+    par = Parameters(rho_m=0.8, c_max=3.0, p=0.0, diameter_bound=3, cost_threshold=0.05)
+    problem = Problem(
+        nodes=list(at),
+        links=links,
+        candidate_links=[],
+        central_node="r41",
+        regions=[Region.ball(*at[v]) for v in at],
+        parameters=par,
+    )
+    return _brute_force(problem)
+
+
+@pytest.mark.parametrize("formulation", ["layered", "layered_plain", "covering", "auto"])
+@pytest.mark.parametrize("budget", ["none", "the optimum"])
+def test_optimal_is_the_optimum_and_the_bound_stays_below_it(formulation: str, budget: str) -> None:
+    problem, best, deleted = _tiny_link_case()
+    if budget != "none":
+        problem = replace(problem, parameters=replace(problem.parameters, budget=best))
+    d = decide(problem, "milp", formulation=formulation)
+    assert d.status is Status.OPTIMAL and d.limit is Limit.NONE, d.message
+    assert d.objective == pytest.approx(best, rel=1e-9)
+    assert set(d.deleted_links) == set(deleted)
+    assert d.bound is not None and d.bound <= best
+    assert d.gap is not None and d.gap <= 1e-5  # within HiGHS's tolerances, said as such
+
+
+METHODS = [
+    ("relaxation", {}),
+    ("milp", {}),
+    ("milp", {"formulation": "layered"}),
+    ("milp", {"formulation": "covering", "tree": True, "objective": "keep_most"}),
+    ("milp", {"tree": True}),
+    ("greedy", {}),
+]
+
+
+@pytest.mark.parametrize(("method", "options"), METHODS)
+def test_a_budget_decide_counts_as_met_is_never_called_infeasible(
+    method: str, options: dict[str, Any]
+) -> None:
+    problem, best, deleted = _slack_case()
+    slack = budget_slack(score_links(problem).estimated_cost)
+    within = replace(problem, parameters=replace(problem.parameters, budget=best - 0.5 * slack))
+    assert evaluate(within, deleted, []).budget_met  # decide's own rule: it fits
+    d = decide(within, method, **options)
+    assert d.status is not Status.INFEASIBLE, d.message
+    if method == "milp":
+        assert d.status is Status.OPTIMAL and d.budget_met, d.message
+    # and beyond the slack nothing fits: the exact methods prove it
+    beyond = replace(problem, parameters=replace(problem.parameters, budget=best - 3 * slack))
+    assert not evaluate(beyond, deleted, []).budget_met
+    d = decide(beyond, method, **options)
+    if method == "milp":
+        assert d.status is Status.INFEASIBLE, d.message
+    assert d.status is not Status.OPTIMAL
+
+
+@pytest.mark.parametrize(
+    ("method", "options"),
+    [("mst_diameter", {"max_swaps": 0}), ("milp", {"formulation": "layered"})],
+)
+def test_an_infeasibility_decide_proves_reports_no_limit_and_no_bound(
+    method: str, options: dict[str, Any]
+) -> None:
+    # a path of four points (every link costs 0) and a chord, budget below 0: Method C
+    # needs a swap it may not make (limit ITERATION), and decide() proves that no graph fits
+    at = [(0.0, 0.0), (0.3, 0.0), (0.6, 0.0), (0.9, 0.0)]
+    problem = Problem(
+        nodes=[0, 1, 2, 3],
+        links=[(0, 1), (1, 2), (2, 3), (1, 3)],
+        candidate_links=[],
+        central_node=0,
+        regions=[Region.ball([x, y, 0.0], 0.0) for x, y in at],
+        parameters=Parameters(diameter_bound=2, budget=0.0, budget_margin=0.01),
+    )
+    d = decide(problem, method, **options)
+    assert d.status is Status.INFEASIBLE, d.message
+    assert d.limit is Limit.NONE and d.bound is None and d.gap is None, d
