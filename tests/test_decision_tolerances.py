@@ -19,6 +19,7 @@ import networkx as nx
 import pytest
 
 from solvers import Limit, Parameters, Problem, Region, Status, decide, evaluate, score_links
+from solvers.examples import random_problem
 from solvers.problem import budget_slack
 
 Case = tuple[Problem, float, tuple[Any, ...]]
@@ -152,3 +153,53 @@ def test_an_infeasibility_decide_proves_reports_no_limit_and_no_bound(
     d = decide(problem, method, **options)
     assert d.status is Status.INFEASIBLE, d.message
     assert d.limit is Limit.NONE and d.bound is None and d.gap is None, d
+
+
+def _tree_case() -> Problem:
+    # c_max 1e-6 and a budget above the cheapest tree (1.25e-6): HiGHS's presolve of the
+    # centre model postsolves to a point breaking a row and reports a solve error (an audit
+    # found it at budget 2.13e-6; with the budget slack, 243 of 4000 budgets in 1.2e-6 to
+    # 3e-6 still did, this one among them)
+    at = {
+        "r51": ([0.4739151447147349, 0.22429640997158645, 0.978993607890157], 0.05),
+        "r20": ([1.0577291201293753, 0.005988940656371579, 0.6227218488679912], 0.0),
+        "r88": ([1.0987898350533873, 0.40303594046254193, 0.10628427578829162], 0.1),
+        "r68": ([1.0649228836720026, 0.12273882157116678, 0.5268470926222472], 0.1),
+        "r61": ([0.4756536156496462, 0.7844300821324902, 0.968839446263417], 0.05),
+        "r29": ([1.0817807483712236, 0.4657253041640877, 0.39873935770416485], 0.05),
+        "r35": ([0.6110142080494382, 0.13389394717597017, 0.4286361703672169], 0.0),
+    }
+    links = [("r51", "r68"), ("r35", "r68"), ("r20", "r61"), ("r51", "r61"), ("r61", "r29")]
+    links += [("r68", "r20"), ("r35", "r88"), ("r88", "r61")]
+    par = Parameters(
+        c_max=1e-6, diameter_bound=4, cost_threshold=0.0, budget=1.4885302100753558e-06
+    )
+    return Problem(
+        nodes=list(at),
+        links=links,
+        candidate_links=[],
+        central_node="r29",
+        regions=[Region.ball(*at[v]) for v in at],
+        parameters=par,
+    )
+
+
+@pytest.mark.parametrize("formulation", ["center", "auto"])
+def test_a_solve_error_of_highs_presolve_is_retried_without_it(formulation: str) -> None:
+    d = decide(_tree_case(), "milp", objective="keep_most", tree=True, formulation=formulation)
+    assert d.status is Status.OPTIMAL and d.limit is Limit.NONE, d.message
+    assert "failed" not in d.message
+    assert d.objective == d.bound == len(d.deleted_links) == 8 - 6
+
+
+def test_any_certified_tree_is_optimal_for_the_fewest_deletions() -> None:
+    # every spanning tree deletes m - (n - 1) links; a tree found by the fallback heuristic
+    # (here after a 1 ms limit stopped the centre model) is as good as any
+    problem, _ = random_problem(30, seed=0, diameter_slack=3)
+    d = decide(problem, "milp", objective="keep_most", tree=True, time_limit=0.001)
+    if d.status is Status.NO_SOLUTION_FOUND:
+        pytest.skip(f"no tree certified within the limit on this machine: {d.message}")
+    assert d.status is Status.OPTIMAL and d.limit is Limit.NONE, d.message
+    assert "tree is optimal" in d.message  # the fallback's tree, not the model's proof
+    m, n = len(problem.links), len(problem.nodes)
+    assert d.objective == d.bound == len(d.deleted_links) == m - (n - 1)

@@ -182,6 +182,8 @@ def milp(ctx: DecisionContext) -> MethodResult:
         message = "the budget is below the cheapest graph meeting the diameter bound"
     value = _value(keep, cost, objective) if keep is not None else None
     bound = None if status is Status.INFEASIBLE else res.bound
+    if status is Status.OPTIMAL and value is not None:
+        bound = value if bound is None else min(bound, value)
     if bound is None and status is not Status.INFEASIBLE and objective == "cost":
         # stopped before the solver proved any bound: no connected graph costs less than a
         # minimum spanning tree (costs are >= 0), as the relaxation reports too
@@ -335,4 +337,7 @@ def _best_incumbent(
         source = found[0]
     else:
         source = "a heuristic's"
+    if tree and objective == "keep_most":
+        # every spanning tree deletes the same m - (n - 1) links: any certified one is optimal
+        return best, Status.OPTIMAL, f"{what}; {source} tree is optimal (every tree keeps n - 1)"
     return best, Status.FEASIBLE, f"{what}; best certified decision is {source}"

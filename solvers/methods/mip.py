@@ -190,8 +190,19 @@ def solve_highs(
             compile_s = time.perf_counter() - t0
             # solved through the chain rather than problem.solve() to keep HiGHS's own model
             # status, which CVXPY folds into "user_limit" for every limit
-            raw = chain.solve_via_data(problem, data, False, False, opts)
-            problem.unpack_results(raw, chain, inverse)
+            try:
+                raw = chain.solve_via_data(problem, data, False, False, opts)
+                problem.unpack_results(raw, chain, inverse)
+            except cp.error.SolverError:
+                # HiGHS's presolve can postsolve to a point that breaks a row and then
+                # report a solve error (seen on a tree model whose budget row has tiny
+                # costs); the same model without presolve solves, so it gets the time left
+                left = t0 + opts["time_limit"] - time.perf_counter()
+                if left <= 0.0:
+                    raise
+                retry = {**opts, "presolve": "off", "time_limit": left}
+                raw = chain.solve_via_data(problem, data, False, False, retry)
+                problem.unpack_results(raw, chain, inverse)
     except cp.error.SolverError as exc:
         wall = time.perf_counter() - t0
         return SolveOutcome(
