@@ -61,18 +61,20 @@ radius = st.floats(0, 5, allow_nan=False, allow_infinity=False) | st.integers(0,
 
 
 @st.composite
-def points(draw: st.DrawFn, with_z: bool) -> dict[str, Any]:
+def points(draw: st.DrawFn, with_z: bool | None) -> dict[str, Any]:
+    """A point; with z, without, or (``None``) either way."""
     point: dict[str, Any] = {"x": draw(coordinate), "y": draw(coordinate)}
-    if with_z and draw(st.booleans()):
+    if with_z or (with_z is None and draw(st.booleans())):
         point["z"] = draw(coordinate)
     return point
 
 
 @st.composite
-def problems(draw: st.DrawFn) -> dict[str, Any]:
-    """Chains of 1-6 nodes with ball or ball-intersection regions; z on some points only."""
+def problems(draw: st.DrawFn, mixed: bool = False) -> dict[str, Any]:
+    """Chains of 1-6 nodes with ball or ball-intersection regions, planar or 3-D throughout
+    (``mixed``: z on some points only)."""
     n = draw(st.integers(1, 6))
-    with_z = draw(st.booleans())
+    with_z: bool | None = None if mixed else draw(st.booleans())
     nodes = draw(st.sampled_from([list(range(n)), [f"r{k}" for k in range(n)]]))
     regions = []
     for _ in range(n):
@@ -98,6 +100,24 @@ def problems(draw: st.DrawFn) -> dict[str, Any]:
 def test_any_service_dict_builds_alike(data: dict[str, Any]) -> None:
     core = service_dict(data)
     assert_same_problem(problem_of(core), problem_from_dict(core))
+
+
+@given(problems(mixed=True))
+def test_a_mix_of_planar_and_3d_points_is_refused_alike_at_the_same_point(
+    data: dict[str, Any],
+) -> None:
+    centres = [c for r in data["regions"] for c in [b["centre"] for b in r.get("balls", [r])]]
+    with_z = sum("z" in c for c in centres)
+    if with_z in (0, len(centres)):
+        core = service_dict(data)
+        assert_same_problem(problem_of(core), problem_from_dict(core))
+        return
+    with pytest.raises(InvalidProblemError) as by_service:
+        service_dict(data)
+    with pytest.raises(InvalidProblemError) as by_core:
+        problem_from_dict(data)
+    assert by_service.value.field == by_core.value.field
+    assert by_service.value.field.endswith(".centre.z")
 
 
 def test_the_example_builds_alike() -> None:
