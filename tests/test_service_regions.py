@@ -47,6 +47,8 @@ def test_regions_match_the_estimator_and_chain_into_a_decision(live_server: str)
 def test_regions_in_3d_with_per_link_delays_and_shrink(live_server: str) -> None:
     request = copy.deepcopy(REGIONS_REQUEST)
     request["central_position"]["z"] = 1.0
+    for report in request["reports"].values():  # a 3-D team gives z on every point
+        report["position"]["z"] = 0.0
     request["hop_delay"] = [0.5, 0.25]
     request["shrink"] = True
     r = post(live_server, "/v1/regions", request)
