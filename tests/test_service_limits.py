@@ -271,3 +271,37 @@ def test_killed_worker_is_a_numerical_error_and_is_replaced(tight_server: str, p
     assert post_when_free(tight_server, "/v1/decisions", DECISION_REQUEST).status_code == 200
     assert _wait_until(lambda: httpx.get(f"{tight_server}/v1/health/ready").status_code == 200)
     assert all(pid not in solver_workers(tight_server) for pid in workers)
+
+
+def test_a_killed_worker_off_the_decision_path_is_a_500_and_is_replaced(
+    tight_server: str,
+) -> None:
+    # /v1/scores has no status field to carry a crash: a 500 naming it, without Retry-After
+    # (200 nodes scored by 65536 samples take about 10 s, time enough to kill the worker)
+    problem = problem_to_dict(random_problem(200, seed=3)[0])
+    slow = {"problem": problem, "options": {"score_method": "montecarlo", "score_samples": 65536}}
+    answers: list[httpx.Response] = []
+    caller = threading.Thread(
+        target=lambda: answers.append(post_when_free(tight_server, "/v1/scores", slow))
+    )
+    caller.start()
+    try:
+        busy = _wait_until(lambda: httpx.get(f"{tight_server}/v1/health/ready").json()["busy"] == 1)
+        assert busy
+        workers = solver_workers(tight_server)
+        assert workers
+        for pid in workers:
+            os.kill(pid, signal.SIGKILL)
+
+        # its only slot is being replaced (0.3-0.5 s): not ready, and said so
+        def replacing() -> bool:
+            ready = httpx.get(f"{tight_server}/v1/health/ready")
+            return ready.status_code == 503 and ready.json()["status"] == "replacing"
+
+        assert _wait_until(replacing, timeout=5.0)
+    finally:
+        caller.join()
+    r = answers[0]
+    assert r.status_code == 500, r.text
+    assert "crashed" in r.json()["detail"] and "retry-after" not in r.headers
+    assert post_when_free(tight_server, "/v1/decisions", DECISION_REQUEST).status_code == 200
