@@ -105,8 +105,21 @@ def test_batch_items_start_their_clocks_when_taken_up_and_report_the_wait(
     par = Parameters(diameter_bound=8, cost_threshold=0.02)
     problem = problem_to_dict(random_problem(50, seed=0, diameter_slack=None, parameters=par)[0])
     item = {"problem": problem, "method": "milp", "options": {"time_limit": 1.0}}
-    r = httpx.post(f"{one_slot_server}/v1/decisions/batch", json={"items": [item] * 3}, timeout=60)
+    with ThreadPoolExecutor(1) as pool:
+        answer = pool.submit(
+            httpx.post,
+            f"{one_slot_server}/v1/decisions/batch",
+            json={"items": [item] * 3},
+            timeout=60,
+        )
+        # a batch hands the pool pool_size items at a time: none of them waits in its line
+        seen = []
+        while not answer.done():
+            seen.append(httpx.get(f"{one_slot_server}/v1/health/ready").json())
+            time.sleep(0.02)
+        r = answer.result()
     assert r.status_code == 200
+    assert max(x["busy"] for x in seen) == 1 and max(x["waiting"] for x in seen) == 0, seen
     decisions = [it["decision"] for it in r.json()["items"]]
     # one slot: the items run one after the other, each for its own whole second (the third
     # would be past a deadline counted from the batch's arrival), and wall includes the wait
