@@ -203,3 +203,36 @@ def test_any_certified_tree_is_optimal_for_the_fewest_deletions() -> None:
     assert "tree is optimal" in d.message  # the fallback's tree, not the model's proof
     m, n = len(problem.links), len(problem.nodes)
     assert d.objective == d.bound == len(d.deleted_links) == m - (n - 1)
+
+
+def test_a_budget_equal_to_the_optimal_tree_is_proven() -> None:
+    # HiGHS met the budget row within its 1e-6: its tree broke the budget by less than that,
+    # failed the exact check, and the answer was the heuristic's tree, FEASIBLE, unproven.
+    # An answer that breaks the budget is solved again at HiGHS's tightest tolerances.
+    at = {
+        "r9": ([0.17614217384433065, 0.5477691210540029, 0.541484075374185], 0.0),
+        "r55": ([0.05228504062461688, 0.5800293966055491, 0.609739779647615], 0.2),
+        "r72": ([0.715609394870499, 0.5761753643843031, 0.6228414548349741], 0.0),
+        "r43": ([0.013453820118413165, 0.6177612274596579, 0.09767542898579275], 0.05),
+        "r58": ([0.7659274348004208, 0.7751429707566184, 0.5933938052664085], 0.0),
+        "r68": ([0.7505468751647021, 0.43142432635152406, 0.5730465322813358], 0.0),
+        "r24": ([0.16412082798661992, 0.34388323730515946, 0.5876228498968985], 0.0),
+        "r96": ([0.4480254617404475, 0.7654766087699043, 0.5629058896601772], 0.1),
+    }
+    links = [("r96", "r9"), ("r96", "r24"), ("r58", "r68"), ("r43", "r58"), ("r43", "r9")]
+    links += [("r72", "r9"), ("r9", "r58"), ("r55", "r68"), ("r72", "r96"), ("r96", "r43")]
+    par = Parameters(rho_m=0.8, diameter_bound=9, cost_threshold=0.05)
+    problem = Problem(
+        nodes=list(at),
+        links=links,
+        candidate_links=[],
+        central_node="r72",
+        regions=[Region.ball(*at[v]) for v in at],
+        parameters=par,
+    )
+    best = decide(problem, "milp", tree=True)
+    assert best.status is Status.OPTIMAL and best.objective is not None
+    at_budget = replace(problem, parameters=replace(par, budget=best.objective))
+    d = decide(at_budget, "milp", tree=True, formulation="center")
+    assert d.status is Status.OPTIMAL and d.budget_met, d.message
+    assert d.objective == best.objective  # (another tree of the same cost may be chosen)

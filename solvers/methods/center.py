@@ -157,13 +157,15 @@ def solve_center_tree(
             for k in range(1, h):
                 cons.append(f[k * arcs : (k + 1) * arcs] <= support @ f[(k - 1) * arcs : k * arcs])
     cons += [arrivals == 1, x == link_use]
+    exact = []
     if np.isfinite(budget_limit):
         # with the rounding slack decide() allows: a tree it calls within budget is feasible
-        cons.append(cost @ x <= float(budget_limit) + budget_slack(cost))
+        exact.append((np.asarray(cost, dtype=np.float64), float(budget_limit) + budget_slack(cost)))
+        cons.append(cost @ x <= exact[0][1])
     prob = cp.Problem(cp.Minimize(cost @ x), cons)
     built = time.perf_counter() - t0
     remaining = max(float(time_limit) - built, 1e-3)
-    out = solve_highs(prob, x, remaining, mip_rel_gap)
+    out = solve_highs(prob, x, remaining, mip_rel_gap, exact_rows=exact)
     compile_s, solve_s = built + out.compile_seconds, out.solve_seconds
     deletions = float(m - n + 1)
     if out.status is Status.INFEASIBLE:

@@ -262,7 +262,12 @@ class _Search:
             self.inst, self.rows, self.weight, self.budget_rhs, self.tree, integer, upper
         )
         built = time.perf_counter() - t
-        out = solve_highs(prob, x, self.deadline - time.perf_counter(), gap)
+        exact = []  # rows the certificate checks exactly: the budget and the cut-off
+        if self.budget_rhs is not None:
+            exact.append((self.inst.cost[self.inst.free], self.budget_rhs))
+        if upper is not None:
+            exact.append((self.weight, upper))
+        out = solve_highs(prob, x, self.deadline - time.perf_counter(), gap, exact_rows=exact)
         self.build_s += built + out.compile_seconds
         self.solve_s += out.solve_seconds
         return prob, x, y, out

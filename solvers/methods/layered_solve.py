@@ -281,6 +281,9 @@ def solve_layered(
     if incumbent is not None:
         state.offer(incumbent)
     sources = initial_sources(n, base_dist)
+    exact = []  # the budget row as the certificate checks it
+    if math.isfinite(budget_limit):
+        exact.append((cost_arr, budget_limit + budget_slack(cost_arr)))
     while True:
         state.extra["sources"] = sources.tolist()
         t_round = time.perf_counter()
@@ -301,7 +304,7 @@ def solve_layered(
             strict=strict,
         )
         built = time.perf_counter() - t_round
-        out = solve_highs(model.problem, model.x, remaining - built, mip_rel_gap)
+        out = solve_highs(model.problem, model.x, remaining - built, mip_rel_gap, exact_rows=exact)
         state.rounds += 1
         state.compile_seconds += built + out.compile_seconds
         state.solve_seconds += out.solve_seconds

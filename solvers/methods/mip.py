@@ -13,6 +13,7 @@ import functools
 import math
 import time
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -170,8 +171,16 @@ def solve_highs(
     time_limit: float,
     mip_rel_gap: float,
     threads: int = 1,
+    exact_rows: Sequence[tuple[NDArray[np.float64], float]] = (),
 ) -> SolveOutcome:
-    """Solve a CVXPY problem with HiGHS; map the outcome to a :class:`Status` and limit."""
+    """Solve a CVXPY problem with HiGHS; map the outcome to a :class:`Status` and limit.
+
+    ``exact_rows`` are rows ``weights @ x <= rhs`` (the budget, a cut-off) that the rounded
+    answer must meet exactly, as the certificate checks them: HiGHS meets rows within 1e-6,
+    so an answer that breaks one (a budget equal to the optimum, say) is solved again with
+    HiGHS's tightest feasibility tolerances (1e-10) in the time left; only then, since a
+    tolerance of 1e-9 on every solve made one N = 50 tree model 16 times slower.
+    """
     import cvxpy as cp
 
     _absorb_highs_banner()
@@ -188,21 +197,11 @@ def solve_highs(
             warnings.filterwarnings("ignore", _INACCURATE_WARNING, UserWarning)
             data, chain, inverse = problem.get_problem_data(cp.HIGHS)
             compile_s = time.perf_counter() - t0
-            # solved through the chain rather than problem.solve() to keep HiGHS's own model
-            # status, which CVXPY folds into "user_limit" for every limit
-            try:
-                raw = chain.solve_via_data(problem, data, False, False, opts)
-                problem.unpack_results(raw, chain, inverse)
-            except cp.error.SolverError:
-                # HiGHS's presolve can postsolve to a point that breaks a row and then
-                # report a solve error (seen on a tree model whose budget row has tiny
-                # costs); the same model without presolve solves, so it gets the time left
-                left = t0 + opts["time_limit"] - time.perf_counter()
-                if left <= 0.0:
-                    raise
-                retry = {**opts, "presolve": "off", "time_limit": left}
-                raw = chain.solve_via_data(problem, data, False, False, retry)
-                problem.unpack_results(raw, chain, inverse)
+            raw = _solve_chain(problem, chain, data, inverse, opts, t0)
+            left = t0 + opts["time_limit"] - time.perf_counter()
+            if left > 0.0 and _breaks(exact_rows, x):
+                tight = {**opts, **_TIGHT, "time_limit": left}
+                raw = _solve_chain(problem, chain, data, inverse, tight, time.perf_counter())
     except cp.error.SolverError as exc:
         wall = time.perf_counter() - t0
         return SolveOutcome(
@@ -228,6 +227,42 @@ def solve_highs(
     status = Status.FEASIBLE if value is not None else Status.NO_SOLUTION_FOUND
     message = f"HiGHS ended with {raw.get('model_status')}"
     return SolveOutcome(value, status, limit, objective, bound, compile_s, solve_s, message)
+
+
+_TIGHT = {"mip_feasibility_tolerance": 1e-10, "primal_feasibility_tolerance": 1e-10}
+
+
+def _solve_chain(
+    problem: Any, chain: Any, data: Any, inverse: Any, opts: dict[str, Any], t0: float
+) -> Any:
+    """One HiGHS run of compiled data; a solve error of its presolve is retried without it."""
+    import cvxpy as cp
+
+    # solved through the chain rather than problem.solve() to keep HiGHS's own model
+    # status, which CVXPY folds into "user_limit" for every limit
+    try:
+        raw = chain.solve_via_data(problem, data, False, False, opts)
+        problem.unpack_results(raw, chain, inverse)
+    except cp.error.SolverError:
+        # HiGHS's presolve can postsolve to a point that breaks a row and then report a
+        # solve error (seen on a tree model whose budget row has tiny costs); the same
+        # model without presolve solves, so it gets the time left
+        left = t0 + opts["time_limit"] - time.perf_counter()
+        if left <= 0.0:
+            raise
+        raw = chain.solve_via_data(
+            problem, data, False, False, {**opts, "presolve": "off", "time_limit": left}
+        )
+        problem.unpack_results(raw, chain, inverse)
+    return raw
+
+
+def _breaks(rows: Sequence[tuple[NDArray[np.float64], float]], x: Any) -> bool:
+    """Whether the rounded answer (if any) breaks one of ``rows`` (``weights @ x <= rhs``)."""
+    if not rows or x.value is None:
+        return False
+    keep = np.asarray(x.value) > 0.5
+    return any(math.fsum(weights[keep]) > rhs for weights, rhs in rows)
 
 
 # HiGHS's model statuses for a search a limit stopped (the rest are Limit.OTHER)
