@@ -25,6 +25,24 @@ from solvers.problem import budget_slack
 Case = tuple[Problem, float, tuple[Any, ...]]
 
 
+def _balls_problem(
+    at: dict[str, tuple[list[float], float]],
+    links: list[tuple[str, str]],
+    central: str,
+    parameters: Parameters,
+) -> Problem:
+    """A team whose regions are the balls ``at[node] = (centre, radius)``, no candidates."""
+    regions = [Region.ball(*at[v]) for v in at]
+    return Problem(
+        nodes=list(at),
+        links=links,
+        candidate_links=[],
+        central_node=central,
+        regions=regions,
+        parameters=parameters,
+    )
+
+
 def _brute_force(problem: Problem) -> Case:
     """The cheapest deletions meeting the diameter bound (no budget), and their cost."""
     cost = score_links(problem).estimated_cost
@@ -54,15 +72,8 @@ def _tiny_link_case() -> Case:
     }
     links = [("r96", "r9"), ("r58", "r68"), ("r43", "r9"), ("r9", "r58"), ("r55", "r68")]
     links.append(("r96", "r43"))
-    problem = Problem(
-        nodes=list(at),
-        links=links,
-        candidate_links=[],
-        central_node="r9",
-        regions=[Region.ball(*at[v]) for v in at],
-        parameters=Parameters(rho_m=0.8, cost_threshold=0.05),
-    )
-    return _brute_force(problem)
+    par = Parameters(rho_m=0.8, cost_threshold=0.05)
+    return _brute_force(_balls_problem(at, links, "r9", par))
 
 
 def _slack_case() -> Case:
@@ -76,14 +87,7 @@ def _slack_case() -> Case:
     links = [("r41", "r26"), ("r92", "r41"), ("r41", "r42"), ("r1", "r26"), ("r92", "r42")]
     links.append(("r42", "r26"))
     par = Parameters(rho_m=0.8, c_max=3.0, p=0.0, diameter_bound=3, cost_threshold=0.05)
-    problem = Problem(
-        nodes=list(at),
-        links=links,
-        candidate_links=[],
-        central_node="r41",
-        regions=[Region.ball(*at[v]) for v in at],
-        parameters=par,
-    )
+    problem = _balls_problem(at, links, "r41", par)
     return _brute_force(problem)
 
 
@@ -174,14 +178,7 @@ def _tree_case() -> Problem:
     par = Parameters(
         c_max=1e-6, diameter_bound=4, cost_threshold=0.0, budget=1.4885302100753558e-06
     )
-    return Problem(
-        nodes=list(at),
-        links=links,
-        candidate_links=[],
-        central_node="r29",
-        regions=[Region.ball(*at[v]) for v in at],
-        parameters=par,
-    )
+    return _balls_problem(at, links, "r29", par)
 
 
 @pytest.mark.parametrize("formulation", ["center", "auto"])
@@ -222,14 +219,7 @@ def test_a_budget_equal_to_the_optimal_tree_is_proven() -> None:
     links = [("r96", "r9"), ("r96", "r24"), ("r58", "r68"), ("r43", "r58"), ("r43", "r9")]
     links += [("r72", "r9"), ("r9", "r58"), ("r55", "r68"), ("r72", "r96"), ("r96", "r43")]
     par = Parameters(rho_m=0.8, diameter_bound=9, cost_threshold=0.05)
-    problem = Problem(
-        nodes=list(at),
-        links=links,
-        candidate_links=[],
-        central_node="r72",
-        regions=[Region.ball(*at[v]) for v in at],
-        parameters=par,
-    )
+    problem = _balls_problem(at, links, "r72", par)
     best = decide(problem, "milp", tree=True)
     assert best.status is Status.OPTIMAL and best.objective is not None
     at_budget = replace(problem, parameters=replace(par, budget=best.objective))

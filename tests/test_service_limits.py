@@ -12,6 +12,7 @@ import socket
 import threading
 import time
 from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -161,20 +162,27 @@ def _wait_until(predicate: Callable[[], bool], timeout: float = 30.0) -> bool:
     return False
 
 
+@contextmanager
+def while_busy(url: str, path: str, payload: Any) -> Iterator[list[httpx.Response]]:
+    """POST ``payload`` in a thread and enter once the single slot is busy with it; the list
+    holds the answer after the block."""
+    answers: list[httpx.Response] = []
+    caller = threading.Thread(target=lambda: answers.append(post_when_free(url, path, payload)))
+    caller.start()
+    try:
+        assert _wait_until(lambda: httpx.get(f"{url}/v1/health/ready").json()["busy"] == 1)
+        yield answers
+    finally:
+        caller.join()
+
+
 def test_full_pool_is_503_with_retry_after(tight_server: str) -> None:
     slow = {
         "problem": problem_to_dict(random_problem(150, seed=3)[0]),
         "method": "milp",
         "options": {"time_limit": 1.5},
     }
-    answers: list[httpx.Response] = []
-    worker = threading.Thread(
-        target=lambda: answers.append(post_when_free(tight_server, "/v1/decisions", slow))
-    )
-    worker.start()
-    try:
-        busy = _wait_until(lambda: httpx.get(f"{tight_server}/v1/health/ready").json()["busy"] == 1)
-        assert busy
+    with while_busy(tight_server, "/v1/decisions", slow) as answers:
         r = post(tight_server, "/v1/decisions", DECISION_REQUEST)
         assert r.status_code == 503
         assert r.headers["retry-after"] == "2"
@@ -184,8 +192,6 @@ def test_full_pool_is_503_with_retry_after(tight_server: str) -> None:
         item = batch.json()["items"][0]
         assert (item["kind"], item["status_code"], item["decision"]) == ("error", 503, None)
         assert "no solver slot" in item["detail"]
-    finally:
-        worker.join()
     assert answers[0].status_code == 200
     assert answers[0].json()["status"] in ("OPTIMAL", "FEASIBLE", "NO_SOLUTION_FOUND")
 
@@ -236,22 +242,13 @@ def test_killed_worker_is_a_numerical_error_and_is_replaced(tight_server: str, p
     problem = problem_to_dict(random_problem(150, seed=3)[0])
     slow = {"problem": problem, "method": "milp", "options": {"time_limit": 20.0}}
     payload = slow if path == "/v1/decisions" else {"items": [slow]}
-    answers: list[httpx.Response] = []
-    caller = threading.Thread(
-        target=lambda: answers.append(post_when_free(tight_server, path, payload))
-    )
-    caller.start()
-    try:
-        busy = _wait_until(lambda: httpx.get(f"{tight_server}/v1/health/ready").json()["busy"] == 1)
-        assert busy
+    with while_busy(tight_server, path, payload) as answers:
         # One slot, and it is busy: no replacement is warming up, so every live worker is
         # the one running the slow request (or one already being reaped).
         workers = solver_workers(tight_server)
         assert workers
         for pid in workers:
             os.kill(pid, signal.SIGKILL)
-    finally:
-        caller.join()
     r = answers[0]
     assert r.status_code == 200, r.text
     if path == "/v1/decisions":
@@ -280,14 +277,7 @@ def test_a_killed_worker_off_the_decision_path_is_a_500_and_is_replaced(
     # (200 nodes scored by 65536 samples take about 10 s, time enough to kill the worker)
     problem = problem_to_dict(random_problem(200, seed=3)[0])
     slow = {"problem": problem, "options": {"score_method": "montecarlo", "score_samples": 65536}}
-    answers: list[httpx.Response] = []
-    caller = threading.Thread(
-        target=lambda: answers.append(post_when_free(tight_server, "/v1/scores", slow))
-    )
-    caller.start()
-    try:
-        busy = _wait_until(lambda: httpx.get(f"{tight_server}/v1/health/ready").json()["busy"] == 1)
-        assert busy
+    with while_busy(tight_server, "/v1/scores", slow) as answers:
         workers = solver_workers(tight_server)
         assert workers
         for pid in workers:
@@ -299,8 +289,6 @@ def test_a_killed_worker_off_the_decision_path_is_a_500_and_is_replaced(
             return ready.status_code == 503 and ready.json()["status"] == "replacing"
 
         assert _wait_until(replacing, timeout=5.0)
-    finally:
-        caller.join()
     r = answers[0]
     assert r.status_code == 500, r.text
     assert "crashed" in r.json()["detail"] and "retry-after" not in r.headers
