@@ -50,18 +50,13 @@ from .covering_cuts import (
     _Rows,
     repair,
 )
-from .mip import FormulationResult, certify, solve_highs
+from .mip import FormulationResult, certify, highs_tolerance, solve_highs
 
 __all__ = ["solve_covering"]
 
 _THETAS = (0.5, _EPS)  # thresholds of the LP phase's rounded graphs
 _LOOSE_GAP = 0.05  # MIP rounds before the first certified solution only feed separation
 _LP_ROUNDS = 50
-# Least improvement a cut-off row asks for: relative, and absolute in (scaled) cost units.
-# HiGHS meets rows and integrality within 1e-6, so a cut-off row asking for less lets the
-# incumbent itself back in as "better"; relative gaps below 1e-6 are read as 1e-6.
-_CUTOFF_REL = 1e-6
-_CUTOFF_STEP = 1e-6
 
 
 def _problem(
@@ -212,7 +207,7 @@ class _Search:
         if self.objective == "cost":
             # above HiGHS's tolerances (costs come in units of the largest link cost), or
             # the cut-off row would hand the incumbent back as a "better" solution
-            return max(max(self.gap, _CUTOFF_REL) * abs(self.best_value), _CUTOFF_STEP)
+            return highs_tolerance(self.gap, self.best_value)
         return 1.0 - _EPS  # deletions are integers
 
     def raise_bound(self, bound: float) -> None:

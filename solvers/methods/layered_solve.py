@@ -26,7 +26,7 @@ from ..problem import budget_slack
 from ..trees import bfs_tree_mask
 from .base import base_graph_too_wide
 from .layered import build_layered
-from .mip import FormulationResult, certify, solve_highs
+from .mip import FormulationResult, certify, highs_tolerance, solve_highs
 
 __all__ = ["fit_sources", "initial_sources", "repair_keep", "solve_layered", "violated_nodes"]
 
@@ -144,9 +144,6 @@ def _capped_distances(
     return dist, pi, pj
 
 
-_HIGHS_TOL = 1e-6  # HiGHS's absolute MIP gap and row tolerance, in scaled cost units
-
-
 @dataclass
 class _Rounds:
     """State of the source-generation loop: timings, best bound and certified incumbent."""
@@ -174,15 +171,10 @@ class _Rounds:
             self.best, self.best_value = keep, value
 
     def tolerance(self, rel_gap: float, value: float) -> float:
-        """How far HiGHS's answer of ``value`` may lie above the optimum when it says OPTIMAL.
-
-        HiGHS prunes nodes within its gaps (``mip_rel_gap``, and an absolute 1e-6: costs
-        come in units of the largest link cost) and meets rows within 1e-6, so its dual
-        bound can end above the optimum by that much (as in the covering search).
-        """
+        """How far HiGHS's answer of ``value`` may lie above the optimum when it says OPTIMAL."""
         if self.objective == "keep_most":
             return 0.0  # deletions are integers, bounded by the ceiling
-        return max(max(rel_gap, _HIGHS_TOL) * abs(value), _HIGHS_TOL)
+        return highs_tolerance(rel_gap, value)
 
     def proven(self, rel_gap: float) -> bool:
         """Whether the incumbent meets the bound within the tolerance of HiGHS's answers."""

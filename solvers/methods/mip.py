@@ -26,12 +26,14 @@ from ..problem import budget_slack
 from .base import OptionSpec
 
 __all__ = [
+    "HIGHS_TOLERANCE",
     "MIP_OPTIONS",
     "Certificate",
     "FormulationResult",
     "SolveOutcome",
     "certify",
     "fixed_links",
+    "highs_tolerance",
     "load_solver_stack",
     "optimal_spanning_tree",
     "solve_highs",
@@ -263,6 +265,24 @@ def _breaks(rows: Sequence[tuple[NDArray[np.float64], float]], x: Any) -> bool:
         return False
     keep = np.asarray(x.value) > 0.5
     return any(math.fsum(weights[keep]) > rhs for weights, rhs in rows)
+
+
+#: HiGHS's absolute MIP gap and row tolerance, in units of the largest link cost
+HIGHS_TOLERANCE = 1e-6
+
+
+def highs_tolerance(rel_gap: float, value: float) -> float:
+    """How far an answer of ``value`` that HiGHS calls optimal may lie above the optimum.
+
+    HiGHS prunes nodes within its gaps (``rel_gap``, and an absolute 1e-6) and meets rows
+    within 1e-6, so its dual bound can end above the optimum by that much; relative gaps
+    below 1e-6 are read as 1e-6. A row asking for less improvement than this hands the
+    incumbent back as "better".
+
+    >>> highs_tolerance(1e-6, 2.0), highs_tolerance(0.0, 0.5), highs_tolerance(0.01, 3.0)
+    (2e-06, 1e-06, 0.03)
+    """
+    return max(max(rel_gap, HIGHS_TOLERANCE) * abs(value), HIGHS_TOLERANCE)
 
 
 # HiGHS's model statuses for a search a limit stopped (the rest are Limit.OTHER)
