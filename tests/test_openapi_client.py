@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import json
 import shutil
 import subprocess
@@ -11,6 +12,9 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from openapi_spec_validator import validate
+from openapi_spec_validator.validation.exceptions import OpenAPIValidationError
+from referencing.exceptions import Unresolvable
 
 from topoctl.service_commands import openapi_document
 
@@ -38,6 +42,24 @@ def test_committed_document_is_the_apps() -> None:
     assert DOCUMENT.read_text(encoding="utf-8") == openapi_document(), (
         "openapi/openapi.json is stale: run python scripts/generate_client.py"
     )
+
+
+def test_document_is_valid_openapi_3_1() -> None:
+    # a client generator reads the document as OpenAPI 3.1; one that breaks the standard
+    # (a dangling $ref, a missing required field) fails here rather than in a user's build
+    doc = document()
+    assert doc["openapi"].startswith("3.1.")
+    validate(doc)
+    broken = copy.deepcopy(doc)
+    del broken["info"]["title"]
+    with pytest.raises(OpenAPIValidationError, match="title"):
+        validate(broken)
+    dangling = copy.deepcopy(doc)
+    dangling["components"]["schemas"]["Ball"]["properties"]["radius"] = {
+        "$ref": "#/components/schemas/NoSuchSchema"
+    }
+    with pytest.raises(Unresolvable):
+        validate(dangling)
 
 
 def test_operation_ids_are_clean_and_complete() -> None:
