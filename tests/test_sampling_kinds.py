@@ -21,10 +21,10 @@ from numpy.typing import NDArray
 
 from solvers.errors import InvalidProblemError
 from solvers.geometry import Region, pack_regions
+from solvers.scores.caps import cap_heights
 from solvers.scores.planning import KIND_BALL, KIND_LENS, KIND_REJECT, _cap_size, plan_regions
 from solvers.scores.proposals import box_proposals
 from solvers.scores.sampling import (
-    _cap_heights,
     _lens_frames,
     _map_proposals,
     _Proposals,
@@ -131,7 +131,7 @@ def test_cap_heights_invert_the_cap_size(dim: int, r: float, frac: float) -> Non
     full = np.pi * r * r if dim == 2 else 4.0 * np.pi * r**3 / 3.0
     rs = np.array([r, r, 0.0])
     sizes = np.array([frac * full, (1.0 - frac) * full, frac])
-    h = _cap_heights(rs, sizes, dim)
+    h = cap_heights(rs, sizes, dim)
     assert np.all((h[:2] >= 0.0) & (h[:2] <= 2.0 * r)) and h[2] == 0.0
     assert np.allclose(_cap_size(rs[:2], h[:2], dim), sizes[:2], rtol=0.0, atol=1e-12 * full)
 
@@ -219,7 +219,7 @@ def test_cap_heights_of_thin_caps_keep_their_relative_precision(dim: int) -> Non
     2e-5 of it at 1e-12, through 1 - 2w and 1 + 2 cos(.))."""
     share = np.logspace(-30, 0, 61)
     full = np.pi if dim == 2 else 4.0 * np.pi / 3.0
-    h = _cap_heights(np.ones_like(share), share * full, dim)
+    h = cap_heights(np.ones_like(share), share * full, dim)
     assert np.allclose(_stable_cap_size(h, dim), share * full, rtol=1e-12, atol=0)
 
 
