@@ -85,7 +85,7 @@ def warm_up() -> None:
     """
     from solvers.examples import random_problem
     from solvers.interchange import problem_to_dict
-    from solvers.methods.mip import load_solver_stack
+    from solvers.methods.solver_stack import load_solver_stack
 
     load_solver_stack()
 

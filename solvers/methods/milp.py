@@ -48,10 +48,10 @@ from .mip import (
     FormulationResult,
     certify,
     fixed_links,
-    load_solver_stack,
     optimal_spanning_tree,
 )
 from .mst import mst_diameter, spanning_tree_mask
+from .solver_stack import load_solver_stack
 
 __all__ = ["FORMULATIONS", "MILP_OPTIONS", "milp"]
 

@@ -39,9 +39,10 @@ from ..problem import budget_slack
 from .base import DecisionContext, MethodResult, OptionSpec, base_graph_too_wide
 from .greedy import confident_additions
 from .layered_solve import repair_keep
-from .mip import certify, fixed_links, load_solver_stack, optimal_spanning_tree
+from .mip import certify, fixed_links, optimal_spanning_tree
 from .mst import spanning_tree_mask
 from .relaxation_rounds import lagrangian_bound, lp_rounds
+from .solver_stack import load_solver_stack
 
 __all__ = ["RELAXATION_OPTIONS", "lagrangian_bound", "relaxation"]
 
