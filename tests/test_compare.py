@@ -5,9 +5,23 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
-from topoctl.compare import VARIANTS, compare, format_table, summarise, write_results
+import pytest
+
+from solvers import Parameters, Problem, decide
+from solvers.errors import InvalidProblemError
+from solvers.examples import random_problem
+from solvers.interchange import problem_to_dict
+from topoctl.compare import (
+    VARIANTS,
+    compare,
+    compare_problems,
+    format_table,
+    summarise,
+    write_results,
+)
 
 
 def _no_constant(name: str) -> None:
@@ -103,3 +117,77 @@ def test_write_results_keeps_dots_in_the_name(tmp_path: Path) -> None:
     written = [write_results(rows, tmp_path / name) for name in ("run.v1", "run.v2", "x.csv")]
     names = sorted(p.name for pair in written for p in pair)
     assert names == ["run.v1.csv", "run.v1.json", "run.v2.csv", "run.v2.json", "x.csv", "x.json"]
+
+
+def _own_problems() -> list[tuple[str, Problem]]:
+    """Two problems of a caller's own: their bounds differ, one above n - 1."""
+    ten, _ = random_problem(10, 2, diameter_slack=None, parameters=Parameters(diameter_bound=30))
+    twelve, _ = random_problem(12, 5, diameter_slack=None, parameters=Parameters(diameter_bound=5))
+    return [("ten.json", ten), ("twelve.json", twelve)]
+
+
+def test_compare_problems_runs_every_variant_on_each_problem_as_decide_does() -> None:
+    problems = _own_problems()
+    variants = ("greedy_cost", "milp", "mst_diameter_C")
+    rows = compare_problems(problems, variants, workers=2, time_limit=20.0)
+    assert [(r["instance"], r["variant"]) for r in rows] == [
+        (name, v) for name, _ in problems for v in variants
+    ]
+    for name, problem in problems:
+        mine = {r["variant"]: r for r in rows if r["instance"] == name}
+        n = len(problem.nodes)
+        for variant, r in mine.items():
+            method, options = VARIANTS[variant]
+            d = decide(problem, method, **options)
+            assert r["n"] == n and r["seed"] is None
+            # the bound as decide reads it: 30 on 10 nodes is 9
+            assert r["tau_D"] == min(problem.parameters.diameter_bound, n - 1)
+            assert r["status"] == d.status.value
+            assert r["cost"] == pytest.approx(d.cost_after_deletion, rel=1e-9)
+        assert mine["milp"]["status"] == "OPTIMAL" and mine["milp"]["gap"] == pytest.approx(0)
+        assert mine["greedy_cost"]["gap"] >= -1e-9
+        assert mine["greedy_cost"]["best_bound"] == pytest.approx(mine["milp"]["bound"])
+    assert {(s["n"], s["tau_D"]) for s in summarise(rows)} == {(10, 9), (12, 5)}
+
+
+def test_compare_problems_names_the_problem_that_does_not_validate() -> None:
+    good, _ = random_problem(6, seed=0)
+    bad = replace(good, central_node=99)
+    with pytest.raises(InvalidProblemError, match=r"^second\.json: central_node"):
+        compare_problems([("first.json", good), ("second.json", bad)], ("greedy_cost",))
+
+
+def test_compare_command_on_problem_files(tmp_path: Path) -> None:
+    files = []
+    for name, problem in _own_problems():
+        path = tmp_path / name
+        path.write_text(json.dumps(problem_to_dict(problem)), encoding="utf-8")
+        files.append(str(path))
+    out = tmp_path / "own"
+    res = _topoctl(
+        "compare", "--problems", *files, "--methods", "greedy_cost,mst_B", "--out", str(out),
+        timeout=300,
+    )  # fmt: skip
+    assert res.returncode == 0, res.stderr
+    assert "| 10 | 9 | greedy_cost | 1 |" in res.stdout
+    assert "| 12 | 5 | mst_B | 1 |" in res.stdout
+    data = json.loads(out.with_suffix(".json").read_text(), parse_constant=_no_constant)
+    assert [r["instance"] for r in data["rows"]] == [files[0]] * 2 + [files[1]] * 2
+    assert data["run"]["arguments"]["problems"] == files
+    assert data["run"]["arguments"]["sizes"] is None
+    header = out.with_suffix(".csv").read_text().splitlines()[0].split(",")
+    assert header[:4] == ["n", "tau_D", "seed", "instance"]
+
+
+def test_compare_command_refuses_bad_problem_files_before_any_work(tmp_path: Path) -> None:
+    good = tmp_path / "good.json"
+    good.write_text(json.dumps(problem_to_dict(random_problem(6, seed=0)[0])), encoding="utf-8")
+    res = _topoctl("compare", "--problems", str(good), "--tau", "5")
+    assert res.returncode == 2 and "argument --tau: not allowed with --problems" in res.stderr
+    broken = tmp_path / "broken.json"
+    broken.write_text('{"nodes": [0, 1], "links": [[0, 1]]}', encoding="utf-8")
+    res = _topoctl("compare", "--problems", str(good), str(broken))
+    assert res.returncode == 2 and f"{broken}: central_node: missing field" in res.stderr
+    assert "|" not in res.stdout
+    res = _topoctl("compare", "--problems", str(tmp_path / "missing.json"))
+    assert res.returncode == 2 and "missing.json" in res.stderr

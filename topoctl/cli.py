@@ -6,6 +6,8 @@
       [--method greedy] [--option NAME=VALUE ...] [--json]
   topoctl compare [--sizes 20,50] [--tau 5,8,10,15] [--seeds 3] [--out DIR/NAME]
                                       every method on generated instances
+  topoctl compare --problems a.json b.json [--methods ...] [--out DIR/NAME]
+                                      every method on your own problem files
   topoctl study table1|table2|table3|figure2 [--runs R] [--n 20] [--tau 8] [--methods A,B]
       [--workers W | --scheduler tcp://HOST:PORT] [--via http://127.0.0.1:PORT] [--out DIR]
   topoctl serve [--host 127.0.0.1] [--port 8000]    run the HTTP service
@@ -28,13 +30,21 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from solvers import METHODS, Decision, decide
-from solvers.errors import TopoctlError
+from solvers import METHODS, Decision, Problem, decide
+from solvers.errors import InvalidProblemError, TopoctlError
 from solvers.examples import example_problem
 from solvers.interchange import decision_to_dict, problem_from_dict, problem_to_dict
 from topoctl import service_commands, study
 from topoctl.arguments import int_at_least, int_list, name_list, name_value, seconds
-from topoctl.compare import VARIANTS, compare, format_table, summarise, unwritable, write_results
+from topoctl.compare import (
+    VARIANTS,
+    compare,
+    compare_problems,
+    format_table,
+    summarise,
+    unwritable,
+    write_results,
+)
 from topoctl.run_record import run_record
 
 __all__ = ["main"]
@@ -105,14 +115,45 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("example", help="print the built-in example problem as JSON")
     cmp = sub.add_parser(
         "compare",
-        help="run every method on generated instances",
+        help="run every method on generated instances or on problem files",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     add = cmp.add_argument
-    add("--sizes", type=int_list(2), default="20,50", help="comma-separated team sizes N >= 2")
-    add("--tau", type=int_list(1), default="5,8,10,15", help="comma-separated bounds >= 1")
-    add("--seeds", type=int_at_least(1), default=3, help="instances per (N, tau_D)")
-    add("--first-seed", type=int_at_least(0), default=0, help="seed of the first instance")
+    # the generator's arguments have no parser default, so that one given along with
+    # --problems is refused rather than silently unused; _GENERATED fills them in
+    generated = "; not with --problems"
+    add(
+        "--sizes",
+        type=int_list(2),
+        default=argparse.SUPPRESS,
+        help=f"comma-separated team sizes N >= 2 (default: 20,50){generated}",
+    )
+    add(
+        "--tau",
+        type=int_list(1),
+        default=argparse.SUPPRESS,
+        help=f"comma-separated bounds >= 1 (default: 5,8,10,15){generated}",
+    )
+    add(
+        "--seeds",
+        type=int_at_least(1),
+        default=argparse.SUPPRESS,
+        help=f"instances per (N, tau_D) (default: 3){generated}",
+    )
+    add(
+        "--first-seed",
+        type=int_at_least(0),
+        default=argparse.SUPPRESS,
+        help=f"seed of the first instance (default: 0){generated}",
+    )
+    add(
+        "--problems",
+        nargs="+",
+        metavar="FILE",
+        default=argparse.SUPPRESS,
+        help="problem JSON files (as for 'topoctl decide'), each with its own parameters, "
+        "compared instead of generated instances",
+    )
     add(
         "--methods",
         type=name_list(list(VARIANTS), "variant"),
@@ -127,21 +168,46 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: The generator's arguments of ``topoctl compare`` and their defaults.
+_GENERATED = {"sizes": [20, 50], "tau": [5, 8, 10, 15], "seeds": 3, "first_seed": 0}
+
+
 def _compare(args: argparse.Namespace) -> int:
+    if not hasattr(args, "problems"):
+        args.problems = None
+    given = [name for name in _GENERATED if hasattr(args, name)]
+    if args.problems is not None and given:
+        flag = "--" + given[0].replace("_", "-")
+        print(
+            f"topoctl: error: argument {flag}: not allowed with --problems (the problem "
+            "files carry their own teams and parameters)",
+            file=sys.stderr,
+        )
+        return 2
+    for name, default in _GENERATED.items():
+        if not hasattr(args, name):
+            setattr(args, name, None if args.problems is not None else default)
     if args.out is not None:  # before the work, not after it
         problem = unwritable(args.out)
         if problem:
             print(f"topoctl: error: argument --out: {problem}", file=sys.stderr)
             return 2
+    # every file is read and validated before any worker starts (errors name the file)
+    problems = [(f, _problem_file(f)) for f in args.problems or ()]
     record = run_record("topoctl compare", vars(args))
-    rows = compare(
-        args.sizes,
-        args.tau,
-        range(args.first_seed, args.first_seed + args.seeds),
-        args.methods,
-        workers=args.workers,
-        time_limit=args.time_limit,
-    )
+    if args.problems is not None:
+        rows = compare_problems(
+            problems, args.methods, workers=args.workers, time_limit=args.time_limit
+        )
+    else:
+        rows = compare(
+            args.sizes,
+            args.tau,
+            range(args.first_seed, args.first_seed + args.seeds),
+            args.methods,
+            workers=args.workers,
+            time_limit=args.time_limit,
+        )
     print(format_table(summarise(rows)))
     if args.out:
         for path in write_results(rows, args.out, record):
@@ -206,6 +272,14 @@ def _read_json(path: str) -> Any:
         ) from None
     except json.JSONDecodeError as exc:
         raise InvalidFileError(f"{name}: not valid JSON: {exc}") from None
+
+
+def _problem_file(path: str) -> Problem:
+    """The problem in a file of ``compare --problems``; every error names the file."""
+    try:
+        return problem_from_dict(_read_json(path))
+    except InvalidProblemError as exc:
+        raise InvalidProblemError(f"{path}: {exc.field}", exc.message) from None
 
 
 class InvalidFileError(TopoctlError):

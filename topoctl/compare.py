@@ -1,8 +1,10 @@
-"""``topoctl compare``: every method on the same generated instances, side by side.
+"""``topoctl compare``: every method on the same instances, side by side.
 
 Instances are 3-D random geometric teams (:func:`solvers.examples.random_problem`) with a
-fixed diameter bound; each (N, tau_D, seed) instance runs in its own worker process, all
-methods on it in turn, so a method's time is measured on an otherwise identical load. The
+fixed diameter bound (:func:`compare`), or problems of the caller's own
+(:func:`compare_problems`, ``topoctl compare --problems FILE ...``); each instance runs in
+its own worker process, all methods on it in turn, so a method's time is measured on an
+otherwise identical load. The
 gap of a method is ``(cost - best lower bound) / cost``, the best lower bound being the
 largest bound proven for the unrestricted problem on that instance (from ``milp`` or
 ``relaxation``; the tree-mode bound is not one, since trees are a restriction).
@@ -21,12 +23,22 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from solvers import METHODS, Parameters, decide
+from solvers import METHODS, Parameters, Problem, decide
+from solvers.errors import InvalidProblemError
 from solvers.examples import random_problem
 from solvers.graph import diameter, hop_distances
+from solvers.interchange import problem_from_dict, problem_to_dict
 from topoctl.run_record import write_strict_json
 
-__all__ = ["VARIANTS", "compare", "format_table", "summarise", "unwritable", "write_results"]
+__all__ = [
+    "VARIANTS",
+    "compare",
+    "compare_problems",
+    "format_table",
+    "summarise",
+    "unwritable",
+    "write_results",
+]
 
 #: Variant name -> (registered method, options). Method B is ``mst``, Method C ``mst_diameter``.
 VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
@@ -47,15 +59,27 @@ _BOUNDING = ("milp", "relaxation")
 class Job:
     n: int
     diameter_bound: int
-    seed: int
+    seed: int | None  # None for a caller's problem
     variants: tuple[str, ...]
     time_limit: float
+    instance: str = ""  # the row's label: "seed 3", or the caller's name for its problem
+    problem: dict[str, Any] | None = None  # a caller's problem in its dict form
+
+
+def _instance(job: Job) -> tuple[Problem, int]:
+    """The job's problem and the hop diameter of its base graph."""
+    if job.problem is not None:
+        problem = problem_from_dict(job.problem)
+        idx = problem.indexed()
+        return problem, diameter(hop_distances(idx.n, idx.links))
+    assert job.seed is not None
+    par = Parameters(diameter_bound=job.diameter_bound, cost_threshold=0.02)
+    problem, team = random_problem(job.n, seed=job.seed, diameter_slack=None, parameters=par)
+    return problem, diameter(hop_distances(job.n, team.links))
 
 
 def _run(job: Job) -> list[dict[str, Any]]:
-    par = Parameters(diameter_bound=job.diameter_bound, cost_threshold=0.02)
-    problem, team = random_problem(job.n, seed=job.seed, diameter_slack=None, parameters=par)
-    base_diameter = diameter(hop_distances(job.n, team.links))
+    problem, base_diameter = _instance(job)
     rows: list[dict[str, Any]] = []
     for name in job.variants:
         method, options = VARIANTS[name]
@@ -72,6 +96,7 @@ def _run(job: Job) -> list[dict[str, Any]]:
                 "n": job.n,
                 "tau_D": job.diameter_bound,
                 "seed": job.seed,
+                "instance": job.instance or f"seed {job.seed}",
                 "base_diameter": base_diameter,
                 "variant": name,
                 "status": d.status.value,
@@ -160,6 +185,60 @@ def compare(
         for tau in diameter_bounds
         for seed in seeds
     ]
+    return _execute(jobs, variants, workers)
+
+
+def compare_problems(
+    problems: Sequence[tuple[str, Problem]],
+    variants: Sequence[str] = tuple(VARIANTS),
+    workers: int = 2,
+    time_limit: float = 10.0,
+) -> list[dict[str, Any]]:
+    """Run every variant on each of the caller's problems; one row per (problem, variant).
+
+    Parameters
+    ----------
+    problems : sequence of (str, Problem)
+        A name for each problem (its file, say: the rows' ``instance``) and the problem,
+        with its own parameters (diameter bound, budget, ...). Each is validated here,
+        before any worker starts.
+    variants, workers, time_limit
+        As for :func:`compare`.
+
+    Returns
+    -------
+    list of dict
+        As for :func:`compare`, with ``seed`` None, ``instance`` the problem's name, ``n``
+        its number of nodes and ``tau_D`` its diameter bound (lowered to ``n - 1`` when
+        larger, as :func:`solvers.decide` reads it).
+
+    Raises
+    ------
+    InvalidProblemError
+        For the first problem that does not validate; the message starts with its name.
+
+    Examples
+    --------
+    >>> from solvers.examples import example_problem
+    >>> rows = compare_problems([("example", example_problem())], variants=("greedy_cost",),
+    ...                         workers=1)  # doctest: +SKIP
+    >>> [(r["instance"], r["n"], r["variant"], r["status"]) for r in rows]  # doctest: +SKIP
+    [('example', 20, 'greedy_cost', 'FEASIBLE')]
+    """
+    jobs = []
+    for name, problem in problems:
+        try:
+            problem.validate()
+        except InvalidProblemError as exc:
+            raise InvalidProblemError(f"{name}: {exc.field}", exc.message) from None
+        n = len(problem.nodes)
+        tau = min(int(problem.parameters.diameter_bound), max(n - 1, 1))
+        data = problem_to_dict(problem)
+        jobs.append(Job(n, tau, None, tuple(variants), time_limit, name, data))
+    return _execute(jobs, variants, workers)
+
+
+def _execute(jobs: Sequence[Job], variants: Sequence[str], workers: int) -> list[dict[str, Any]]:
     rows: list[dict[str, Any]] = []
     # forkserver, not fork: a forked child of a process that has run Clarabel (whose thread
     # pool does not survive fork) can deadlock.
