@@ -62,6 +62,44 @@ def test_document_is_valid_openapi_3_1() -> None:
         validate(dangling)
 
 
+def _inline_labels(node: Any, path: str = "") -> list[str]:
+    """Paths of node-label schemas (integer or string) written out instead of referred to."""
+    found = []
+    if isinstance(node, dict):
+        kinds = [m.get("type") for m in node.get("anyOf", []) if isinstance(m, dict)]
+        if sorted(map(str, kinds)) == ["integer", "string"]:
+            found.append(path)
+        for key, value in node.items():
+            found += _inline_labels(value, f"{path}/{key}")
+    elif isinstance(node, list):
+        for i, value in enumerate(node):
+            found += _inline_labels(value, f"{path}/{i}")
+    return found
+
+
+def test_node_labels_and_links_are_one_component_each() -> None:
+    # a generator gives each component one named type (NodeId, Link), instead of a copy per
+    # field; the field's own description stays beside the $ref
+    schemas = document()["components"]["schemas"]
+    label, link = {"$ref": "#/components/schemas/NodeId"}, {"$ref": "#/components/schemas/Link"}
+    assert schemas["Link"]["items"] == label
+    assert schemas["Link"]["minItems"] == schemas["Link"]["maxItems"] == 2
+    problem = schemas["Problem"]["properties"]
+    assert problem["central_node"] == {**label, "description": "The current central node."}
+    assert problem["nodes"]["items"] == label
+    assert problem["links"]["items"] == problem["candidate_links"]["items"] == link
+    assert schemas["Decision"]["properties"]["deleted_links"]["items"] == link
+    assert schemas["LinkScore"]["properties"]["link"]["$ref"] == link["$ref"]
+    assert schemas["RegionsRequest"]["properties"]["central_node"] == label
+    # the only copy: the free-form details, whose schema pydantic cannot give a $ref (an
+    # error's loc holds field names and indices, not labels)
+    inline = _inline_labels({k: v for k, v in schemas.items() if k != "NodeId"})
+    assert inline == [
+        "/Decision/properties/details/properties/sources/items",
+        "/FieldError/properties/loc/items",
+    ]
+
+
 def test_operation_ids_are_clean_and_complete() -> None:
     doc = document()
     found = {

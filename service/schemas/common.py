@@ -25,8 +25,11 @@ from pydantic import (
     TypeAdapter,
 )
 from pydantic_core import PydanticCustomError
+from typing_extensions import TypeAliasType
 
 __all__ = [
+    "LABEL_INT",
+    "LABEL_STR",
     "MAX_LENGTH",
     "REGION",
     "Ball",
@@ -52,9 +55,10 @@ class StrictModel(BaseModel):
 
 
 #: Integer labels stay within what every JSON client holds exactly (JavaScript: 2**53 - 1).
-_LABEL_INT = 2**53 - 1
+LABEL_INT = 2**53 - 1
 
-_LABEL_STR = 256
+#: Longest string label taken.
+LABEL_STR = 256
 
 
 _JSON_KINDS = {
@@ -73,42 +77,52 @@ def _one_label_error(value: Any) -> Any:
         raise PydanticCustomError(
             "node_label", "a valid node label is an integer or a string, got {kind}", {"kind": kind}
         )
-    if isinstance(value, int) and abs(value) > _LABEL_INT:
+    if isinstance(value, int) and abs(value) > LABEL_INT:
         raise PydanticCustomError(
             "node_label",
             "an integer label should be greater than or equal to -{m} and less than or equal"
             " to {m} (exact in every JSON client)",
-            {"m": _LABEL_INT},
+            {"m": LABEL_INT},
         )
-    if isinstance(value, str) and len(value) > _LABEL_STR:
+    if isinstance(value, str) and len(value) > LABEL_STR:
         raise PydanticCustomError(
-            "node_label", "a string label should have at most {m} characters", {"m": _LABEL_STR}
+            "node_label", "a string label should have at most {m} characters", {"m": LABEL_STR}
         )
     return value
 
 
+# Named aliases, so that the OpenAPI document holds one NodeId and one Link component that
+# every field refers to (a client generator then gives them one type each, instead of a copy
+# per field).
+
 #: A node label: an integer or a string (robot ids), the same in every part of a request.
-NodeId = Annotated[
-    Annotated[StrictInt, Field(ge=-_LABEL_INT, le=_LABEL_INT)]
-    | Annotated[StrictStr, Field(max_length=_LABEL_STR)],
-    BeforeValidator(_one_label_error),
-    Field(
-        description="A node label: an integer (|label| <= 2**53 - 1) or a string of at most"
-        ' 256 characters. 1 and "1" are different labels.',
-        examples=[3, "uav-7"],
-    ),
-]
+NodeId = TypeAliasType(
+    "NodeId",
+    Annotated[
+        Annotated[StrictInt, Field(ge=-LABEL_INT, le=LABEL_INT)]
+        | Annotated[StrictStr, Field(max_length=LABEL_STR)],
+        BeforeValidator(_one_label_error),
+        Field(
+            description="A node label: an integer (|label| <= 2**53 - 1) or a string of at most"
+            ' 256 characters. 1 and "1" are different labels.',
+            examples=[3, "uav-7"],
+        ),
+    ],
+)
 
 #: A link ``[u, v]`` between two nodes (unordered).
-Link = Annotated[
-    list[NodeId],
-    Field(
-        min_length=2,
-        max_length=2,
-        description="A link between two distinct nodes, [u, v] (unordered).",
-        examples=[["a", "b"]],
-    ),
-]
+Link = TypeAliasType(
+    "Link",
+    Annotated[
+        list[NodeId],
+        Field(
+            min_length=2,
+            max_length=2,
+            description="A link between two distinct nodes, [u, v] (unordered).",
+            examples=[["a", "b"]],
+        ),
+    ],
+)
 
 
 class Point(StrictModel):

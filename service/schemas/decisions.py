@@ -28,7 +28,7 @@ from pydantic_core import PydanticCustomError, core_schema
 from solvers import METHODS, Limit, Status
 
 from ..json_path import json_path
-from .common import Link, NodeId, StrictModel
+from .common import LABEL_INT, LABEL_STR, Link, NodeId, StrictModel
 from .examples import (
     BATCH_REQUEST,
     BATCH_RESPONSE,
@@ -120,7 +120,13 @@ _DETAIL_PROPERTIES: dict[str, Any] = {
     "strict": {"type": "boolean", "description": "milp layered: exact-layer rows."},
     "sources": {
         "type": "array",
-        "items": {"anyOf": [{"type": "integer"}, {"type": "string"}]},
+        # NodeId's own bounds: a $ref from here would not be resolved by pydantic
+        "items": {
+            "anyOf": [
+                {"type": "integer", "minimum": -LABEL_INT, "maximum": LABEL_INT},
+                {"type": "string", "maxLength": LABEL_STR},
+            ]
+        },
         "description": "milp layered, relaxation: the BFS sources of the model (labels).",
     },
     "variables": _count("milp center: the model's variables."),

@@ -15,7 +15,7 @@ class CandidateLinkScore:
     Attributes:
         confidence_score (float): P<(rho_m): the share of the link's distance set below rho_m R.
         estimated_cost (float): c_max R (1 - rho_m) P>(rho_m), the cost the methods minimise and test.
-        link (list[int | str]): The candidate link, written as in problem.candidate_links.
+        link (list[int | str]): A link between two distinct nodes, [u, v] (unordered).
         stretch_probability (float): P>(rho_m): the share of the link's distance set in (rho_m R, R] over its share in
             [0, R] (1 when no distance within R is possible); it weighs the estimated cost.
     """
@@ -31,10 +31,10 @@ class CandidateLinkScore:
         estimated_cost = self.estimated_cost
 
         link = []
-        for link_item_data in self.link:
-            link_item: int | str
-            link_item = link_item_data
-            link.append(link_item)
+        for componentsschemas_link_item_data in self.link:
+            componentsschemas_link_item: int | str
+            componentsschemas_link_item = componentsschemas_link_item_data
+            link.append(componentsschemas_link_item)
 
         stretch_probability = self.stretch_probability
 
@@ -60,14 +60,16 @@ class CandidateLinkScore:
 
         link = []
         _link = d.pop("link")
-        for link_item_data in _link:
+        for componentsschemas_link_item_data in _link:
 
-            def _parse_link_item(data: object) -> int | str:
+            def _parse_componentsschemas_link_item(data: object) -> int | str:
                 return cast(int | str, data)
 
-            link_item = _parse_link_item(link_item_data)
+            componentsschemas_link_item = _parse_componentsschemas_link_item(
+                componentsschemas_link_item_data
+            )
 
-            link.append(link_item)
+            link.append(componentsschemas_link_item)
 
         stretch_probability = d.pop("stretch_probability")
 

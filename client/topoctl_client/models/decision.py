@@ -36,9 +36,8 @@ class Decision:
             bound (float | None): Best known lower bound of the objective.
             budget_met (bool | None): cost_after_deletion <= budget - budget_margin [C - delta]: the budget is tested on E -
                 E_d, as in Algorithm 1; the links added (E_f) are not counted (compare cost_after).
-            central_node (int | str): Central node of (E - E_d) + E_f: a node of least eccentricity there; on a tie the
-                current central node if it is one of them, else the first in the order of `problem.nodes` (with
-                central_node_rule `fixed`: always the current one).
+            central_node (int | str): A node label: an integer (|label| <= 2**53 - 1) or a string of at most 256 characters.
+                1 and "1" are different labels.
             cost_after (float | None): Estimated cost of (E - E_d) + E_f: its links' costs summed; null if not finite (a
                 disconnected graph's cost is infinite) or unknown.
             cost_after_deletion (float | None): Estimated cost of E - E_d: its links' costs summed; null if not finite (a
@@ -54,9 +53,8 @@ class Decision:
             diameter_after (int | None): Hop diameter of (E - E_d) + E_f; null for a disconnected graph or when unknown.
             diameter_after_deletion (int | None): Hop diameter of E - E_d; null for a disconnected graph or when unknown.
             diameter_before (int | None): Hop diameter of E; null for a disconnected graph or when unknown.
-            fallback_central_node (int | str): Central node of E - E_d: a node of least eccentricity there; on a tie the
-                current central node if it is one of them, else the first in the order of `problem.nodes` (with
-                central_node_rule `fixed`: always the current one). The one to hand over to if no addition forms.
+            fallback_central_node (int | str): A node label: an integer (|label| <= 2**53 - 1) or a string of at most 256
+                characters. 1 and "1" are different labels.
             gap (float | None): Relative gap between objective and bound.
             limit (Limit): Which limit stopped a method early (NONE when it ran to completion).
             message (str): What happened, in words (empty when nothing to say).
@@ -116,10 +114,10 @@ class Decision:
         added_links = []
         for added_links_item_data in self.added_links:
             added_links_item = []
-            for added_links_item_item_data in added_links_item_data:
-                added_links_item_item: int | str
-                added_links_item_item = added_links_item_item_data
-                added_links_item.append(added_links_item_item)
+            for componentsschemas_link_item_data in added_links_item_data:
+                componentsschemas_link_item: int | str
+                componentsschemas_link_item = componentsschemas_link_item_data
+                added_links_item.append(componentsschemas_link_item)
 
             added_links.append(added_links_item)
 
@@ -144,10 +142,10 @@ class Decision:
         deleted_links = []
         for deleted_links_item_data in self.deleted_links:
             deleted_links_item = []
-            for deleted_links_item_item_data in deleted_links_item_data:
-                deleted_links_item_item: int | str
-                deleted_links_item_item = deleted_links_item_item_data
-                deleted_links_item.append(deleted_links_item_item)
+            for componentsschemas_link_item_data in deleted_links_item_data:
+                componentsschemas_link_item: int | str
+                componentsschemas_link_item = componentsschemas_link_item_data
+                deleted_links_item.append(componentsschemas_link_item)
 
             deleted_links.append(deleted_links_item)
 
@@ -229,16 +227,16 @@ class Decision:
         for added_links_item_data in _added_links:
             added_links_item = []
             _added_links_item = added_links_item_data
-            for added_links_item_item_data in _added_links_item:
+            for componentsschemas_link_item_data in _added_links_item:
 
-                def _parse_added_links_item_item(data: object) -> int | str:
+                def _parse_componentsschemas_link_item(data: object) -> int | str:
                     return cast(int | str, data)
 
-                added_links_item_item = _parse_added_links_item_item(
-                    added_links_item_item_data
+                componentsschemas_link_item = _parse_componentsschemas_link_item(
+                    componentsschemas_link_item_data
                 )
 
-                added_links_item.append(added_links_item_item)
+                added_links_item.append(componentsschemas_link_item)
 
             added_links.append(added_links_item)
 
@@ -287,16 +285,16 @@ class Decision:
         for deleted_links_item_data in _deleted_links:
             deleted_links_item = []
             _deleted_links_item = deleted_links_item_data
-            for deleted_links_item_item_data in _deleted_links_item:
+            for componentsschemas_link_item_data in _deleted_links_item:
 
-                def _parse_deleted_links_item_item(data: object) -> int | str:
+                def _parse_componentsschemas_link_item(data: object) -> int | str:
                     return cast(int | str, data)
 
-                deleted_links_item_item = _parse_deleted_links_item_item(
-                    deleted_links_item_item_data
+                componentsschemas_link_item = _parse_componentsschemas_link_item(
+                    componentsschemas_link_item_data
                 )
 
-                deleted_links_item.append(deleted_links_item_item)
+                deleted_links_item.append(componentsschemas_link_item)
 
             deleted_links.append(deleted_links_item)
 

@@ -44,10 +44,10 @@ class EvaluateRequest:
             added_links = []
             for added_links_item_data in self.added_links:
                 added_links_item = []
-                for added_links_item_item_data in added_links_item_data:
-                    added_links_item_item: int | str
-                    added_links_item_item = added_links_item_item_data
-                    added_links_item.append(added_links_item_item)
+                for componentsschemas_link_item_data in added_links_item_data:
+                    componentsschemas_link_item: int | str
+                    componentsschemas_link_item = componentsschemas_link_item_data
+                    added_links_item.append(componentsschemas_link_item)
 
                 added_links.append(added_links_item)
 
@@ -56,10 +56,10 @@ class EvaluateRequest:
             deleted_links = []
             for deleted_links_item_data in self.deleted_links:
                 deleted_links_item = []
-                for deleted_links_item_item_data in deleted_links_item_data:
-                    deleted_links_item_item: int | str
-                    deleted_links_item_item = deleted_links_item_item_data
-                    deleted_links_item.append(deleted_links_item_item)
+                for componentsschemas_link_item_data in deleted_links_item_data:
+                    componentsschemas_link_item: int | str
+                    componentsschemas_link_item = componentsschemas_link_item_data
+                    deleted_links_item.append(componentsschemas_link_item)
 
                 deleted_links.append(deleted_links_item)
 
@@ -108,16 +108,16 @@ class EvaluateRequest:
             for added_links_item_data in _added_links:
                 added_links_item = []
                 _added_links_item = added_links_item_data
-                for added_links_item_item_data in _added_links_item:
+                for componentsschemas_link_item_data in _added_links_item:
 
-                    def _parse_added_links_item_item(data: object) -> int | str:
+                    def _parse_componentsschemas_link_item(data: object) -> int | str:
                         return cast(int | str, data)
 
-                    added_links_item_item = _parse_added_links_item_item(
-                        added_links_item_item_data
+                    componentsschemas_link_item = _parse_componentsschemas_link_item(
+                        componentsschemas_link_item_data
                     )
 
-                    added_links_item.append(added_links_item_item)
+                    added_links_item.append(componentsschemas_link_item)
 
                 added_links.append(added_links_item)
 
@@ -128,16 +128,16 @@ class EvaluateRequest:
             for deleted_links_item_data in _deleted_links:
                 deleted_links_item = []
                 _deleted_links_item = deleted_links_item_data
-                for deleted_links_item_item_data in _deleted_links_item:
+                for componentsschemas_link_item_data in _deleted_links_item:
 
-                    def _parse_deleted_links_item_item(data: object) -> int | str:
+                    def _parse_componentsschemas_link_item(data: object) -> int | str:
                         return cast(int | str, data)
 
-                    deleted_links_item_item = _parse_deleted_links_item_item(
-                        deleted_links_item_item_data
+                    componentsschemas_link_item = _parse_componentsschemas_link_item(
+                        componentsschemas_link_item_data
                     )
 
-                    deleted_links_item.append(deleted_links_item_item)
+                    deleted_links_item.append(componentsschemas_link_item)
 
                 deleted_links.append(deleted_links_item)
 

@@ -19,9 +19,8 @@ class Evaluation:
     Attributes:
         budget_met (bool): cost_after_deletion <= budget - budget_margin [C - delta]: the budget is tested on E - E_d,
             as in Algorithm 1; the links added (E_f) are not counted (compare cost_after). Never for a disconnected graph.
-        central_node (int | str): Central node of (E - E_d) + E_f: a node of least eccentricity there; on a tie the
-            current central node if it is one of them, else the first in the order of `problem.nodes` (with
-            central_node_rule `fixed`: always the current one).
+        central_node (int | str): A node label: an integer (|label| <= 2**53 - 1) or a string of at most 256 characters.
+            1 and "1" are different labels.
         connected_after (bool): Whether (E - E_d) + E_f is connected.
         connected_after_deletion (bool): Whether E - E_d is connected.
         cost_after (float | None): Estimated cost of (E - E_d) + E_f: its links' costs summed; null if not finite (a
@@ -34,9 +33,8 @@ class Evaluation:
         diameter_after_deletion (int | None): Hop diameter of E - E_d; null for a disconnected graph or when unknown.
         diameter_before (int | None): Hop diameter of E; null for a disconnected graph or when unknown.
         diameter_met (bool): diameter_after_deletion <= diameter_bound.
-        fallback_central_node (int | str): Central node of E - E_d: a node of least eccentricity there; on a tie the
-            current central node if it is one of them, else the first in the order of `problem.nodes` (with
-            central_node_rule `fixed`: always the current one). The one to hand over to if no addition forms.
+        fallback_central_node (int | str): A node label: an integer (|label| <= 2**53 - 1) or a string of at most 256
+            characters. 1 and "1" are different labels.
         feasible (bool): Connected, within the bound and the budget.
         provenance (Provenance): What produced an answer, so that it can be reproduced.
         violations (list[str]): Why it is not feasible (empty when it is).

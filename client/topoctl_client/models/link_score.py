@@ -15,7 +15,7 @@ class LinkScore:
     Attributes:
         confidence_score (float): P<(rho_m): the share of the link's distance set below rho_m R.
         estimated_cost (float): c_max R (1 - rho_m) P>(rho_m), the cost the methods minimise and test.
-        link (list[int | str]): The base link, written as in problem.links.
+        link (list[int | str]): A link between two distinct nodes, [u, v] (unordered).
         risk_score (float): The paper's risk score P>(alpha): the share of the distance set in (alpha R, R] over its
             share in [0, R] (1 when no distance within R is possible). Reported only: no method uses it.
         stretch_probability (float): P>(rho_m): the share of the link's distance set in (rho_m R, R] over its share in
@@ -34,10 +34,10 @@ class LinkScore:
         estimated_cost = self.estimated_cost
 
         link = []
-        for link_item_data in self.link:
-            link_item: int | str
-            link_item = link_item_data
-            link.append(link_item)
+        for componentsschemas_link_item_data in self.link:
+            componentsschemas_link_item: int | str
+            componentsschemas_link_item = componentsschemas_link_item_data
+            link.append(componentsschemas_link_item)
 
         risk_score = self.risk_score
 
@@ -66,14 +66,16 @@ class LinkScore:
 
         link = []
         _link = d.pop("link")
-        for link_item_data in _link:
+        for componentsschemas_link_item_data in _link:
 
-            def _parse_link_item(data: object) -> int | str:
+            def _parse_componentsschemas_link_item(data: object) -> int | str:
                 return cast(int | str, data)
 
-            link_item = _parse_link_item(link_item_data)
+            componentsschemas_link_item = _parse_componentsschemas_link_item(
+                componentsschemas_link_item_data
+            )
 
-            link.append(link_item)
+            link.append(componentsschemas_link_item)
 
         risk_score = d.pop("risk_score")
 

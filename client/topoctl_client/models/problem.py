@@ -21,7 +21,8 @@ class Problem:
     """One decision period: nodes, base and candidate links, central node, regions.
 
     Attributes:
-        central_node (int | str): The current central node.
+        central_node (int | str): A node label: an integer (|label| <= 2**53 - 1) or a string of at most 256 characters.
+            1 and "1" are different labels.
         links (list[list[int | str]]): Base links E; the graph they form must be connected.
         nodes (list[int | str]): Node labels, each once. Their order breaks ties (links of equal estimated cost, which
             are common since every link shorter than rho_m R costs 0, and central nodes of equal eccentricity): keep it
@@ -48,10 +49,10 @@ class Problem:
         links = []
         for links_item_data in self.links:
             links_item = []
-            for links_item_item_data in links_item_data:
-                links_item_item: int | str
-                links_item_item = links_item_item_data
-                links_item.append(links_item_item)
+            for componentsschemas_link_item_data in links_item_data:
+                componentsschemas_link_item: int | str
+                componentsschemas_link_item = componentsschemas_link_item_data
+                links_item.append(componentsschemas_link_item)
 
             links.append(links_item)
 
@@ -76,10 +77,10 @@ class Problem:
             candidate_links = []
             for candidate_links_item_data in self.candidate_links:
                 candidate_links_item = []
-                for candidate_links_item_item_data in candidate_links_item_data:
-                    candidate_links_item_item: int | str
-                    candidate_links_item_item = candidate_links_item_item_data
-                    candidate_links_item.append(candidate_links_item_item)
+                for componentsschemas_link_item_data in candidate_links_item_data:
+                    componentsschemas_link_item: int | str
+                    componentsschemas_link_item = componentsschemas_link_item_data
+                    candidate_links_item.append(componentsschemas_link_item)
 
                 candidate_links.append(candidate_links_item)
 
@@ -122,14 +123,16 @@ class Problem:
         for links_item_data in _links:
             links_item = []
             _links_item = links_item_data
-            for links_item_item_data in _links_item:
+            for componentsschemas_link_item_data in _links_item:
 
-                def _parse_links_item_item(data: object) -> int | str:
+                def _parse_componentsschemas_link_item(data: object) -> int | str:
                     return cast(int | str, data)
 
-                links_item_item = _parse_links_item_item(links_item_item_data)
+                componentsschemas_link_item = _parse_componentsschemas_link_item(
+                    componentsschemas_link_item_data
+                )
 
-                links_item.append(links_item_item)
+                links_item.append(componentsschemas_link_item)
 
             links.append(links_item)
 
@@ -176,16 +179,16 @@ class Problem:
             for candidate_links_item_data in _candidate_links:
                 candidate_links_item = []
                 _candidate_links_item = candidate_links_item_data
-                for candidate_links_item_item_data in _candidate_links_item:
+                for componentsschemas_link_item_data in _candidate_links_item:
 
-                    def _parse_candidate_links_item_item(data: object) -> int | str:
+                    def _parse_componentsschemas_link_item(data: object) -> int | str:
                         return cast(int | str, data)
 
-                    candidate_links_item_item = _parse_candidate_links_item_item(
-                        candidate_links_item_item_data
+                    componentsschemas_link_item = _parse_componentsschemas_link_item(
+                        componentsschemas_link_item_data
                     )
 
-                    candidate_links_item.append(candidate_links_item_item)
+                    candidate_links_item.append(componentsschemas_link_item)
 
                 candidate_links.append(candidate_links_item)
 

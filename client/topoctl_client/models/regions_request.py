@@ -78,10 +78,10 @@ class RegionsRequest:
         links = []
         for links_item_data in self.links:
             links_item = []
-            for links_item_item_data in links_item_data:
-                links_item_item: int | str
-                links_item_item = links_item_item_data
-                links_item.append(links_item_item)
+            for componentsschemas_link_item_data in links_item_data:
+                componentsschemas_link_item: int | str
+                componentsschemas_link_item = componentsschemas_link_item_data
+                links_item.append(componentsschemas_link_item)
 
             links.append(links_item)
 
@@ -165,14 +165,16 @@ class RegionsRequest:
         for links_item_data in _links:
             links_item = []
             _links_item = links_item_data
-            for links_item_item_data in _links_item:
+            for componentsschemas_link_item_data in _links_item:
 
-                def _parse_links_item_item(data: object) -> int | str:
+                def _parse_componentsschemas_link_item(data: object) -> int | str:
                     return cast(int | str, data)
 
-                links_item_item = _parse_links_item_item(links_item_item_data)
+                componentsschemas_link_item = _parse_componentsschemas_link_item(
+                    componentsschemas_link_item_data
+                )
 
-                links_item.append(links_item_item)
+                links_item.append(componentsschemas_link_item)
 
             links.append(links_item)
 
