@@ -90,7 +90,7 @@ def test_node_labels_and_links_are_one_component_each() -> None:
     assert problem["links"]["items"] == problem["candidate_links"]["items"] == link
     assert schemas["Decision"]["properties"]["deleted_links"]["items"] == link
     assert schemas["LinkScore"]["properties"]["link"]["$ref"] == link["$ref"]
-    assert schemas["RegionsRequest"]["properties"]["central_node"] == label
+    assert schemas["RegionsRequest"]["properties"]["central_node"]["$ref"] == label["$ref"]
     # the only copy: the free-form details, whose schema pydantic cannot give a $ref (an
     # error's loc holds field names and indices, not labels)
     inline = _inline_labels({k: v for k, v in schemas.items() if k != "NodeId"})
@@ -98,6 +98,18 @@ def test_node_labels_and_links_are_one_component_each() -> None:
         "/Decision/properties/details/properties/sources/items",
         "/FieldError/properties/loc/items",
     ]
+
+
+def test_every_property_is_described() -> None:
+    # generated clients turn these into their docstrings and doc comments
+    schemas = document()["components"]["schemas"]
+    bare = [
+        f"{name}.{prop}"
+        for name, schema in schemas.items()
+        for prop, spec in schema.get("properties", {}).items()
+        if not spec.get("description")
+    ]
+    assert bare == []
 
 
 def test_operation_ids_are_clean_and_complete() -> None:

@@ -131,8 +131,8 @@ class Point(StrictModel):
 
     model_config = ConfigDict(json_schema_extra={"examples": [{"x": 0.5, "y": 0.0, "z": 1.2}]})
 
-    x: float = Field(ge=-MAX_LENGTH, le=MAX_LENGTH)
-    y: float = Field(ge=-MAX_LENGTH, le=MAX_LENGTH)
+    x: float = Field(ge=-MAX_LENGTH, le=MAX_LENGTH, description="First coordinate.")
+    y: float = Field(ge=-MAX_LENGTH, le=MAX_LENGTH, description="Second coordinate.")
     z: float | None = Field(
         default=None,
         ge=-MAX_LENGTH,
@@ -150,7 +150,7 @@ class Ball(StrictModel):
         json_schema_extra={"examples": [{"centre": {"x": 0.0, "y": 0.0}, "radius": 0.1}]}
     )
 
-    centre: Point
+    centre: Point = Field(description="Centre of the ball.")
     radius: float = Field(
         ge=0.0, le=MAX_LENGTH, description="Radius, >= 0 (0 for an exactly known point)."
     )
@@ -166,7 +166,7 @@ class BallRegion(StrictModel):
     )
 
     kind: Literal["ball"] = Field(description="Tag of the region type.")
-    centre: Point
+    centre: Point = Field(description="Centre of the ball.")
     radius: float = Field(
         ge=0.0, le=MAX_LENGTH, description="Radius, >= 0 (0 for an exactly known point)."
     )

@@ -144,9 +144,13 @@ class DecisionRequest(StrictModel):
 
     model_config = ConfigDict(json_schema_extra={"examples": [DECISION_REQUEST]})
 
-    problem: Problem
-    method: MethodName = "greedy"
-    options: Options = Field(default_factory=Options)
+    problem: Problem = Field(description="The decision period's graph, regions and parameters.")
+    method: MethodName = Field(default="greedy", description="The method that decides.")
+    options: Options = Field(
+        default_factory=Options,
+        description="The common options and the method's own (GET /v1/methods lists them);"
+        " an option the method does not take is a 422.",
+    )
 
 
 _COST = (
@@ -232,7 +236,7 @@ class Decision(ResponseModel):
     )
     bound: float | None = Field(description="Best known lower bound of the objective.")
     gap: float | None = Field(description="Relative gap between objective and bound.")
-    timings: Timings
+    timings: Timings = Field(description="Seconds spent, by phase.")
     options: dict[str, OptionValue] = Field(
         description="Every option in effect, defaults filled in (they depend on the method)."
     )
@@ -245,7 +249,7 @@ class Decision(ResponseModel):
         " relaxation its lp_bound, mst_bound, sources, source_mode and rounds; mst_diameter"
         " its swaps; empty for the others and when no solver result came back.",
     )
-    provenance: Provenance
+    provenance: Provenance = Field(description="What produced this answer, to reproduce it.")
 
 
 class InvalidItem:
@@ -288,7 +292,7 @@ class BatchItemDecision(ResponseModel):
     kind: Literal["decision"] = Field(description="Tells this result from an error.")
     index: int = Field(description="Position of the item in the request.")
     status_code: Literal[200] = Field(description="Always 200.")
-    decision: Decision
+    decision: Decision = Field(description="The item's decision.")
     # kept (always null) so that both kinds carry the same fields
     detail: None = Field(description="Always null for a decided item.")
 
@@ -319,7 +323,9 @@ class DecisionBatchResponse(ResponseModel):
 
     model_config = ConfigDict(json_schema_extra={"examples": [BATCH_RESPONSE]})
 
-    items: list[BatchItemResult]
+    items: list[BatchItemResult] = Field(
+        description="One result per request item, in the request's order."
+    )
 
 
 class EvaluateRequest(StrictModel):
@@ -327,7 +333,7 @@ class EvaluateRequest(StrictModel):
 
     model_config = ConfigDict(json_schema_extra={"examples": [EVALUATE_REQUEST]})
 
-    problem: Problem
+    problem: Problem = Field(description="The decision period the proposal is for.")
     deleted_links: list[Link] = Field(default_factory=list, description="E_d (base links).")
     added_links: list[Link] = Field(default_factory=list, description="E_f (candidate links).")
     method: MethodName | None = Field(
@@ -364,4 +370,4 @@ class Evaluation(ResponseModel):
     diameter_met: bool = Field(description="diameter_after_deletion <= diameter_bound.")
     feasible: bool = Field(description="Connected, within the bound and the budget.")
     violations: list[str] = Field(description="Why it is not feasible (empty when it is).")
-    provenance: Provenance
+    provenance: Provenance = Field(description="What produced this answer, to reproduce it.")

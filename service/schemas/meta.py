@@ -45,16 +45,16 @@ class Versions(ResponseModel):
 
     model_config = ConfigDict(json_schema_extra={"examples": [VERSIONS]})
 
-    topoctl: str
-    python: str
-    numpy: str
-    scipy: str
-    networkx: str
-    cvxpy: str
-    highspy: str
-    clarabel: str
-    fastapi: str
-    pydantic: str
+    topoctl: str = Field(description="Version of topoctl.")
+    python: str = Field(description="Version of Python.")
+    numpy: str = Field(description="Version of numpy.")
+    scipy: str = Field(description="Version of scipy.")
+    networkx: str = Field(description="Version of networkx.")
+    cvxpy: str = Field(description="Version of CVXPY.")
+    highspy: str = Field(description="Version of highspy (HiGHS).")
+    clarabel: str = Field(description="Version of Clarabel.")
+    fastapi: str = Field(description="Version of FastAPI.")
+    pydantic: str = Field(description="Version of pydantic.")
 
 
 class Provenance(ResponseModel):
@@ -68,7 +68,7 @@ class Provenance(ResponseModel):
     )
     seed: int | None = Field(description="Seed of the random choices (null when none).")
     method: str = Field(description="The method, or 'evaluate' / 'regions' / 'scores'.")
-    versions: Versions
+    versions: Versions = Field(description="What the answer was computed with.")
 
 
 class ErrorMessage(ResponseModel):
@@ -78,7 +78,7 @@ class ErrorMessage(ResponseModel):
         json_schema_extra={"examples": [{"detail": "all solver slots are busy; retry later"}]}
     )
 
-    detail: str
+    detail: str = Field(description="What went wrong, in one sentence.")
 
 
 class FieldError(ResponseModel):
@@ -94,8 +94,11 @@ class FieldError(ResponseModel):
     )  # fmt: skip
 
     loc: list[str | int] = Field(description="Path of the offending field.")
-    msg: str
-    type: str
+    msg: str = Field(description="What is wrong with the field.")
+    type: str = Field(
+        description="A machine-readable error kind (pydantic's, e.g. 'missing', or this "
+        "service's, e.g. 'invalid_problem', 'unknown_option')."
+    )
     ctx: dict[str, Any] | None = Field(
         default=None,
         exclude_if=lambda value: value is None,  # absent, as in the answers' 422s
@@ -115,7 +118,7 @@ class ValidationErrors(ResponseModel):
         }
     )  # fmt: skip
 
-    detail: list[FieldError] = Field(min_length=1)
+    detail: list[FieldError] = Field(min_length=1, description="Every error found, one per field.")
 
 
 _OPTION: dict[str, Any] = {
@@ -142,14 +145,18 @@ class OptionInfo(ResponseModel):
 
     model_config = ConfigDict(json_schema_extra={"examples": [_OPTION]})
 
-    name: str
-    type: Literal["string", "integer", "number", "boolean"]
+    name: str = Field(description="The option's name, as a key of the request's options.")
+    type: Literal["string", "integer", "number", "boolean"] = Field(
+        description="The JSON type of its value."
+    )
     nullable: bool = Field(description="Whether null is a meaningful value.")
-    default: OptionValue
-    choices: list[OptionValue] | None = None
-    minimum: float | None = None
+    default: OptionValue = Field(description="The value taken when the option is not given.")
+    choices: list[OptionValue] | None = Field(
+        default=None, description="The values allowed, when only some are (null: any of its type)."
+    )
+    minimum: float | None = Field(default=None, description="The least value, when it has one.")
     maximum: float | None = Field(default=None, description="The service's cap, when it has one.")
-    description: str
+    description: str = Field(description="What the option does.")
 
 
 class MethodInfo(ResponseModel):
@@ -157,10 +164,10 @@ class MethodInfo(ResponseModel):
 
     model_config = ConfigDict(json_schema_extra={"examples": [_METHOD]})
 
-    name: str
-    summary: str
+    name: str = Field(description="The method's name, as the request's method.")
+    summary: str = Field(description="What the method is, in one line.")
     time_limit: bool = Field(description="Whether the method takes a time limit.")
-    options: list[OptionInfo]
+    options: list[OptionInfo] = Field(description="Every option it takes.")
 
 
 class MethodsResponse(ResponseModel):
@@ -168,7 +175,7 @@ class MethodsResponse(ResponseModel):
 
     model_config = ConfigDict(json_schema_extra={"examples": [{"methods": [_METHOD]}]})
 
-    methods: list[MethodInfo]
+    methods: list[MethodInfo] = Field(description="The methods, in registration order.")
 
 
 class Liveness(ResponseModel):
@@ -176,7 +183,7 @@ class Liveness(ResponseModel):
 
     model_config = ConfigDict(json_schema_extra={"examples": [{"status": "alive"}]})
 
-    status: Literal["alive"]
+    status: Literal["alive"] = Field(description="Always 'alive' when the process answers.")
 
 
 class Readiness(ResponseModel):
@@ -195,7 +202,7 @@ class Readiness(ResponseModel):
         " replacing); 'starting': the pool is not up yet; 'replacing': every worker is being"
         " replaced after a death or an overrun deadline, or a replacement keeps failing."
     )
-    pool_size: int
+    pool_size: int = Field(description="Solver slots (worker processes).")
     busy: int = Field(description="Slots running a call now.")
     waiting: int = Field(description="Calls waiting for a free slot.")
     replacing: int = Field(description="Slots whose worker is being replaced.")
@@ -206,5 +213,5 @@ class VersionInfo(ResponseModel):
 
     model_config = ConfigDict(json_schema_extra={"examples": [{"api": "v1", "versions": VERSIONS}]})
 
-    api: Literal["v1"]
-    versions: Versions
+    api: Literal["v1"] = Field(description="The API version, the paths' prefix.")
+    versions: Versions = Field(description="What the service runs on.")

@@ -141,7 +141,11 @@ class Problem(StrictModel):
     regions: list[Region] = Field(
         description="One position region per node, in the order of ``nodes``."
     )
-    parameters: Parameters = Field(default_factory=Parameters)
+    parameters: Parameters = Field(
+        default_factory=Parameters,
+        description="The decision's parameters (communication radius, bounds, budget, ...);"
+        " omitted fields take their defaults.",
+    )
 
 
 def to_core(problem: Problem) -> dict[str, Any]:

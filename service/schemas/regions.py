@@ -35,7 +35,7 @@ class Report(StrictModel):
         json_schema_extra={"examples": [{"position": {"x": 2.0, "y": 0.0}, "timestamp": 9.5}]}
     )
 
-    position: Point
+    position: Point = Field(description="Where the node was at ``timestamp``.")
     timestamp: float = Field(
         description="Time of the report; not after ``now``. Its age ``now - timestamp`` also"
         " bounds how far the report travelled: a neighbour of the central node is taken to be"
@@ -68,7 +68,7 @@ class RegionsRequest(StrictModel):
     model_config = ConfigDict(json_schema_extra={"examples": [REGIONS_REQUEST]})
 
     nodes: list[NodeId] = Field(min_length=1, description="Node labels, each once.")
-    central_node: NodeId
+    central_node: NodeId = Field(description="The central node, which estimates the regions.")
     central_position: Point = Field(description="Exact position of the central node now.")
     now: float = Field(description="Current time, in the clock of the timestamps.")
     reports: dict[str, Report] = Field(
@@ -83,7 +83,7 @@ class RegionsRequest(StrictModel):
         " message crossing a link of length d takes at least d / signal_speed). The links"
         " into the central node are not read: that hop uses the report's age instead."
     )
-    estimator: EstimatorConstants
+    estimator: EstimatorConstants = Field(description="The estimator's constants.")
     kept_links: bool = Field(
         default=True,
         description="Cap every hop's travel radius at the communication radius R (the ends of"
@@ -103,12 +103,12 @@ class RegionsResponse(ResponseModel):
 
     model_config = ConfigDict(json_schema_extra={"examples": [REGIONS_RESPONSE]})
 
-    nodes: list[NodeId]
-    regions: list[Region]
+    nodes: list[NodeId] = Field(description="The request's nodes, in its order.")
+    regions: list[Region] = Field(description="One region per node, in the order of ``nodes``.")
     inconsistent: list[NodeId] = Field(
         description="Nodes whose report contradicts the path constraints (an empty region),"
         " in the order of ``nodes``; with on_inconsistent 'fallback' their region is the"
         " Theorem 1 ball alone. A sign of a faulty report, clock or estimator constant (or"
         " of reports younger than their travel time, see ``Report.timestamp``)."
     )
-    provenance: Provenance
+    provenance: Provenance = Field(description="What produced this answer, to reproduce it.")

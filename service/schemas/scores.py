@@ -62,8 +62,10 @@ class LinkScoresRequest(StrictModel):
 
     model_config = ConfigDict(json_schema_extra={"examples": [SCORES_REQUEST]})
 
-    problem: Problem
-    options: LinkScoreOptions = Field(default_factory=LinkScoreOptions)
+    problem: Problem = Field(description="The decision period whose links are scored.")
+    options: LinkScoreOptions = Field(
+        default_factory=LinkScoreOptions, description="How the scores are computed."
+    )
 
 
 _STRETCH = (
@@ -120,4 +122,4 @@ class LinkScoresResponse(ResponseModel):
     options: dict[str, OptionValue] = Field(
         description="The scoring options used, defaults filled in."
     )
-    provenance: Provenance
+    provenance: Provenance = Field(description="What produced this answer, to reproduce it.")

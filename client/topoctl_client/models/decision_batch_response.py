@@ -18,7 +18,7 @@ class DecisionBatchResponse:
     """One result per item, in order.
 
     Attributes:
-        items (list[BatchItemDecision | BatchItemError]):
+        items (list[BatchItemDecision | BatchItemError]): One result per request item, in the request's order.
     """
 
     items: list[BatchItemDecision | BatchItemError]

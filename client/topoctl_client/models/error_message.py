@@ -13,7 +13,7 @@ class ErrorMessage:
     """A plain error: body too large, too many nodes, solver pool busy, internal error.
 
     Attributes:
-        detail (str):
+        detail (str): What went wrong, in one sentence.
     """
 
     detail: str

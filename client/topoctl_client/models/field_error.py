@@ -20,8 +20,9 @@ class FieldError:
 
     Attributes:
         loc (list[int | str]): Path of the offending field.
-        msg (str):
-        type_ (str):
+        msg (str): What is wrong with the field.
+        type_ (str): A machine-readable error kind (pydantic's, e.g. 'missing', or this service's, e.g.
+            'invalid_problem', 'unknown_option').
         ctx (FieldErrorCtxType0 | None | Unset): The values the check compared with (e.g. {'gt': 0}), when it has any.
     """
 

@@ -19,7 +19,7 @@ class Liveness:
     """The process answers.
 
     Attributes:
-        status (Literal['alive']):
+        status (Literal['alive']): Always 'alive' when the process answers.
     """
 
     status: Literal["alive"]

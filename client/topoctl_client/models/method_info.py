@@ -17,9 +17,9 @@ class MethodInfo:
     """A registered method and its options (common ones first).
 
     Attributes:
-        name (str):
-        options (list[OptionInfo]):
-        summary (str):
+        name (str): The method's name, as the request's method.
+        options (list[OptionInfo]): Every option it takes.
+        summary (str): What the method is, in one line.
         time_limit (bool): Whether the method takes a time limit.
     """
 

@@ -17,7 +17,7 @@ class MethodsResponse:
     """Every registered method.
 
     Attributes:
-        methods (list[MethodInfo]):
+        methods (list[MethodInfo]): The methods, in registration order.
     """
 
     methods: list[MethodInfo]

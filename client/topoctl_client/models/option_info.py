@@ -16,14 +16,15 @@ class OptionInfo:
     """One option of a method, from the registry.
 
     Attributes:
-        default (bool | float | int | None | str):
-        description (str):
-        name (str):
+        default (bool | float | int | None | str): The value taken when the option is not given.
+        description (str): What the option does.
+        name (str): The option's name, as a key of the request's options.
         nullable (bool): Whether null is a meaningful value.
-        type_ (OptionInfoType):
-        choices (list[bool | float | int | None | str] | None | Unset):
+        type_ (OptionInfoType): The JSON type of its value.
+        choices (list[bool | float | int | None | str] | None | Unset): The values allowed, when only some are (null:
+            any of its type).
         maximum (float | None | Unset): The service's cap, when it has one.
-        minimum (float | None | Unset):
+        minimum (float | None | Unset): The least value, when it has one.
     """
 
     default: bool | float | int | None | str

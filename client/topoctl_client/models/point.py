@@ -16,8 +16,8 @@ class Point:
     request that mixes the two is a 422 naming the first point without ``z``).
 
         Attributes:
-            x (float):
-            y (float):
+            x (float): First coordinate.
+            y (float): Second coordinate.
             z (float | None | Unset): Omitted (or null) on every point of a planar team; given on every point of a 3-D team.
     """
 

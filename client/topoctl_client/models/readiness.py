@@ -16,7 +16,7 @@ class Readiness:
 
     Attributes:
         busy (int): Slots running a call now.
-        pool_size (int):
+        pool_size (int): Solver slots (worker processes).
         replacing (int): Slots whose worker is being replaced.
         status (ReadinessStatus): 'ready': a slot can take a call (some may be being replaced, see replacing);
             'starting': the pool is not up yet; 'replacing': every worker is being replaced after a death or an overrun

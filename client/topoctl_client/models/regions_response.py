@@ -22,9 +22,9 @@ class RegionsResponse:
         inconsistent (list[int | str]): Nodes whose report contradicts the path constraints (an empty region), in the
             order of ``nodes``; with on_inconsistent 'fallback' their region is the Theorem 1 ball alone. A sign of a faulty
             report, clock or estimator constant (or of reports younger than their travel time, see ``Report.timestamp``).
-        nodes (list[int | str]):
+        nodes (list[int | str]): The request's nodes, in its order.
         provenance (Provenance): What produced an answer, so that it can be reproduced.
-        regions (list[BallIntersectionRegion | BallRegion]):
+        regions (list[BallIntersectionRegion | BallRegion]): One region per node, in the order of ``nodes``.
     """
 
     inconsistent: list[int | str]

@@ -17,7 +17,7 @@ class ValidationErrors:
     """A 422 answer: every error names the offending field in ``loc``.
 
     Attributes:
-        detail (list[FieldError]):
+        detail (list[FieldError]): Every error found, one per field.
     """
 
     detail: list[FieldError]

@@ -24,7 +24,7 @@ class VersionInfo:
     """The API version and the versions of everything the service runs on.
 
     Attributes:
-        api (Literal['v1']):
+        api (Literal['v1']): The API version, the paths' prefix.
         versions (Versions): Versions of topoctl, Python and the libraries an answer depends on.
     """
 

@@ -13,16 +13,16 @@ class Versions:
     """Versions of topoctl, Python and the libraries an answer depends on.
 
     Attributes:
-        clarabel (str):
-        cvxpy (str):
-        fastapi (str):
-        highspy (str):
-        networkx (str):
-        numpy (str):
-        pydantic (str):
-        python (str):
-        scipy (str):
-        topoctl (str):
+        clarabel (str): Version of Clarabel.
+        cvxpy (str): Version of CVXPY.
+        fastapi (str): Version of FastAPI.
+        highspy (str): Version of highspy (HiGHS).
+        networkx (str): Version of networkx.
+        numpy (str): Version of numpy.
+        pydantic (str): Version of pydantic.
+        python (str): Version of Python.
+        scipy (str): Version of scipy.
+        topoctl (str): Version of topoctl.
     """
 
     clarabel: str
