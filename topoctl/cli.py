@@ -49,6 +49,9 @@ from topoctl.run_record import run_record
 
 __all__ = ["main"]
 
+#: The generator's arguments of ``topoctl compare`` and their defaults.
+_GENERATED = {"sizes": [20, 50], "tau": [5, 8, 10, 15], "seeds": 3, "first_seed": 0}
+
 
 def _hops(diameter: int | None) -> str:
     return "disconnected" if diameter is None else str(diameter)
@@ -120,32 +123,17 @@ def build_parser() -> argparse.ArgumentParser:
     )
     add = cmp.add_argument
     # the generator's arguments have no parser default, so that one given along with
-    # --problems is refused rather than silently unused; _GENERATED fills them in
-    generated = "; not with --problems"
-    add(
-        "--sizes",
-        type=int_list(2),
-        default=argparse.SUPPRESS,
-        help=f"comma-separated team sizes N >= 2 (default: 20,50){generated}",
-    )
-    add(
-        "--tau",
-        type=int_list(1),
-        default=argparse.SUPPRESS,
-        help=f"comma-separated bounds >= 1 (default: 5,8,10,15){generated}",
-    )
-    add(
-        "--seeds",
-        type=int_at_least(1),
-        default=argparse.SUPPRESS,
-        help=f"instances per (N, tau_D) (default: 3){generated}",
-    )
-    add(
-        "--first-seed",
-        type=int_at_least(0),
-        default=argparse.SUPPRESS,
-        help=f"seed of the first instance (default: 0){generated}",
-    )
+    # --problems is refused rather than silently unused; _compare fills in _GENERATED
+    for flag, kind, what in (
+        ("--sizes", int_list(2), "comma-separated team sizes N >= 2"),
+        ("--tau", int_list(1), "comma-separated bounds >= 1"),
+        ("--seeds", int_at_least(1), "instances per (N, tau_D)"),
+        ("--first-seed", int_at_least(0), "seed of the first instance"),
+    ):
+        default = _GENERATED[flag[2:].replace("-", "_")]
+        shown = ",".join(map(str, default)) if isinstance(default, list) else default
+        add(flag, type=kind, default=argparse.SUPPRESS,
+            help=f"{what} (default: {shown}); not with --problems")  # fmt: skip
     add(
         "--problems",
         nargs="+",
@@ -166,10 +154,6 @@ def build_parser() -> argparse.ArgumentParser:
     service_commands.add_parsers(sub)
     study.add_parser(sub)
     return parser
-
-
-#: The generator's arguments of ``topoctl compare`` and their defaults.
-_GENERATED = {"sizes": [20, 50], "tau": [5, 8, 10, 15], "seeds": 3, "first_seed": 0}
 
 
 def _compare(args: argparse.Namespace) -> int:
