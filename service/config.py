@@ -24,7 +24,13 @@ class Settings(BaseSettings):
     host: str = Field(default="127.0.0.1", description="Interface uvicorn binds to.")
     port: int = Field(default=8000, ge=0, le=65535, description="TCP port uvicorn listens on.")
     workers: int = Field(default=1, ge=1, description="uvicorn worker processes.")
-    pool_size: int = Field(default=2, ge=1, description="Solver processes per server process.")
+    pool_size: int = Field(
+        default=2,
+        ge=1,
+        description="Solver processes per server process (each about 250 MiB warm and 290-300"
+        " MiB after a few hundred milp and relaxation solves, where it levels off; measured"
+        " at N = 20-40).",
+    )
     max_queue: int = Field(
         default=64, ge=0, description="Requests that may wait for a solver slot before 503."
     )
@@ -38,7 +44,12 @@ class Settings(BaseSettings):
         default=120.0, gt=0, description="Largest time limit (s) honoured."
     )
     deadline_margin: float = Field(
-        default=1.0, ge=0, description="Seconds added to the time limit to form the hard deadline."
+        default=1.0,
+        ge=0,
+        description="Seconds added to the time limit to form the hard deadline. It must cover"
+        " the work outside the method's clock (validation, scoring, the answer's return), or"
+        " time-limited calls overrun and have their workers replaced: with 0, every milp"
+        " call on 80 nodes with a 1 s limit did.",
     )
     default_deadline: float = Field(
         default=30.0, gt=0, description="Hard deadline (s) of work without a time limit."
