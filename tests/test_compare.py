@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
+import re
 import subprocess
 import sys
 from dataclasses import replace
@@ -14,14 +16,8 @@ from solvers import Parameters, Problem, decide
 from solvers.errors import InvalidProblemError
 from solvers.examples import random_problem
 from solvers.interchange import problem_to_dict
-from topoctl.compare import (
-    VARIANTS,
-    compare,
-    compare_problems,
-    format_table,
-    summarise,
-    write_results,
-)
+from topoctl.compare import VARIANTS, InvalidInstanceError, compare, compare_problems
+from topoctl.compare_report import format_table, summarise, write_results
 
 
 def _no_constant(name: str) -> None:
@@ -153,8 +149,12 @@ def test_compare_problems_runs_every_variant_on_each_problem_as_decide_does() ->
 def test_compare_problems_names_the_problem_that_does_not_validate() -> None:
     good, _ = random_problem(6, seed=0)
     bad = replace(good, central_node=99)
-    with pytest.raises(InvalidProblemError, match=r"^second\.json: central_node"):
+    with pytest.raises(InvalidProblemError, match=r"^second\.json: central_node") as info:
         compare_problems([("first.json", good), ("second.json", bad)], ("greedy_cost",))
+    assert isinstance(info.value, InvalidInstanceError)
+    assert (info.value.instance, info.value.field) == ("second.json", "central_node")
+    with pytest.raises(ValueError, match=re.escape("given more than once: ['first.json']")):
+        compare_problems([("first.json", good), ("first.json", good)], ("greedy_cost",))
 
 
 def test_compare_command_on_problem_files(tmp_path: Path) -> None:
@@ -191,3 +191,54 @@ def test_compare_command_refuses_bad_problem_files_before_any_work(tmp_path: Pat
     assert "|" not in res.stdout
     res = _topoctl("compare", "--problems", str(tmp_path / "missing.json"))
     assert res.returncode == 2 and "missing.json" in res.stderr
+
+
+def test_each_problem_file_keeps_its_own_table_lines_budget_and_hash(tmp_path: Path) -> None:
+    # two problems of the same N and tau_D, one with a budget: never merged into one median
+    team, _ = random_problem(10, 2, diameter_slack=None, parameters=Parameters(diameter_bound=6))
+    tight = replace(team, parameters=Parameters(diameter_bound=6, budget=0.25))
+    paths = []
+    for name, problem in (("free.json", team), ("tight.json", tight)):
+        path = tmp_path / name
+        path.write_text(json.dumps(problem_to_dict(problem)), encoding="utf-8")
+        paths.append(path)
+    out = tmp_path / "res"
+    res = _topoctl(
+        "compare", "--problems", *map(str, paths), "--methods", "greedy_cost", "--workers", "1",
+        "--out", str(out), timeout=300,
+    )  # fmt: skip
+    assert res.returncode == 0, res.stderr
+    lines = [line for line in res.stdout.splitlines() if "greedy_cost" in line]
+    assert len(lines) == 2
+    assert lines[0].startswith(f"| {paths[0]} | - | 10 | 6 | greedy_cost | 1 |")
+    assert lines[1].startswith(f"| {paths[1]} | 0.25 | 10 | 6 | greedy_cost | 1 |")
+    data = json.loads(out.with_suffix(".json").read_text(), parse_constant=_no_constant)
+    assert [r["budget"] for r in data["rows"]] == [None, 0.25]
+    assert [s["instance"] for s in data["summary"]] == [str(p) for p in paths]
+    files = data["run"]["problem_files"]
+    assert [f["path"] for f in files] == [str(p) for p in paths]
+    assert [f["sha256"] for f in files] == [
+        hashlib.sha256(p.read_bytes()).hexdigest() for p in paths
+    ]
+    assert data["run"]["working_directory"]
+
+
+def test_compare_command_refuses_a_file_twice_and_an_unwritable_json_before_any_work(
+    tmp_path: Path,
+) -> None:
+    good = tmp_path / "good.json"
+    good.write_text(json.dumps(problem_to_dict(random_problem(6, seed=0)[0])), encoding="utf-8")
+    res = _topoctl("compare", "--problems", str(good), str(tmp_path / "." / "good.json"))
+    assert res.returncode == 2 and "argument --problems:" in res.stderr
+    assert "given more than once" in res.stderr and "Traceback" not in res.stderr
+    res = subprocess.run(
+        [sys.executable, "-m", "topoctl", "compare", "--problems", "-", "-"],
+        input=good.read_text(), capture_output=True, text=True, timeout=60, check=False,
+    )  # fmt: skip
+    assert res.returncode == 2 and "'-' given more than once" in res.stderr
+    assert "Traceback" not in res.stderr
+    (tmp_path / "res.json").mkdir()  # where the JSON should go, after all the solving
+    res = _topoctl("compare", "--problems", str(good), "--out", str(tmp_path / "res"))
+    assert res.returncode == 2 and "argument --out:" in res.stderr
+    assert "res.json: it is a directory" in res.stderr
+    assert "|" not in res.stdout and not (tmp_path / "res.csv").exists()

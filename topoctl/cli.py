@@ -27,30 +27,17 @@ import os
 import select
 import sys
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
-from solvers import METHODS, Decision, Problem, decide
-from solvers.errors import InvalidProblemError, TopoctlError
+from solvers import METHODS, Decision, decide
+from solvers.errors import TopoctlError
 from solvers.examples import example_problem
 from solvers.interchange import decision_to_dict, problem_from_dict, problem_to_dict
-from topoctl import service_commands, study
-from topoctl.arguments import int_at_least, int_list, name_list, name_value, seconds
-from topoctl.compare import (
-    VARIANTS,
-    compare,
-    compare_problems,
-    format_table,
-    summarise,
-    unwritable,
-    write_results,
-)
-from topoctl.run_record import run_record
+from topoctl import compare_command, service_commands, study
+from topoctl.arguments import name_value
+from topoctl.json_input import read_json
 
 __all__ = ["main"]
-
-#: The generator's arguments of ``topoctl compare`` and their defaults.
-_GENERATED = {"sizes": [20, 50], "tau": [5, 8, 10, 15], "seeds": 3, "first_seed": 0}
 
 
 def _hops(diameter: int | None) -> str:
@@ -116,87 +103,10 @@ def build_parser() -> argparse.ArgumentParser:
         )
         p.add_argument("--json", action="store_true", help="print the decision as JSON")
     sub.add_parser("example", help="print the built-in example problem as JSON")
-    cmp = sub.add_parser(
-        "compare",
-        help="run every method on generated instances or on problem files",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
-    )
-    add = cmp.add_argument
-    # the generator's arguments have no parser default, so that one given along with
-    # --problems is refused rather than silently unused; _compare fills in _GENERATED
-    for flag, kind, what in (
-        ("--sizes", int_list(2), "comma-separated team sizes N >= 2"),
-        ("--tau", int_list(1), "comma-separated bounds >= 1"),
-        ("--seeds", int_at_least(1), "instances per (N, tau_D)"),
-        ("--first-seed", int_at_least(0), "seed of the first instance"),
-    ):
-        default = _GENERATED[flag[2:].replace("-", "_")]
-        shown = ",".join(map(str, default)) if isinstance(default, list) else default
-        add(flag, type=kind, default=argparse.SUPPRESS,
-            help=f"{what} (default: {shown}); not with --problems")  # fmt: skip
-    add(
-        "--problems",
-        nargs="+",
-        metavar="FILE",
-        default=argparse.SUPPRESS,
-        help="problem JSON files (as for 'topoctl decide'), each with its own parameters, "
-        "compared instead of generated instances",
-    )
-    add(
-        "--methods",
-        type=name_list(list(VARIANTS), "variant"),
-        default=",".join(VARIANTS),  # parsed by the type, shown as typed in --help
-        help="comma-separated variants",
-    )
-    add("--workers", type=int_at_least(1), default=2, help="worker processes")
-    add("--time-limit", type=seconds, default=10.0, help="seconds per milp or relaxation solve")
-    add("--out", type=Path, default=None, help="write OUT.csv and OUT.json")
+    compare_command.add_parser(sub)
     service_commands.add_parsers(sub)
     study.add_parser(sub)
     return parser
-
-
-def _compare(args: argparse.Namespace) -> int:
-    if not hasattr(args, "problems"):
-        args.problems = None
-    given = [name for name in _GENERATED if hasattr(args, name)]
-    if args.problems is not None and given:
-        flag = "--" + given[0].replace("_", "-")
-        print(
-            f"topoctl: error: argument {flag}: not allowed with --problems (the problem "
-            "files carry their own teams and parameters)",
-            file=sys.stderr,
-        )
-        return 2
-    for name, default in _GENERATED.items():
-        if not hasattr(args, name):
-            setattr(args, name, None if args.problems is not None else default)
-    if args.out is not None:  # before the work, not after it
-        problem = unwritable(args.out)
-        if problem:
-            print(f"topoctl: error: argument --out: {problem}", file=sys.stderr)
-            return 2
-    # every file is read and validated before any worker starts (errors name the file)
-    problems = [(f, _problem_file(f)) for f in args.problems or ()]
-    record = run_record("topoctl compare", vars(args))
-    if args.problems is not None:
-        rows = compare_problems(
-            problems, args.methods, workers=args.workers, time_limit=args.time_limit
-        )
-    else:
-        rows = compare(
-            args.sizes,
-            args.tau,
-            range(args.first_seed, args.first_seed + args.seeds),
-            args.methods,
-            workers=args.workers,
-            time_limit=args.time_limit,
-        )
-    print(format_table(summarise(rows)))
-    if args.out:
-        for path in write_results(rows, args.out, record):
-            print(f"wrote {path}")
-    return 0
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -234,37 +144,11 @@ def _run(args: argparse.Namespace) -> int:
         print(json.dumps(problem_to_dict(example_problem()), indent=2, allow_nan=False))
         return 0
     if args.command == "compare":
-        return _compare(args)
+        return compare_command.run(args)
     if args.command == "study":
         return study.run(args)
     if args.command in ("serve", "openapi"):
         return service_commands.run(args)
     if args.command == "demo":
         return _decide_and_print(example_problem(), args)
-    return _decide_and_print(problem_from_dict(_read_json(args.file)), args)
-
-
-def _read_json(path: str) -> Any:
-    """The JSON document in ``path`` ('-': standard input); errors name the file."""
-    name = "standard input" if path == "-" else path
-    try:
-        with sys.stdin if path == "-" else open(path, encoding="utf-8") as fh:
-            return json.load(fh)
-    except UnicodeDecodeError as exc:
-        raise InvalidFileError(
-            f"{name}: not UTF-8 text ({exc.reason} at byte {exc.start})"
-        ) from None
-    except json.JSONDecodeError as exc:
-        raise InvalidFileError(f"{name}: not valid JSON: {exc}") from None
-
-
-def _problem_file(path: str) -> Problem:
-    """The problem in a file of ``compare --problems``; every error names the file."""
-    try:
-        return problem_from_dict(_read_json(path))
-    except InvalidProblemError as exc:
-        raise InvalidProblemError(f"{path}: {exc.field}", exc.message) from None
-
-
-class InvalidFileError(TopoctlError):
-    """An input file that cannot be read as a JSON document."""
+    return _decide_and_print(problem_from_dict(read_json(args.file)[0]), args)

@@ -12,15 +12,12 @@ largest bound proven for the unrestricted problem on that instance (from ``milp`
 
 from __future__ import annotations
 
-import csv
+import math
 import multiprocessing
-import statistics
-import tempfile
 import time
 from collections.abc import Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 from solvers import METHODS, Parameters, Problem, decide
@@ -28,17 +25,8 @@ from solvers.errors import InvalidProblemError
 from solvers.examples import random_problem
 from solvers.graph import diameter, hop_distances
 from solvers.interchange import problem_from_dict, problem_to_dict
-from topoctl.run_record import write_strict_json
 
-__all__ = [
-    "VARIANTS",
-    "compare",
-    "compare_problems",
-    "format_table",
-    "summarise",
-    "unwritable",
-    "write_results",
-]
+__all__ = ["VARIANTS", "InvalidInstanceError", "compare", "compare_problems"]
 
 #: Variant name -> (registered method, options). Method B is ``mst``, Method C ``mst_diameter``.
 VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
@@ -53,6 +41,27 @@ VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
 
 #: Variants whose bound is a valid lower bound on the unrestricted problem.
 _BOUNDING = ("milp", "relaxation")
+
+
+class InvalidInstanceError(InvalidProblemError):
+    """A caller's problem that does not validate; ``instance`` names it (its file, say).
+
+    ``field`` and ``message`` are the problem's own error's; the text starts with the name.
+
+    Examples
+    --------
+    >>> err = InvalidInstanceError("a.json", "links[3]", "unknown node 7")
+    >>> str(err), err.field
+    ('a.json: links[3]: unknown node 7', 'links[3]')
+    """
+
+    def __init__(self, instance: str, field: str, message: str) -> None:
+        super().__init__(field, message)
+        self.instance = instance
+        self.args = (f"{instance}: {field}: {message}",)
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return type(self), (self.instance, self.field, self.message)
 
 
 @dataclass(frozen=True)
@@ -80,6 +89,7 @@ def _instance(job: Job) -> tuple[Problem, int]:
 
 def _run(job: Job) -> list[dict[str, Any]]:
     problem, base_diameter = _instance(job)
+    budget = float(problem.parameters.budget)
     rows: list[dict[str, Any]] = []
     for name in job.variants:
         method, options = VARIANTS[name]
@@ -97,6 +107,7 @@ def _run(job: Job) -> list[dict[str, Any]]:
                 "tau_D": job.diameter_bound,
                 "seed": job.seed,
                 "instance": job.instance or f"seed {job.seed}",
+                "budget": None if math.isinf(budget) else budget,
                 "base_diameter": base_diameter,
                 "variant": name,
                 "status": d.status.value,
@@ -214,8 +225,16 @@ def compare_problems(
 
     Raises
     ------
-    InvalidProblemError
-        For the first problem that does not validate; the message starts with its name.
+    InvalidInstanceError
+        For the first problem that does not validate (an :class:`InvalidProblemError`
+        whose ``instance`` is its name).
+    ValueError
+        When two problems have the same name (one would weigh twice in every median).
+
+    Notes
+    -----
+    Workers start from multiprocessing's fork server, so a script that calls this (or
+    :func:`compare`) must guard its entry point with ``if __name__ == "__main__":``.
 
     Examples
     --------
@@ -226,11 +245,15 @@ def compare_problems(
     [('example', 20, 'greedy_cost', 'FEASIBLE')]
     """
     jobs = []
+    names = [name for name, _ in problems]
+    twice = sorted({name for name in names if names.count(name) > 1})
+    if twice:
+        raise ValueError(f"problem names must differ; given more than once: {twice}")
     for name, problem in problems:
         try:
             problem.validate()
         except InvalidProblemError as exc:
-            raise InvalidProblemError(f"{name}: {exc.field}", exc.message) from None
+            raise InvalidInstanceError(name, exc.field, exc.message) from None
         n = len(problem.nodes)
         tau = min(int(problem.parameters.diameter_bound), max(n - 1, 1))
         data = problem_to_dict(problem)
@@ -252,190 +275,3 @@ def _execute(jobs: Sequence[Job], variants: Sequence[str], workers: int) -> list
         for result in pool.map(_run, jobs):
             rows.extend(result)
     return rows
-
-
-def summarise(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
-    """Medians per (N, tau_D, variant), with status counts.
-
-    Cost, diameter and seconds are medians over every instance (an INFEASIBLE or
-    NO_SOLUTION_FOUND row has the cost of what it returned); the gap is the median over the
-    instances that have one (a feasible answer and a bound), counted in ``gap_instances``.
-
-    Parameters
-    ----------
-    rows : sequence of dict
-        Rows of :func:`compare` (at least ``n``, ``tau_D``, ``variant``, ``status``,
-        ``cost``, ``gap``, ``diameter`` and ``seconds``).
-
-    Returns
-    -------
-    list of dict
-        One entry per (N, tau_D, variant), sorted by them.
-
-    Examples
-    --------
-    >>> def row(seed, cost, gap, seconds):
-    ...     return {"n": 8, "tau_D": 3, "seed": seed, "variant": "greedy_cost",
-    ...             "status": "FEASIBLE", "cost": cost, "gap": gap, "diameter": 3,
-    ...             "seconds": seconds}
-    >>> rows = [row(0, 0.40, 0.10, 0.002), row(1, 0.60, None, 0.004), row(2, 0.50, 0.20, 0.003)]
-    >>> s = summarise(rows)[0]
-    >>> s["instances"], s["cost"], s["gap_instances"], round(s["gap"], 3), s["statuses"]
-    (3, 0.5, 2, 0.15, 'FEASIBLE 3')
-    """
-    groups: dict[tuple[int, int, str], list[dict[str, Any]]] = {}
-    for r in rows:
-        groups.setdefault((r["n"], r["tau_D"], r["variant"]), []).append(r)
-    out = []
-    for (n, tau, variant), items in sorted(groups.items(), key=lambda kv: kv[0]):
-        gaps = [r["gap"] for r in items if r["gap"] is not None]
-        statuses: dict[str, int] = {}
-        for r in items:
-            statuses[r["status"]] = statuses.get(r["status"], 0) + 1
-        out.append(
-            {
-                "n": n,
-                "tau_D": tau,
-                "variant": variant,
-                "instances": len(items),
-                "cost": statistics.median(r["cost"] for r in items),
-                "gap": statistics.median(gaps) if gaps else None,
-                "gap_instances": len(gaps),
-                "diameter": statistics.median(r["diameter"] for r in items),
-                "seconds": statistics.median(r["seconds"] for r in items),
-                "statuses": ", ".join(f"{k} {v}" for k, v in sorted(statuses.items())),
-            }
-        )
-    return out
-
-
-def format_table(summary: Sequence[dict[str, Any]]) -> str:
-    """The summary as a markdown table.
-
-    Parameters
-    ----------
-    summary : sequence of dict
-        Entries of :func:`summarise`.
-
-    Returns
-    -------
-    str
-        A header, a rule and one line per entry; a gap over only some of the instances
-        says over how many.
-
-    Examples
-    --------
-    >>> def row(seed, cost, gap, seconds):
-    ...     return {"n": 8, "tau_D": 3, "seed": seed, "variant": "greedy_cost",
-    ...             "status": "FEASIBLE", "cost": cost, "gap": gap, "diameter": 3,
-    ...             "seconds": seconds}
-    >>> rows = [row(0, 0.40, 0.10, 0.002), row(1, 0.60, None, 0.004), row(2, 0.50, 0.20, 0.003)]
-    >>> print(format_table(summarise(rows)))
-    | N | tau_D | method | instances | cost | gap | diameter | seconds | statuses |
-    |---:|---:|---|---:|---:|---:|---:|---:|---|
-    | 8 | 3 | greedy_cost | 3 | 0.500 | 15.0% (2 of 3) | 3 | 0.003 | FEASIBLE 3 |
-    """
-    lines = [
-        "| N | tau_D | method | instances | cost | gap | diameter | seconds | statuses |",
-        "|---:|---:|---|---:|---:|---:|---:|---:|---|",
-    ]
-    for s in summary:
-        gap = "-" if s["gap"] is None else f"{round(100 * s['gap'], 1) + 0.0:.1f}%"  # no -0.0
-        if s["gap"] is not None and s["gap_instances"] < s["instances"]:
-            gap += f" ({s['gap_instances']} of {s['instances']})"
-        lines.append(
-            f"| {s['n']} | {s['tau_D']} | {s['variant']} | {s['instances']} | {s['cost']:.3f} "
-            f"| {gap} | {s['diameter']:g} | {s['seconds']:.3f} | {s['statuses']} |"
-        )
-    return "\n".join(lines)
-
-
-def unwritable(out: Path) -> str | None:
-    """Why ``out.csv`` and ``out.json`` could not be written, or None when they can.
-
-    The folder is created if needed and a temporary file written into it (and removed), so
-    that a run can be refused before it starts rather than fail at its end.
-
-    Parameters
-    ----------
-    out : Path
-        The output stem (as for :func:`write_results`).
-
-    Returns
-    -------
-    str or None
-        What went wrong, naming the folder.
-
-    Examples
-    --------
-    >>> import tempfile
-    >>> with tempfile.TemporaryDirectory() as tmp:
-    ...     (Path(tmp) / "taken").touch()  # a file where the folder should be
-    ...     fine = unwritable(Path(tmp) / "new" / "run")
-    ...     refused = unwritable(Path(tmp) / "taken" / "run")
-    >>> fine is None, refused.startswith("cannot write into"), refused.endswith("File exists")
-    (True, True, True)
-    """
-    folder = out.parent
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        with tempfile.NamedTemporaryFile(dir=folder):
-            pass
-    except OSError as exc:
-        return f"cannot write into {folder}: {exc.strerror or exc}"
-    return None
-
-
-def write_results(
-    rows: Sequence[dict[str, Any]], out: Path, run: dict[str, Any] | None = None
-) -> tuple[Path, Path]:
-    """Write the rows as ``out.csv`` and the run record, rows and summary as ``out.json``.
-
-    ``.csv`` or ``.json`` at the end of ``out`` is dropped; any other dot is part of the name
-    (``run.v1`` writes ``run.v1.csv``). The JSON is strict (no NaN or Infinity).
-
-    Parameters
-    ----------
-    rows : sequence of dict
-        Rows of :func:`compare`; the CSV columns are the first row's keys.
-    out : Path
-        The output stem; missing folders are created.
-    run : dict, optional
-        The run record (:func:`topoctl.run_record.run_record`), stored as ``"run"``.
-
-    Returns
-    -------
-    csv_path, json_path : Path
-
-    Raises
-    ------
-    ValueError
-        When a row holds NaN or an infinity (the JSON would not be strict).
-
-    Examples
-    --------
-    >>> import json
-    >>> import tempfile
-    >>> def row(seed, cost, gap, seconds):
-    ...     return {"n": 8, "tau_D": 3, "seed": seed, "variant": "greedy_cost",
-    ...             "status": "FEASIBLE", "cost": cost, "gap": gap, "diameter": 3,
-    ...             "seconds": seconds}
-    >>> rows = [row(0, 0.40, 0.10, 0.002), row(1, 0.60, None, 0.004), row(2, 0.50, 0.20, 0.003)]
-    >>> with tempfile.TemporaryDirectory() as tmp:
-    ...     csv_path, json_path = write_results(rows, Path(tmp) / "out" / "compare.json")
-    ...     header = csv_path.read_text().splitlines()[0]
-    ...     saved = json.loads(json_path.read_text())
-    >>> csv_path.name, json_path.name, header.split(",")[:4]
-    ('compare.csv', 'compare.json', ['n', 'tau_D', 'seed', 'variant'])
-    >>> sorted(saved), len(saved["rows"]), saved["summary"][0]["cost"]
-    (['rows', 'run', 'summary'], 3, 0.5)
-    """
-    out.parent.mkdir(parents=True, exist_ok=True)
-    stem = out.with_suffix("") if out.suffix in (".csv", ".json") else out
-    csv_path, json_path = (stem.with_name(f"{stem.name}{ext}") for ext in (".csv", ".json"))
-    with csv_path.open("w", newline="", encoding="utf-8") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else ["n"])
-        writer.writeheader()
-        writer.writerows(rows)
-    write_strict_json(json_path, {"run": run, "rows": list(rows), "summary": summarise(rows)})
-    return csv_path, json_path
