@@ -107,16 +107,15 @@ def format_table(summary: Sequence[dict[str, Any]]) -> str:
 
     Examples
     --------
-    >>> def row(seed, cost, gap, seconds):
-    ...     return {"n": 8, "tau_D": 3, "seed": seed, "variant": "greedy_cost",
-    ...             "status": "FEASIBLE", "cost": cost, "gap": gap, "diameter": 3,
-    ...             "seconds": seconds}
-    >>> rows = [row(0, 0.40, 0.10, 0.002), row(1, 0.60, None, 0.004), row(2, 0.50, 0.20, 0.003)]
+    >>> rows = [{"n": 8, "tau_D": 3, "seed": seed, "variant": "greedy_cost", "status": "FEASIBLE",
+    ...          "cost": cost, "gap": gap, "diameter": 3, "seconds": seconds}
+    ...         for seed, cost, gap, seconds in
+    ...         ((0, 0.40, 0.10, 0.002), (1, 0.60, None, 0.004), (2, 0.50, 0.20, 0.003))]
     >>> print(format_table(summarise(rows)))
     | N | tau_D | method | instances | cost | gap | diameter | seconds | statuses |
     |---:|---:|---|---:|---:|---:|---:|---:|---|
     | 8 | 3 | greedy_cost | 3 | 0.500 | 15.0% (2 of 3) | 3 | 0.003 | FEASIBLE 3 |
-    >>> mine = dict(row(None, 0.4, None, 0.002), instance="a.json", budget=None)
+    >>> mine = dict(rows[0], seed=None, gap=None, instance="a.json", budget=None)
     >>> print(format_table(summarise([mine])).splitlines()[2])
     | a.json | - | 8 | 3 | greedy_cost | 1 | 0.400 | - | 3 | 0.002 | FEASIBLE 1 |
     """
@@ -230,11 +229,10 @@ def write_results(
     --------
     >>> import json
     >>> import tempfile
-    >>> def row(seed, cost, gap, seconds):
-    ...     return {"n": 8, "tau_D": 3, "seed": seed, "variant": "greedy_cost",
-    ...             "status": "FEASIBLE", "cost": cost, "gap": gap, "diameter": 3,
-    ...             "seconds": seconds}
-    >>> rows = [row(0, 0.40, 0.10, 0.002), row(1, 0.60, None, 0.004), row(2, 0.50, 0.20, 0.003)]
+    >>> rows = [{"n": 8, "tau_D": 3, "seed": seed, "variant": "greedy_cost", "status": "FEASIBLE",
+    ...          "cost": cost, "gap": gap, "diameter": 3, "seconds": seconds}
+    ...         for seed, cost, gap, seconds in
+    ...         ((0, 0.40, 0.10, 0.002), (1, 0.60, None, 0.004), (2, 0.50, 0.20, 0.003))]
     >>> with tempfile.TemporaryDirectory() as tmp:
     ...     csv_path, json_path = write_results(rows, Path(tmp) / "out" / "compare.json")
     ...     header = csv_path.read_text().splitlines()[0]
