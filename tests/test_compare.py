@@ -228,9 +228,10 @@ def test_compare_command_refuses_a_file_twice_and_an_unwritable_json_before_any_
 ) -> None:
     good = tmp_path / "good.json"
     good.write_text(json.dumps(problem_to_dict(random_problem(6, seed=0)[0])), encoding="utf-8")
-    res = _topoctl("compare", "--problems", str(good), str(tmp_path / "." / "good.json"))
+    # built as a string: pathlib would drop the "." and give the same spelling twice
+    res = _topoctl("compare", "--problems", str(good), f"{tmp_path}/./good.json")
     assert res.returncode == 2 and "argument --problems:" in res.stderr
-    assert "given more than once" in res.stderr and "Traceback" not in res.stderr
+    assert "given more than once (as " in res.stderr and "Traceback" not in res.stderr
     res = subprocess.run(
         [sys.executable, "-m", "topoctl", "compare", "--problems", "-", "-"],
         input=good.read_text(), capture_output=True, text=True, timeout=60, check=False,
