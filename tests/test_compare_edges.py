@@ -6,11 +6,15 @@ survived, 23 real): each test names the mutants it kills."""
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
+import os
 import pickle
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
@@ -188,3 +192,44 @@ def test_generated_groups_are_sorted_by_n_tau_and_variant() -> None:  # R03
     rows = [_row(n=n, variant=v) for n in (12, 8) for v in ("mst_B", "greedy_cost")]
     assert [(s["n"], s["variant"]) for s in summarise(rows)] == [
         (8, "greedy_cost"), (8, "mst_B"), (12, "greedy_cost"), (12, "mst_B")]  # fmt: skip
+
+
+def _session(sid: int) -> list[int]:
+    """Processes of session ``sid`` (every descendant of a process started in a new one)."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                if os.getsid(int(entry.name)) == sid:
+                    found.append(int(entry.name))
+            except OSError:  # ended meanwhile
+                continue
+    return found
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="lists processes through /proc")
+def test_workers_end_when_compare_is_killed() -> None:
+    # SIGTERM ends the main process without unwinding: its workers, children of the fork
+    # server, went on solving minutes of jobs no one would read
+    cmd = [sys.executable, "-m", "topoctl", "compare", "--sizes", "50", "--tau", "8",
+           "--seeds", "2", "--methods", "milp", "--time-limit", "60", "--workers", "2"]  # fmt: skip
+    proc = subprocess.Popen(
+        cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
+    )
+    try:
+        deadline = time.monotonic() + 120
+        # the fork server, the resource tracker and two workers
+        while len(_session(proc.pid)) < 5 and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert len(_session(proc.pid)) >= 5, "the workers did not start"
+        time.sleep(2.0)  # into the first jobs
+        proc.send_signal(signal.SIGTERM)
+        proc.wait(timeout=30)
+        deadline = time.monotonic() + 15
+        while _session(proc.pid) and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert _session(proc.pid) == []
+    finally:
+        for pid in _session(proc.pid):
+            with contextlib.suppress(OSError):
+                os.kill(pid, signal.SIGKILL)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import multiprocessing
+import os
 import time
 from collections.abc import Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -25,6 +26,7 @@ from solvers.errors import InvalidProblemError
 from solvers.examples import random_problem
 from solvers.graph import diameter, hop_distances
 from solvers.interchange import problem_from_dict, problem_to_dict
+from topoctl.worker_watch import exit_with
 
 __all__ = ["VARIANTS", "InvalidInstanceError", "compare", "compare_problems"]
 
@@ -132,13 +134,15 @@ def _run(job: Job) -> list[dict[str, Any]]:
     return rows
 
 
-def _warm_up(variants: tuple[str, ...]) -> None:
-    """Run every variant once on a tiny team, so no job pays the one-time loading.
+def _warm_up(main_pid: int, variants: tuple[str, ...]) -> None:
+    """End with the main process; run every variant once on a tiny team, so no job pays
+    the one-time loading.
 
     The first decision in a process loads numba's cached kernels and the solvers' modules
     (about 16 ms against 2 ms for a greedy decision at N = 20); unwarmed, each worker's first
     job carried it.
     """
+    exit_with(main_pid)
     _run(Job(8, 3, 0, variants, 1.0))
 
 
@@ -270,7 +274,7 @@ def _execute(jobs: Sequence[Job], variants: Sequence[str], workers: int) -> list
         max_workers=max(1, workers),
         mp_context=context,
         initializer=_warm_up,
-        initargs=(tuple(variants),),
+        initargs=(os.getpid(), tuple(variants)),
     ) as pool:
         for result in pool.map(_run, jobs):
             rows.extend(result)

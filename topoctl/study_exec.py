@@ -12,11 +12,14 @@ from __future__ import annotations
 
 import dataclasses
 import multiprocessing
+import os
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from typing import Any, TypeVar
 
 from tqdm import tqdm  # type: ignore[import-untyped]
+
+from topoctl.worker_watch import exit_with
 
 __all__ = [
     "TIMING_FIELDS",
@@ -137,7 +140,9 @@ def _local(
     # forkserver, not fork: a child forked from a process that has run Clarabel (whose
     # thread pool does not survive a fork) can deadlock.
     context = multiprocessing.get_context("forkserver")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+    with ProcessPoolExecutor(
+        max_workers=workers, mp_context=context, initializer=exit_with, initargs=(os.getpid(),)
+    ) as pool:
         index = {pool.submit(fn, item, None): k for k, item in enumerate(items)}
         pending: set[Future[R]] = set(index)
         while pending:
