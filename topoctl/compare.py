@@ -4,10 +4,10 @@ Instances are 3-D random geometric teams (:func:`solvers.examples.random_problem
 fixed diameter bound (:func:`compare`), or problems of the caller's own
 (:func:`compare_problems`, ``topoctl compare --problems FILE ...``); each instance runs in
 its own worker process, all methods on it in turn, so a method's time is measured on an
-otherwise identical load. The
-gap of a method is ``(cost - best lower bound) / cost``, the best lower bound being the
-largest bound proven for the unrestricted problem on that instance (from ``milp`` or
-``relaxation``; the tree-mode bound is not one, since trees are a restriction).
+otherwise identical load. The gap of a method is ``(cost - best lower bound) / cost``, the
+best lower bound being the largest bound proven for the unrestricted problem on that
+instance (from ``milp`` or ``relaxation``; the tree-mode bound is not one, since trees are a
+restriction).
 """
 
 from __future__ import annotations

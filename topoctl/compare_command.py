@@ -18,7 +18,7 @@ from topoctl.compare_report import format_table, summarise, unwritable, write_re
 from topoctl.json_input import read_json
 from topoctl.run_record import run_record
 
-__all__ = ["GENERATED", "add_parser", "read_problem_files", "run"]
+__all__ = ["GENERATED", "add_parser", "read_problem_files", "repeated_file", "run"]
 
 #: The generator's arguments and their defaults.
 GENERATED = {"sizes": [20, 50], "tau": [5, 8, 10, 15], "seeds": 3, "first_seed": 0}
@@ -76,6 +76,24 @@ def add_parser(sub: Any) -> None:
     add("--out", type=Path, default=None, help="write OUT.csv and OUT.json")
 
 
+def repeated_file(paths: list[str]) -> str | None:
+    """Which file is given more than once (by its real path, or '-' twice), or None.
+
+    >>> repeated_file(["a.json", "b.json"]) is None
+    True
+    >>> repeated_file(["a.json", "./a.json"])
+    "'./a.json' given more than once (as 'a.json')"
+    """
+    seen: dict[str, str] = {}
+    for path in paths:
+        key = "-" if path == "-" else os.path.realpath(path)
+        if key in seen:
+            also = "" if seen[key] == path else f" (as {seen[key]!r})"
+            return f"{path!r} given more than once{also}"
+        seen[key] = path
+    return None
+
+
 def read_problem_files(paths: list[str]) -> list[tuple[str, Problem, str]]:
     """Each file's problem and the sha256 of its bytes, refusing a file given twice.
 
@@ -88,13 +106,9 @@ def read_problem_files(paths: list[str]) -> list[tuple[str, Problem, str]]:
     ValueError
         For a file given twice (by its resolved path, or '-' twice).
     """
-    seen: dict[str, str] = {}
-    for path in paths:
-        key = "-" if path == "-" else os.path.realpath(path)
-        if key in seen:
-            also = "" if seen[key] == path else f" (as {seen[key]!r})"
-            raise ValueError(f"{path!r} given more than once{also}")
-        seen[key] = path
+    twice = repeated_file(paths)
+    if twice:
+        raise ValueError(twice)
     problems = []
     for path in paths:
         data, raw = read_json(path)
@@ -127,13 +141,11 @@ def run(args: argparse.Namespace) -> int:
         problem = unwritable(args.out)
         if problem:
             return _refuse("--out", problem)
+    twice = repeated_file(args.problems or [])
+    if twice:
+        return _refuse("--problems", twice)
     # every file is read and validated before any worker starts (errors name the file)
-    try:
-        files = read_problem_files(args.problems or [])
-    except ValueError as exc:
-        if isinstance(exc, InvalidProblemError):
-            raise
-        return _refuse("--problems", str(exc))
+    files = read_problem_files(args.problems or [])
     record = run_record("topoctl compare", vars(args))
     if args.problems is not None:
         # enough to tell whether a rerun reads the same problems
