@@ -25,11 +25,10 @@ from solvers.problem import Problem
 
 from . import dynamics
 from .config import SimConfig
+from .orders import apply_delayed, apply_immediate
 from .protocol import (
     SIM_METHODS,
     Decider,
-    apply_delayed,
-    apply_immediate,
     build_problem,
     central_regions,
     predicted_positions,

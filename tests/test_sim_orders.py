@@ -15,7 +15,8 @@ from numpy.typing import NDArray
 
 from sim import SimConfig, dynamics
 from sim.engine import run
-from sim.protocol import apply_delayed, build_problem, central_regions, predicted_positions
+from sim.orders import apply_delayed
+from sim.protocol import build_problem, central_regions, predicted_positions
 from sim.scenario import Scenario, draw_scenario, pairs_within
 from sim.state import (
     CENTRAL,
