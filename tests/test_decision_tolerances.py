@@ -11,15 +11,21 @@ true optimum; several methods called INFEASIBLE a budget that ``decide`` itself 
 from __future__ import annotations
 
 import itertools
+import json
 import math
 from dataclasses import replace
+from pathlib import Path
 from typing import Any
 
 import networkx as nx
+import numpy as np
 import pytest
+import scipy.sparse as sp
 
 from solvers import Limit, Parameters, Problem, Region, Status, decide, evaluate, score_links
 from solvers.examples import random_problem
+from solvers.methods.mip import solve_highs
+from solvers.methods.solver_stack import load_solver_stack, unpack_solution
 from solvers.problem import budget_slack
 
 Case = tuple[Problem, float, tuple[Any, ...]]
@@ -187,6 +193,42 @@ def test_a_solve_error_of_highs_presolve_is_retried_without_it(formulation: str)
     assert d.status is Status.OPTIMAL and d.limit is Limit.NONE, d.message
     assert "failed" not in d.message
     assert d.objective == d.bound == len(d.deleted_links) == 8 - 6
+
+
+def _lp_highs_leaves_unknown() -> tuple[Any, Any]:
+    """The LP of ``tests/data/highs_unknown_lp.json`` as a CVXPY problem and its first
+    variable (see the file's "about": infeasible; HiGHS's presolve ends it as kUnknown)."""
+    import cvxpy as cp
+
+    data = json.loads((Path(__file__).parent / "data" / "highs_unknown_lp.json").read_text())
+    nf, nn = data["n_free"], data["n_nonneg"]
+    r, c, v = np.array(data["entries"]).T
+    a = sp.csr_array((v, (r.astype(int), c.astype(int))), shape=(len(data["row_upper"]), nf + nn))
+    cost = np.array(data["cost"])
+    x, y = cp.Variable(nf), cp.Variable(nn, nonneg=True)
+    rows = a[:, :nf] @ x + a[:, nf:] @ y <= np.array(data["row_upper"])
+    return cp.Problem(cp.Minimize(cost[:nf] @ x + cost[nf:] @ y), [rows]), x
+
+
+def test_an_lp_that_highs_presolve_cannot_classify_is_solved_again_without_it() -> None:
+    # HiGHS ended this infeasible LP with kUnknown, CVXPY raised a bare ValueError reading it,
+    # and solve_highs let it through (a request would have ended as an internal error)
+    import cvxpy as cp
+
+    load_solver_stack()
+    problem, x = _lp_highs_leaves_unknown()
+    reference = cp.Problem(problem.objective, problem.constraints)
+    reference.solve(solver=cp.CLARABEL)
+    assert reference.status == cp.INFEASIBLE  # an independent solver's verdict
+    out = solve_highs(problem, x, 10.0, 1e-6)
+    assert out.status is Status.INFEASIBLE and out.x is None, out
+    fresh, _ = _lp_highs_leaves_unknown()
+    data, chain, inverse = fresh.get_problem_data(cp.HIGHS)
+    raw = chain.solve_via_data(fresh, data, False, False, {"output_flag": False, "threads": 1})
+    if raw["model_status"] != "kUnknown":
+        pytest.skip(f"this HiGHS classifies the LP with presolve ({raw['model_status']})")
+    with pytest.raises(cp.error.SolverError, match="kUnknown"):
+        unpack_solution(fresh, raw, chain, inverse)
 
 
 def test_any_certified_tree_is_optimal_for_the_fewest_deletions() -> None:

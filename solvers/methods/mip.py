@@ -23,7 +23,7 @@ from ..decision import Limit, Status
 from ..graph import UNREACHABLE, bridges, eccentricities, hop_distances
 from ..problem import budget_slack
 from .base import OptionSpec
-from .solver_stack import absorb_highs_banner
+from .solver_stack import absorb_highs_banner, unpack_solution
 
 __all__ = [
     "HIGHS_TOLERANCE",
@@ -243,18 +243,19 @@ def _solve_chain(
     # status, which CVXPY folds into "user_limit" for every limit
     try:
         raw = chain.solve_via_data(problem, data, False, False, opts)
-        problem.unpack_results(raw, chain, inverse)
+        unpack_solution(problem, raw, chain, inverse)
     except cp.error.SolverError:
         # HiGHS's presolve can postsolve to a point that breaks a row and then report a
-        # solve error (seen on a tree model whose budget row has tiny costs); the same
-        # model without presolve solves, so it gets the time left
+        # solve error (seen on a tree model whose budget row has tiny costs), or end with
+        # kUnknown (seen on an infeasible LP); the same model without presolve solves, so
+        # it gets the time left
         left = t0 + opts["time_limit"] - time.perf_counter()
         if left <= 0.0:
             raise
         raw = chain.solve_via_data(
             problem, data, False, False, {**opts, "presolve": "off", "time_limit": left}
         )
-        problem.unpack_results(raw, chain, inverse)
+        unpack_solution(problem, raw, chain, inverse)
     return raw
 
 

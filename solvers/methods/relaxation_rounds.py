@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 from ..decision import Limit
 from .layered import LayeredModel, build_layered, source_sizes
 from .layered_solve import fit_sources, initial_sources, repair_keep, violated_nodes
+from .solver_stack import unpack_solution
 
 __all__ = ["LPRun", "lagrangian_bound", "lp_rounds"]
 
@@ -187,7 +188,7 @@ def lp_rounds(
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", UserWarning)
                 solution = chain.solve_via_data(model.problem, data, False, False, settings)
-                model.problem.unpack_results(solution, chain, inverse)
+                unpack_solution(model.problem, solution, chain, inverse)
         except cp.error.SolverError:
             run.limit = Limit.OTHER
             return run

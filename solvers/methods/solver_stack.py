@@ -8,12 +8,13 @@ pays for an import or a numba compilation.
 from __future__ import annotations
 
 import functools
+from typing import Any
 
 import numpy as np
 
 from ..graph import bridges
 
-__all__ = ["absorb_highs_banner", "load_kernels", "load_solver_stack"]
+__all__ = ["absorb_highs_banner", "load_kernels", "load_solver_stack", "unpack_solution"]
 
 
 @functools.cache
@@ -80,3 +81,23 @@ def absorb_highs_banner() -> None:
         quiet.setCallback(None, None)  # the first logging call: writes the banner nowhere
     except (ImportError, AttributeError, TypeError, RuntimeError):  # banner only, never results
         return
+
+
+def unpack_solution(problem: Any, solution: Any, chain: Any, inverse: Any) -> None:
+    """``problem.unpack_results``, with a solution CVXPY cannot read raised as a SolverError.
+
+    HiGHS can end an LP with the model status ``kUnknown`` (no status, no point: seen with
+    its presolve on an infeasible covering LP that it proves infeasible without presolve),
+    and CVXPY then raises a bare ``ValueError("Cannot unpack invalid solution")``. Every
+    caller handles ``cvxpy.error.SolverError`` (a retry, or a status in the answer); a
+    ValueError escaped them all and ended the request as an internal error.
+    """
+    import cvxpy as cp
+
+    try:
+        problem.unpack_results(solution, chain, inverse)
+    except ValueError as exc:
+        status = solution.get("model_status") if isinstance(solution, dict) else None
+        raise cp.error.SolverError(
+            f"the solver's answer could not be read (status {status or 'unknown'}): {exc}"
+        ) from exc
