@@ -27,7 +27,8 @@ from .methods.base import (
     base_graph_too_wide,
 )
 from .methods.mst import spanning_tree_mask
-from .problem import Problem, budget_slack
+from .parameters import budget_slack
+from .problem import Problem
 from .registry import (
     COMMON_OPTIONS,
     METHODS,
@@ -59,7 +60,7 @@ def decide(problem: Problem, method: str = "greedy", **options: Any) -> Decision
     ----------
     problem : Problem
         Graph, regions and parameters of this decision period.
-    method : str
+    method : str, default "greedy"
         A registered method: ``"greedy"`` (Algorithm 1), ``"mst"`` (Method B),
         ``"mst_diameter"`` (Method C), ``"milp"`` (exact), ``"relaxation"`` (LP bound,
         rounded and repaired), and any registered later (see :data:`METHODS`).

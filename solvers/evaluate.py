@@ -19,7 +19,8 @@ from .decide import COMMON_OPTIONS, check_options, resolve_options, scored_conte
 from .decision import graph_cost
 from .errors import InvalidProblemError, UnknownOptionError
 from .graph import UNREACHABLE, central_node, eccentricities, hop_distances
-from .problem import Link, Node, Problem, budget_slack
+from .parameters import budget_slack
+from .problem import Link, Node, Problem
 
 __all__ = ["Evaluation", "evaluate"]
 
@@ -83,7 +84,7 @@ def evaluate(
         The decision period's input (validated here).
     deleted_links : sequence of links
         E_d: base links, each once, in either orientation.
-    added_links : sequence of links
+    added_links : sequence of links, default ()
         E_f: candidate links (not base links), each once.
     method : str, optional
         A registered method whose options ``options`` may carry (say a decision's

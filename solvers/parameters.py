@@ -45,24 +45,24 @@ class Parameters:
 
     Parameters
     ----------
-    communication_radius : float
+    communication_radius : float, default 1.0
         Communication radius [R], > 0.
-    rho_m : float
+    rho_m : float, default 0.6
         Fraction of R above which a link costs [rho_m], in (0, 1).
-    c_max : float
+    c_max : float, default 1.0
         Cost slope of a stretched link [c_max], > 0.
-    alpha : float
+    alpha : float, default 0.8
         Threshold of the risk score P>(alpha) [alpha], in (0, 1); reported per base link by
         :func:`solvers.score_links` (and ``POST /v1/scores``), used by no method.
-    p : float
+    p : float, default 0.1
         A candidate link is added when its confidence score is at least ``1 - p`` [p], in [0, 1].
-    diameter_bound : int
+    diameter_bound : int, default 8
         Largest admissible hop diameter of the graph after deletion [tau_D], >= 1.
-    cost_threshold : float
+    cost_threshold : float, default 0.0
         Only links whose estimated cost is at least this are deletion candidates [c_bar], >= 0.
-    budget_margin : float
+    budget_margin : float, default 0.0
         Safety margin subtracted from the budget [delta], >= 0.
-    budget : float
+    budget : float, default inf
         Total cost budget [C], >= 0 (``inf`` for none).
     """
 

@@ -40,7 +40,7 @@ from numpy.typing import NDArray
 
 from ..decision import Limit, Status
 from ..graph import UNREACHABLE, eccentricities, hop_distances
-from ..problem import budget_slack
+from ..parameters import budget_slack
 from .mip import FormulationResult, certify, solve_highs
 
 __all__ = ["solve_center_tree", "tree_depth"]

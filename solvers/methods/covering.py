@@ -37,7 +37,7 @@ from scipy.sparse import csr_array
 
 from ..decision import Limit, Status
 from ..graph import eccentricities, hop_distances, link_arcs
-from ..problem import budget_slack
+from ..parameters import budget_slack
 from .base import base_graph_too_wide
 from .covering_cuts import (
     _EPS,

@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 
 from ..decision import Status
 from ..decremental import DecrementalEccentricity
-from ..problem import budget_slack
+from ..parameters import budget_slack
 from .base import DecisionContext, MethodResult, OptionSpec, base_graph_too_wide
 
 __all__ = ["GREEDY_OPTIONS", "confident_additions", "deletion_order", "greedy"]

@@ -59,7 +59,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InvalidProblemError
 from ..graph import hop_distances
-from ..problem import budget_slack
+from ..parameters import budget_slack
 
 __all__ = ["LayeredModel", "build_layered", "source_sizes"]
 

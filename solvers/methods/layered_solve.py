@@ -22,7 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..decision import Limit, Status
 from ..decremental import DecrementalEccentricity
 from ..graph import central_node, eccentricities, hop_distances
-from ..problem import budget_slack
+from ..parameters import budget_slack
 from ..trees import bfs_tree_mask
 from .base import base_graph_too_wide
 from .layered import build_layered

@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 
 from ..decision import Limit, Status
 from ..graph import UNREACHABLE, bridges, eccentricities, hop_distances
-from ..problem import budget_slack
+from ..parameters import budget_slack
 from .base import OptionSpec
 from .solver_stack import absorb_highs_banner, unpack_solution
 
@@ -100,7 +100,7 @@ def certify(
         Estimated cost of every base link.
     budget_limit : float
         ``budget - budget_margin`` (``inf`` for no budget); rounding slack is allowed (see
-        :func:`~solvers.problem.budget_slack`).
+        :func:`~solvers.parameters.budget_slack`).
 
     Returns
     -------

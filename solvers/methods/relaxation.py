@@ -35,7 +35,7 @@ import numpy as np
 
 from ..decision import Limit, Status
 from ..graph import hop_distances
-from ..problem import budget_slack
+from ..parameters import budget_slack
 from .base import DecisionContext, MethodResult, OptionSpec, base_graph_too_wide
 from .greedy import confident_additions
 from .layered_solve import repair_keep
