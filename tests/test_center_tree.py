@@ -1,4 +1,5 @@
-"""The centre-based tree model equals a brute force over every spanning tree."""
+"""The centre-based tree models (one model, or one per centre) equal a brute force over every
+spanning tree."""
 
 from __future__ import annotations
 
@@ -11,6 +12,9 @@ import pytest
 
 from solvers.decision import Status
 from solvers.methods.center import solve_center_tree
+from solvers.methods.center_split import solve_center_split
+
+SOLVERS = {"center": solve_center_tree, "center_split": solve_center_split}
 
 
 def random_graph(n: int, m: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -46,11 +50,12 @@ CASES = [
 ]
 
 
+@pytest.mark.parametrize("solver", SOLVERS)
 @pytest.mark.parametrize(("n", "seed", "bound"), CASES)
-def test_equals_brute_force(n: int, seed: int, bound: int) -> None:
+def test_equals_brute_force(n: int, seed: int, bound: int, solver: str) -> None:
     links, cost = random_graph(n, n + 4, seed)
     expect = best_tree(n, links, cost, bound, math.inf)
-    r = solve_center_tree(n, links, cost, bound, math.inf)
+    r = SOLVERS[solver](n, links, cost, bound, math.inf)
     if math.isinf(expect):
         assert r.status is Status.INFEASIBLE and r.keep is None
         return
@@ -62,36 +67,49 @@ def test_equals_brute_force(n: int, seed: int, bound: int) -> None:
     assert float(cost[r.keep].sum()) == pytest.approx(expect, abs=1e-9)
 
 
-@pytest.mark.parametrize("seed", [5, 6])
-def test_budget_below_the_best_tree_is_infeasible(seed: int) -> None:
-    n, bound = 8, 4
+@pytest.mark.parametrize("solver", SOLVERS)
+@pytest.mark.parametrize(("seed", "bound"), [(5, 4), (6, 4), (5, 5), (6, 3)])
+def test_budget_below_the_best_tree_is_infeasible(seed: int, bound: int, solver: str) -> None:
+    n = 8
     links, cost = random_graph(n, n + 5, seed)
     expect = best_tree(n, links, cost, bound, math.inf)
     assert math.isfinite(expect)
-    ok = solve_center_tree(n, links, cost, bound, expect + 1e-6)
+    ok = SOLVERS[solver](n, links, cost, bound, expect + 1e-6)
     assert ok.status is Status.OPTIMAL
     assert ok.objective == pytest.approx(expect, abs=1e-9)
-    tight = solve_center_tree(n, links, cost, bound, expect - 0.1)
+    tight = SOLVERS[solver](n, links, cost, bound, expect - 0.1)
     assert tight.status is Status.INFEASIBLE and "budget" in tight.message
 
 
-def test_keep_most_counts_deletions() -> None:
+@pytest.mark.parametrize("solver", SOLVERS)
+def test_keep_most_counts_deletions(solver: str) -> None:
     n = 7
     links, cost = random_graph(n, n + 3, 9)
-    r = solve_center_tree(n, links, cost, 4, math.inf, objective="keep_most")
+    r = SOLVERS[solver](n, links, cost, 4, math.inf, objective="keep_most")
     assert r.status is Status.OPTIMAL
     assert r.objective == r.bound == len(links) - (n - 1)
 
 
-def test_decide_uses_it_in_tree_mode_and_rejects_it_otherwise() -> None:
+@pytest.mark.parametrize("formulation", SOLVERS)
+def test_decide_uses_it_in_tree_mode_and_rejects_it_otherwise(formulation: str) -> None:
     from solvers import UnknownOptionError, decide
     from solvers.examples import random_problem
 
     problem, _ = random_problem(12, seed=2)
-    auto = decide(problem, "milp", tree=True)
+    named = decide(problem, "milp", tree=True, formulation=formulation)
     covering = decide(problem, "milp", tree=True, formulation="covering")
-    assert auto.status is covering.status is Status.OPTIMAL
-    assert auto.objective == pytest.approx(covering.objective, rel=1e-6)
-    assert len(problem.links) - len(auto.deleted_links) == len(problem.nodes) - 1
+    assert named.status is covering.status is Status.OPTIMAL
+    assert named.objective == pytest.approx(covering.objective, rel=1e-6)
+    assert len(problem.links) - len(named.deleted_links) == len(problem.nodes) - 1
     with pytest.raises(UnknownOptionError, match="tree"):
-        decide(problem, "milp", formulation="center")
+        decide(problem, "milp", formulation=formulation)
+
+
+def test_auto_takes_the_split_in_tree_mode() -> None:
+    from solvers import decide
+    from solvers.examples import random_problem
+
+    problem, _ = random_problem(20, seed=3)
+    d = decide(problem, "milp", tree=True)
+    assert d.status is Status.OPTIMAL
+    assert d.details["formulation"] == "center_split" and d.details["groups"] >= 1

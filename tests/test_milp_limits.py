@@ -32,7 +32,17 @@ def assert_stopped_by_time(d: Decision) -> None:
 def test_a_tree_search_stopped_by_highs_time_limit_is_feasible_and_says_time() -> None:
     # the centre model is stopped by HiGHS's own kTimeLimit (gap about 20% after 0.5 s)
     problem, _ = random_problem(40, seed=0, diameter_slack=0)
-    assert_stopped_by_time(decide(problem, "milp", tree=True, time_limit=0.5))
+    d = decide(problem, "milp", tree=True, formulation="center", time_limit=0.5)
+    assert_stopped_by_time(d)
+
+
+def test_a_split_tree_search_stopped_by_its_clock_is_feasible_and_says_time() -> None:
+    # tau_D = 9: 40 groups of link centres, about 3 s to prove here; 24 of 40 LPs in 1 s
+    problem, _ = random_problem(50, seed=0, diameter_slack=3)
+    d = decide(problem, "milp", tree=True, time_limit=0.3)
+    assert d.details["formulation"] == "center_split"
+    assert_stopped_by_time(d)
+    assert "search over centres" in d.message
 
 
 @pytest.mark.parametrize("formulation", ["auto", "covering"])

@@ -95,6 +95,7 @@ class Formulation(StrEnum):
     AUTO = "auto"
     COVERING = "covering"
     CENTER = "center"
+    CENTER_SPLIT = "center_split"
     LAYERED = "layered"
     LAYERED_PLAIN = "layered_plain"
 

@@ -33,6 +33,8 @@ is solved in one HiGHS call: no row generation is needed.
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
@@ -43,7 +45,7 @@ from ..graph import UNREACHABLE, eccentricities, hop_distances
 from ..parameters import budget_slack
 from .mip import FormulationResult, certify, solve_highs
 
-__all__ = ["solve_center_tree", "tree_depth"]
+__all__ = ["CenterModel", "build_center_model", "solve_center_tree", "tree_depth"]
 
 Int = NDArray[np.int64]
 
@@ -102,8 +104,6 @@ def solve_center_tree(
     >>> r.status.value, r.objective, sorted(map(int, np.flatnonzero(r.keep)))
     ('OPTIMAL', 6.0, [1, 2, 3, 5])
     """
-    import cvxpy as cp
-
     t0 = time.perf_counter()
     links = np.asarray(links, dtype=np.int64).reshape(-1, 2)
     cost = np.asarray(cost, dtype=np.float64)
@@ -116,18 +116,96 @@ def solve_center_tree(
     base = int(eccentricities(hop_distances(n, links)).max())
     if base >= UNREACHABLE:
         return _infeasible("the base graph is disconnected; no spanning tree exists")
+    model = build_center_model(n, links, cost, diameter_bound, budget_limit, integer=True)
+    model.allowed.value = np.ones(model.allowed.size)
+    prob, x, exact = model.problem, model.x, model.exact
+    built = time.perf_counter() - t0
+    remaining = max(float(time_limit) - built, 1e-3)
+    out = solve_highs(prob, x, remaining, mip_rel_gap, exact_rows=exact)
+    compile_s, solve_s = built + out.compile_seconds, out.solve_seconds
+    deletions = float(m - n + 1)
+    if out.status is Status.INFEASIBLE:
+        what = f"no spanning tree meets diameter_bound {diameter_bound}"
+        if np.isfinite(budget_limit):
+            what += " within the budget"  # its value is the caller's to state, in its units
+        return _infeasible(what, compile_s, solve_s)
+    keep: NDArray[np.bool_] | None = out.x
+    if keep is not None and not certify(n, links, keep, cost, budget_limit).ok(diameter_bound):
+        keep = None  # never hand back an unchecked tree
+    value = None if keep is None else float(cost[keep].sum())
+    bound = out.bound if out.status is not Status.OPTIMAL else value
+    if objective != "cost":
+        value = None if keep is None else deletions
+        bound = deletions if keep is not None or out.status is Status.OPTIMAL else None
+    status = out.status
+    if keep is None and status in (Status.OPTIMAL, Status.FEASIBLE):
+        status = Status.NUMERICAL_ERROR
+    return FormulationResult(
+        keep,
+        status,
+        Limit.NONE if status is Status.OPTIMAL else out.limit,
+        value,
+        bound,
+        compile_s,
+        solve_s,
+        1,
+        out.message,
+        {
+            "variables": int(m + 2 * m * h + (m if odd else n)),
+            "depth": h,
+            "centre": "link" if odd else "node",
+        },
+    )
+
+
+@dataclass
+class CenterModel:
+    """The centre model as a CVXPY problem: its link variables ``x``, the parameter
+    ``allowed`` (``r <= allowed``: the centres, nodes or links, it may choose) and the
+    parameter ``cutoff`` (``cost @ x <= cutoff``; ``sum(cost) + 1`` constrains nothing)."""
+
+    problem: Any
+    x: Any
+    allowed: Any
+    cutoff: Any
+    exact: list[tuple[NDArray[np.float64], float]]  # rows the answer must meet exactly
+
+
+def build_center_model(
+    n: int,
+    links: Int,
+    cost: NDArray[np.float64],
+    diameter_bound: int,
+    budget_limit: float,
+    integer: bool,
+) -> CenterModel:
+    """The model of the module docstring, with binary variables or as its LP relaxation.
+
+    ``allowed`` (per node for even ``diameter_bound``, per link for odd) and ``cutoff`` are
+    CVXPY parameters, so one compilation serves every restriction of the centre and every
+    incumbent.
+    """
+    import cvxpy as cp
+
+    m = len(links)
+    h, odd = tree_depth(diameter_bound)
     tails = np.concatenate([links[:, 0], links[:, 1]])
     heads = np.concatenate([links[:, 1], links[:, 0]])
     arcs = 2 * m
     reverse = np.concatenate([np.arange(m, 2 * m), np.arange(m)])
-    x = cp.Variable(m, boolean=True)
-    f = cp.Variable(arcs * h, boolean=True) if h else None
-    r = cp.Variable(m if odd else n, boolean=True)
+    kind: dict[str, Any] = {"boolean": True} if integer else {"nonneg": True}
+    x = cp.Variable(m, **kind)
+    f = cp.Variable(arcs * h, **kind) if h else None
+    r = cp.Variable(m if odd else n, **kind)
+    allowed = cp.Parameter(m if odd else n, nonneg=True)
+    cutoff = cp.Parameter(value=float(cost.sum()) + 1.0)
     incidence = sp.csr_array(
         (np.ones(2 * m), (links.ravel(), np.repeat(np.arange(m), 2))), shape=(n, m)
     )
     root = incidence @ r if odd else r  # root(v)
-    cons = [cp.sum(r) == 1]
+    cons = [cp.sum(r) == 1, r <= allowed, cost @ x <= cutoff]
+    if not integer:
+        cons.append(x <= 1)
     arrivals = root
     link_use = r if odd else 0
     if f is not None:
@@ -162,44 +240,7 @@ def solve_center_tree(
         # with the rounding slack decide() allows: a tree it calls within budget is feasible
         exact.append((np.asarray(cost, dtype=np.float64), float(budget_limit) + budget_slack(cost)))
         cons.append(cost @ x <= exact[0][1])
-    prob = cp.Problem(cp.Minimize(cost @ x), cons)
-    built = time.perf_counter() - t0
-    remaining = max(float(time_limit) - built, 1e-3)
-    out = solve_highs(prob, x, remaining, mip_rel_gap, exact_rows=exact)
-    compile_s, solve_s = built + out.compile_seconds, out.solve_seconds
-    deletions = float(m - n + 1)
-    if out.status is Status.INFEASIBLE:
-        what = f"no spanning tree meets diameter_bound {diameter_bound}"
-        if np.isfinite(budget_limit):
-            what += " within the budget"  # its value is the caller's to state, in its units
-        return _infeasible(what, compile_s, solve_s)
-    keep: NDArray[np.bool_] | None = out.x
-    if keep is not None and not certify(n, links, keep, cost, budget_limit).ok(diameter_bound):
-        keep = None  # never hand back an unchecked tree
-    value = None if keep is None else float(cost[keep].sum())
-    bound = out.bound if out.status is not Status.OPTIMAL else value
-    if objective != "cost":
-        value = None if keep is None else deletions
-        bound = deletions if keep is not None or out.status is Status.OPTIMAL else None
-    status = out.status
-    if keep is None and status in (Status.OPTIMAL, Status.FEASIBLE):
-        status = Status.NUMERICAL_ERROR
-    return FormulationResult(
-        keep,
-        status,
-        Limit.NONE if status is Status.OPTIMAL else out.limit,
-        value,
-        bound,
-        compile_s,
-        solve_s,
-        1,
-        out.message,
-        {
-            "variables": int(m + arcs * h + (m if odd else n)),
-            "depth": h,
-            "centre": "link" if odd else "node",
-        },
-    )
+    return CenterModel(cp.Problem(cp.Minimize(cost @ x), cons), x, allowed, cutoff, exact)
 
 
 def _infeasible(message: str, compile_s: float = 0.0, solve_s: float = 0.0) -> FormulationResult:

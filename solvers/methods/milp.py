@@ -1,14 +1,16 @@
 """The exact method ``milp``: the decision as a mixed-integer program solved by HiGHS.
 
-Four formulations share this entry point: ``"covering"`` (the binary covering model with an
+Five formulations share this entry point: ``"covering"`` (the binary covering model with an
 arborescence for connectivity, :mod:`solvers.methods.covering`), ``"center"`` (tree mode
 only: the compact centre-based model of the diameter-constrained spanning tree,
-:mod:`solvers.methods.center`), and the hop-indexed models ``"layered"`` (aggregated linking
-rows) and ``"layered_plain"`` (:mod:`solvers.methods.layered`). The default ``"auto"``
-takes ``"center"`` in tree mode; otherwise ``"covering"`` with most of the time limit and,
-when that does not close the gap, the optimal tree as a further incumbent (every tree
-meeting the bound is a feasible decision, often a cheap one), then ``"covering"`` again for
-whatever time is left, with that tree as its cut-off from the start.
+:mod:`solvers.methods.center`), ``"center_split"`` (tree mode only: that model once per
+candidate centre, pruned by the LP bounds, :mod:`solvers.methods.center_split`), and the
+hop-indexed models ``"layered"`` (aggregated linking rows) and ``"layered_plain"``
+(:mod:`solvers.methods.layered`). The default ``"auto"`` takes ``"center_split"`` in tree
+mode; otherwise ``"covering"`` with most of the time limit and, when that does not close the
+gap, the optimal tree as a further incumbent (every tree meeting the bound is a feasible
+decision, often a cheap one), then ``"covering"`` again for whatever time is left, with that
+tree as its cut-off from the start.
 
 Every one returns a decision certified by BFS (connected, diameter <= tau_D, within
 budget - budget_margin); the optimisation decides only the deletions, and the additions
@@ -41,6 +43,7 @@ from ..errors import UnknownOptionError
 from ..graph import eccentricities, hop_distances
 from .base import DecisionContext, MethodResult, OptionSpec, base_graph_too_wide
 from .center import solve_center_tree
+from .center_split import solve_center_split
 from .covering import solve_covering
 from .greedy import confident_additions, greedy
 from .mip import (
@@ -55,16 +58,17 @@ from .solver_stack import load_solver_stack
 
 __all__ = ["FORMULATIONS", "MILP_OPTIONS", "milp"]
 
-FORMULATIONS = ("auto", "covering", "center", "layered", "layered_plain")
+FORMULATIONS = ("auto", "covering", "center", "center_split", "layered", "layered_plain")
 
 MILP_OPTIONS = {
     "formulation": OptionSpec(
         "auto",
         str,
-        "'auto' (center in tree mode, else covering, the optimal tree, covering again), "
-        "'covering' (covering cuts and an arborescence, row generation), 'center' (tree mode "
-        "only: centre-based compact model), 'layered' (hop-indexed, aggregated linking rows) "
-        "or 'layered_plain' (hop-indexed, plain rows).",
+        "'auto' (center_split in tree mode, else covering, the optimal tree, covering "
+        "again), 'covering' (covering cuts and an arborescence, row generation), 'center' "
+        "(tree mode only: centre-based compact model), 'center_split' (tree mode only: the "
+        "same model once per candidate centre, in the order of their LP bounds), 'layered' "
+        "(hop-indexed, aggregated linking rows) or 'layered_plain' (hop-indexed, plain rows).",
         FORMULATIONS,
     ),
     "objective": OptionSpec(
@@ -116,10 +120,10 @@ def milp(ctx: DecisionContext) -> MethodResult:
     time_limit = float(opts["time_limit"])
     auto = formulation == "auto"
     if auto:
-        formulation = "center" if tree else "covering"
-    if formulation == "center" and not tree:
+        formulation = "center_split" if tree else "covering"
+    if formulation in ("center", "center_split") and not tree:
         raise UnknownOptionError(
-            "milp", "formulation", "'center' solves tree mode only (tree=True)"
+            "milp", "formulation", f"'{formulation}' solves tree mode only (tree=True)"
         )
     added = confident_additions(ctx)
     base_ecc = eccentricities(hop_distances(n, links)) if n else np.zeros(0, np.int32)
@@ -159,7 +163,7 @@ def milp(ctx: DecisionContext) -> MethodResult:
         left = time_limit - (time.perf_counter() - t0)
         if left > _MIN_TREE_SECONDS:
             scale = par.max_link_cost
-            t = solve_center_tree(n, links, cost / scale, tau, budget_limit / scale, "cost", left)
+            t = solve_center_split(n, links, cost / scale, tau, budget_limit / scale, "cost", left)
             res.compile_seconds += t.compile_seconds
             res.solve_seconds += t.solve_seconds
             if t.keep is not None:
@@ -228,9 +232,10 @@ def _solve(
     objective, tree, gap = opts["objective"], bool(opts["tree"]), float(opts["mip_rel_gap"])
     if formulation == "covering":
         res = solve_covering(*args, objective, tree, time_limit, gap, incumbent)
-    elif formulation == "center":
+    elif formulation in ("center", "center_split"):
         n, links, tau = args[0], args[1], args[3]
-        res = solve_center_tree(n, links, cost, tau, budget, objective, time_limit, gap)
+        solve_tree = solve_center_tree if formulation == "center" else solve_center_split
+        res = solve_tree(n, links, cost, tau, budget, objective, time_limit, gap)
     else:
         from .layered_solve import solve_layered  # written separately; imported when asked for
 

@@ -27,11 +27,15 @@ class DecisionDetails:
             diameter_cuts (int | Unset): milp covering: diameter (covering) rows.
             directed_cuts (int | Unset): milp covering: directed-cut rows.
             formulation (str | Unset): milp: the formulation that ran.
+            groups (int | Unset): milp center_split: candidate-centre groups (one per node).
             lp_bound (float | None | Unset): relaxation: the LP's (Lagrangian) bound.
             lp_rounds (int | Unset): milp covering: LP rounds.
+            lp_solved (int | Unset): milp center_split: LP bounds computed (groups, then links).
             mip_rounds (int | Unset): milp covering: MIP rounds.
+            mip_solved (int | Unset): milp center_split: MIPs solved (groups or links).
             mst_bound (float | None | Unset): relaxation: the spanning-tree bound.
             presolve (str | Unset): milp: 'mst' when no model was built.
+            pruned (int | Unset): milp center_split: groups and links closed by their LP bound.
             rounds (int | Unset): milp, relaxation: solver rounds (LP and MIP).
             source_mode (None | str | Unset): relaxation: 'all' or 'generate'.
             sources (list[int | str] | Unset): milp layered, relaxation: the BFS sources of the model (labels).
@@ -47,11 +51,15 @@ class DecisionDetails:
     diameter_cuts: int | Unset = UNSET
     directed_cuts: int | Unset = UNSET
     formulation: str | Unset = UNSET
+    groups: int | Unset = UNSET
     lp_bound: float | None | Unset = UNSET
     lp_rounds: int | Unset = UNSET
+    lp_solved: int | Unset = UNSET
     mip_rounds: int | Unset = UNSET
+    mip_solved: int | Unset = UNSET
     mst_bound: float | None | Unset = UNSET
     presolve: str | Unset = UNSET
+    pruned: int | Unset = UNSET
     rounds: int | Unset = UNSET
     source_mode: None | str | Unset = UNSET
     sources: list[int | str] | Unset = UNSET
@@ -77,6 +85,8 @@ class DecisionDetails:
 
         formulation = self.formulation
 
+        groups = self.groups
+
         lp_bound: float | None | Unset
         if isinstance(self.lp_bound, Unset):
             lp_bound = UNSET
@@ -85,7 +95,11 @@ class DecisionDetails:
 
         lp_rounds = self.lp_rounds
 
+        lp_solved = self.lp_solved
+
         mip_rounds = self.mip_rounds
+
+        mip_solved = self.mip_solved
 
         mst_bound: float | None | Unset
         if isinstance(self.mst_bound, Unset):
@@ -94,6 +108,8 @@ class DecisionDetails:
             mst_bound = self.mst_bound
 
         presolve = self.presolve
+
+        pruned = self.pruned
 
         rounds = self.rounds
 
@@ -134,16 +150,24 @@ class DecisionDetails:
             field_dict["directed_cuts"] = directed_cuts
         if formulation is not UNSET:
             field_dict["formulation"] = formulation
+        if groups is not UNSET:
+            field_dict["groups"] = groups
         if lp_bound is not UNSET:
             field_dict["lp_bound"] = lp_bound
         if lp_rounds is not UNSET:
             field_dict["lp_rounds"] = lp_rounds
+        if lp_solved is not UNSET:
+            field_dict["lp_solved"] = lp_solved
         if mip_rounds is not UNSET:
             field_dict["mip_rounds"] = mip_rounds
+        if mip_solved is not UNSET:
+            field_dict["mip_solved"] = mip_solved
         if mst_bound is not UNSET:
             field_dict["mst_bound"] = mst_bound
         if presolve is not UNSET:
             field_dict["presolve"] = presolve
+        if pruned is not UNSET:
+            field_dict["pruned"] = pruned
         if rounds is not UNSET:
             field_dict["rounds"] = rounds
         if source_mode is not UNSET:
@@ -181,6 +205,8 @@ class DecisionDetails:
 
         formulation = d.pop("formulation", UNSET)
 
+        groups = d.pop("groups", UNSET)
+
         def _parse_lp_bound(data: object) -> float | None | Unset:
             if data is None:
                 return data
@@ -192,7 +218,11 @@ class DecisionDetails:
 
         lp_rounds = d.pop("lp_rounds", UNSET)
 
+        lp_solved = d.pop("lp_solved", UNSET)
+
         mip_rounds = d.pop("mip_rounds", UNSET)
+
+        mip_solved = d.pop("mip_solved", UNSET)
 
         def _parse_mst_bound(data: object) -> float | None | Unset:
             if data is None:
@@ -204,6 +234,8 @@ class DecisionDetails:
         mst_bound = _parse_mst_bound(d.pop("mst_bound", UNSET))
 
         presolve = d.pop("presolve", UNSET)
+
+        pruned = d.pop("pruned", UNSET)
 
         rounds = d.pop("rounds", UNSET)
 
@@ -243,11 +275,15 @@ class DecisionDetails:
             diameter_cuts=diameter_cuts,
             directed_cuts=directed_cuts,
             formulation=formulation,
+            groups=groups,
             lp_bound=lp_bound,
             lp_rounds=lp_rounds,
+            lp_solved=lp_solved,
             mip_rounds=mip_rounds,
+            mip_solved=mip_solved,
             mst_bound=mst_bound,
             presolve=presolve,
+            pruned=pruned,
             rounds=rounds,
             source_mode=source_mode,
             sources=sources,

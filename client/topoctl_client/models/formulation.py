@@ -4,6 +4,7 @@ from enum import StrEnum
 class Formulation(StrEnum):
     AUTO = "auto"
     CENTER = "center"
+    CENTER_SPLIT = "center_split"
     COVERING = "covering"
     LAYERED = "layered"
     LAYERED_PLAIN = "layered_plain"

@@ -34,10 +34,11 @@ class Options:
             depends on the order the links are given in. Methods: greedy (default 'cost').
         central_node_rule (CentralNodeRule | None | Unset): 'reelect' the central node after the decision (Method A) or
             keep it 'fixed' (Method D). All methods; default 'reelect'.
-        formulation (Formulation | None | Unset): 'auto' (center in tree mode, else covering, the optimal tree, covering
-            again), 'covering' (covering cuts and an arborescence, row generation), 'center' (tree mode only: centre-based
-            compact model), 'layered' (hop-indexed, aggregated linking rows) or 'layered_plain' (hop-indexed, plain rows).
-            Methods: milp (default 'auto').
+        formulation (Formulation | None | Unset): 'auto' (center_split in tree mode, else covering, the optimal tree,
+            covering again), 'covering' (covering cuts and an arborescence, row generation), 'center' (tree mode only:
+            centre-based compact model), 'center_split' (tree mode only: the same model once per candidate centre, in the
+            order of their LP bounds), 'layered' (hop-indexed, aggregated linking rows) or 'layered_plain' (hop-indexed,
+            plain rows). Methods: milp (default 'auto').
         kkt_solver (KktSolver | None | Unset): Clarabel's sparse factorisation of the KKT system, on one thread: 'faer'
             (about a quarter faster on the N = 200 LP) or 'qdldl' (Clarabel's default); same answers. Methods: relaxation
             (default 'faer').
