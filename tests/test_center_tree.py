@@ -113,3 +113,18 @@ def test_auto_takes_the_split_in_tree_mode() -> None:
     d = decide(problem, "milp", tree=True)
     assert d.status is Status.OPTIMAL
     assert d.details["formulation"] == "center_split" and d.details["groups"] >= 1
+
+
+def test_a_tree_that_fails_the_exact_budget_check_is_no_proof_of_infeasibility() -> None:
+    # (a reviewer's case) the budget sits one rounding step below the float sum of every
+    # cheapest tree; HiGHS calls its tree for the only centre optimal, the exact check
+    # rejects it, and the split search counted the centre as closed: INFEASIBLE, a claim
+    links = np.array([[6, 3], [6, 0], [6, 4], [6, 5], [6, 1], [3, 4], [3, 2], [3, 5], [5, 1]])
+    cost = np.array([1.0, 1.0, 0.7, 0.2, 0.7, 0.7, 0.1, 0.3, 0.7])
+    budget = 2.9999999999999996 - 1e-9
+    r = solve_center_split(7, links, cost, 4, budget)
+    if r.status is Status.OPTIMAL:  # a tree whose float sum fits (the sum's order decides)
+        assert r.keep is not None and float(cost[r.keep].sum()) <= budget + 1e-9
+        return
+    assert r.status is Status.NO_SOLUTION_FOUND and r.keep is None, r
+    assert "exact check" in r.message

@@ -138,12 +138,14 @@ class _Search:
         assert self.mip is not None
         out = self.solve(self.mip, mask, integer=True)
         self.counts["mip_solved"] += 1
-        self.offer(out.x)
-        if out.status is Status.OPTIMAL or out.status is Status.INFEASIBLE:
+        certified = self.offer(out.x)
+        if out.status is Status.INFEASIBLE or (out.status is Status.OPTIMAL and certified):
             return
         self.open_bounds.append(bound if out.bound is None else max(bound, out.bound))
         self.limit = out.limit if out.limit is not Limit.NONE else Limit.OTHER
         self.message = out.message
+        if out.status is Status.OPTIMAL:  # within HiGHS's tolerances, not the exact check's
+            self.message = "HiGHS's tree for a centre failed the exact check (bound or budget)"
 
     def stopped(self, bounds: list[float]) -> None:
         """The clock ran out with groups of these bounds still open."""
@@ -151,13 +153,16 @@ class _Search:
         self.open_bounds += bounds
         self.message = "the time limit stopped the search over centres"
 
-    def offer(self, keep: NDArray[np.bool_] | None) -> None:
+    def offer(self, keep: NDArray[np.bool_] | None) -> bool:
+        """Take ``keep`` if it certifies and beats the incumbent; whether it certifies."""
         if keep is None:
-            return
-        cert = certify(self.n, self.links, keep, self.cost, self.budget_limit)
+            return False
+        if not certify(self.n, self.links, keep, self.cost, self.budget_limit).ok(self.bound_d):
+            return False
         value = float(self.cost[keep].sum())
-        if cert.ok(self.bound_d) and value < self.best_value:
+        if value < self.best_value:
             self.best, self.best_value = keep, value
+        return True
 
 
 def solve_center_split(
