@@ -249,13 +249,12 @@ def _search_groups(
             continue
         for e in _links_by_bound(search, groups[a], links, bounds, done):
             if search.left() <= 0:
-                search.stopped([bounds[k] for k in order[at:]])
-                return
+                break
             done.add(e)
             if not search.prunes(search.link_bounds[e]):
                 search.close(np.arange(len(links)) == e, search.link_bounds[e])
-        if search.left() <= 0 and at + 1 < len(order):
-            search.stopped([bounds[k] for k in order[at + 1 :]])
+        if not done.issuperset(map(int, np.flatnonzero(groups[a]))):  # the clock stopped it
+            search.stopped([bounds[k] for k in order[at:]])
             return
 
 
