@@ -45,7 +45,14 @@ from ..graph import UNREACHABLE, eccentricities, hop_distances
 from ..parameters import budget_slack
 from .mip import FormulationResult, certify, solve_highs
 
-__all__ = ["CenterModel", "build_center_model", "solve_center_tree", "tree_depth"]
+__all__ = [
+    "CenterModel",
+    "build_center_model",
+    "infeasible_tree",
+    "solve_center_tree",
+    "tree_depth",
+    "trivial_tree",
+]
 
 Int = NDArray[np.int64]
 
@@ -109,13 +116,9 @@ def solve_center_tree(
     cost = np.asarray(cost, dtype=np.float64)
     m = len(links)
     h, odd = tree_depth(diameter_bound)
-    if n <= 1:
-        return FormulationResult(
-            np.ones(m, dtype=bool), Status.OPTIMAL, Limit.NONE, 0.0, 0.0, 0.0, 0.0, 0
-        )
-    base = int(eccentricities(hop_distances(n, links)).max())
-    if base >= UNREACHABLE:
-        return _infeasible("the base graph is disconnected; no spanning tree exists")
+    settled = trivial_tree(n, links)
+    if settled is not None:
+        return settled
     model = build_center_model(n, links, cost, diameter_bound, budget_limit, integer=True)
     model.allowed.value = np.ones(model.allowed.size)
     prob, x, exact = model.problem, model.x, model.exact
@@ -128,7 +131,7 @@ def solve_center_tree(
         what = f"no spanning tree meets diameter_bound {diameter_bound}"
         if np.isfinite(budget_limit):
             what += " within the budget"  # its value is the caller's to state, in its units
-        return _infeasible(what, compile_s, solve_s)
+        return infeasible_tree(what, compile_s, solve_s)
     keep: NDArray[np.bool_] | None = out.x
     if keep is not None and not certify(n, links, keep, cost, budget_limit).ok(diameter_bound):
         keep = None  # never hand back an unchecked tree
@@ -243,7 +246,22 @@ def build_center_model(
     return CenterModel(cp.Problem(cp.Minimize(cost @ x), cons), x, allowed, cutoff, exact)
 
 
-def _infeasible(message: str, compile_s: float = 0.0, solve_s: float = 0.0) -> FormulationResult:
+def trivial_tree(n: int, links: Int) -> FormulationResult | None:
+    """The answer without a model: a team of one node (keep every link, which is none), or a
+    disconnected base graph (no spanning tree); None otherwise."""
+    if n <= 1:
+        return FormulationResult(
+            np.ones(len(links), dtype=bool), Status.OPTIMAL, Limit.NONE, 0.0, 0.0, 0.0, 0.0, 0
+        )
+    if int(eccentricities(hop_distances(n, links)).max()) >= UNREACHABLE:
+        return infeasible_tree("the base graph is disconnected; no spanning tree exists")
+    return None
+
+
+def infeasible_tree(
+    message: str, compile_s: float = 0.0, solve_s: float = 0.0
+) -> FormulationResult:
+    """A proof that no spanning tree meets the bound (and the budget), saying why."""
     return FormulationResult(
         None, Status.INFEASIBLE, Limit.NONE, None, None, compile_s, solve_s, 1, message
     )

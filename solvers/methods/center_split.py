@@ -40,8 +40,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..decision import Limit, Status
-from ..graph import UNREACHABLE, hop_distances
-from .center import CenterModel, build_center_model, tree_depth
+from ..graph import hop_distances
+from .center import CenterModel, build_center_model, infeasible_tree, tree_depth, trivial_tree
 from .mip import FormulationResult, SolveOutcome, certify, highs_tolerance, solve_highs
 
 __all__ = ["centre_groups", "solve_center_split"]
@@ -182,24 +182,24 @@ def solve_center_split(
 
     Examples
     --------
-    >>> path = np.array([[0, 1], [1, 2], [2, 3], [3, 4], [0, 4], [0, 2]])
-    >>> cost = np.array([1.0, 1, 1, 1, 5, 3])
-    >>> solve_center_split(5, path, cost, 2, np.inf).status.value  # no star spans
+    A 4-cycle with a chord and a pendant node: no node is adjacent to every other (no star,
+    so no tree of diameter 2); for diameter 3 the central link is (0, 1) or (1, 2), and the
+    first is cheaper.
+
+    >>> links = np.array([[0, 1], [1, 2], [2, 3], [3, 0], [0, 2], [1, 4]])
+    >>> cost = np.array([1.0, 1.5, 1, 1, 0.5, 2])
+    >>> solve_center_split(5, links, cost, 2, np.inf).status.value
     'INFEASIBLE'
-    >>> r = solve_center_split(5, path, cost, 3, np.inf)
+    >>> r = solve_center_split(5, links, cost, 3, np.inf)
     >>> r.status.value, r.objective, sorted(map(int, np.flatnonzero(r.keep)))
-    ('OPTIMAL', 6.0, [1, 2, 3, 5])
+    ('OPTIMAL', 4.5, [0, 3, 4, 5])
     """
     t0 = time.perf_counter()
     links = np.asarray(links, dtype=np.int64).reshape(-1, 2)
     cost = np.asarray(cost, dtype=np.float64)
-    m = len(links)
-    if n <= 1:
-        return FormulationResult(
-            np.ones(m, dtype=bool), Status.OPTIMAL, Limit.NONE, 0.0, 0.0, 0.0, 0.0, 0
-        )
-    if int(hop_distances(n, links).max()) >= UNREACHABLE:
-        return _infeasible("the base graph is disconnected; no spanning tree exists", 0.0, 0.0)
+    settled = trivial_tree(n, links)
+    if settled is not None:
+        return settled
     groups = centre_groups(n, links, diameter_bound)
     search = _Search(
         n, links, cost, int(diameter_bound), budget_limit, mip_rel_gap, t0 + float(time_limit)
@@ -207,14 +207,14 @@ def solve_center_split(
     budget_note = " within the budget" if np.isfinite(budget_limit) else ""
     no_tree = f"no spanning tree meets diameter_bound {diameter_bound}{budget_note}"
     if not groups:
-        return _infeasible(no_tree, 0.0, time.perf_counter() - t0)
+        return infeasible_tree(no_tree, 0.0, time.perf_counter() - t0)
     search.lp = build_center_model(n, links, cost, diameter_bound, budget_limit, integer=False)
     search.mip = build_center_model(n, links, cost, diameter_bound, budget_limit, integer=True)
     search.compile_s += time.perf_counter() - t0
     _search_groups(search, groups, links if diameter_bound % 2 else None, objective != "cost")
     if search.best is None and search.limit is Limit.NONE and not search.message:
-        return _infeasible(no_tree, search.compile_s, search.solve_s)
-    return _result(search, m, objective, len(groups))
+        return infeasible_tree(no_tree, search.compile_s, search.solve_s)
+    return _result(search, len(links), objective, len(groups))
 
 
 def _search_groups(
@@ -315,10 +315,4 @@ def _result(search: _Search, m: int, objective: str, n_groups: int) -> Formulati
         search.counts["lp_solved"] + search.counts["mip_solved"],
         message,
         extra,
-    )
-
-
-def _infeasible(message: str, compile_s: float, solve_s: float) -> FormulationResult:
-    return FormulationResult(
-        None, Status.INFEASIBLE, Limit.NONE, None, None, compile_s, solve_s, 1, message
     )
