@@ -49,6 +49,7 @@ __all__ = [
     "CenterModel",
     "build_center_model",
     "infeasible_tree",
+    "no_tree",
     "solve_center_tree",
     "tree_depth",
     "trivial_tree",
@@ -128,10 +129,7 @@ def solve_center_tree(
     compile_s, solve_s = built + out.compile_seconds, out.solve_seconds
     deletions = float(m - n + 1)
     if out.status is Status.INFEASIBLE:
-        what = f"no spanning tree meets diameter_bound {diameter_bound}"
-        if np.isfinite(budget_limit):
-            what += " within the budget"  # its value is the caller's to state, in its units
-        return infeasible_tree(what, compile_s, solve_s)
+        return infeasible_tree(no_tree(diameter_bound, budget_limit), compile_s, solve_s)
     keep: NDArray[np.bool_] | None = out.x
     if keep is not None and not certify(n, links, keep, cost, budget_limit).ok(diameter_bound):
         keep = None  # never hand back an unchecked tree
@@ -246,16 +244,28 @@ def build_center_model(
     return CenterModel(cp.Problem(cp.Minimize(cost @ x), cons), x, allowed, cutoff, exact)
 
 
-def trivial_tree(n: int, links: Int) -> FormulationResult | None:
+def trivial_tree(
+    n: int, links: Int, dist: NDArray[np.integer] | None = None
+) -> FormulationResult | None:
     """The answer without a model: a team of one node (keep every link, which is none), or a
-    disconnected base graph (no spanning tree); None otherwise."""
+    disconnected base graph (no spanning tree); None otherwise. ``dist``: the base graph's
+    hop distances, if the caller has them."""
     if n <= 1:
         return FormulationResult(
             np.ones(len(links), dtype=bool), Status.OPTIMAL, Limit.NONE, 0.0, 0.0, 0.0, 0.0, 0
         )
-    if int(eccentricities(hop_distances(n, links)).max()) >= UNREACHABLE:
+    if dist is None:
+        dist = hop_distances(n, links)
+    if int(eccentricities(dist).max()) >= UNREACHABLE:
         return infeasible_tree("the base graph is disconnected; no spanning tree exists")
     return None
+
+
+def no_tree(diameter_bound: int, budget_limit: float) -> str:
+    """Why no spanning tree is feasible (the budget's value is the caller's to state, in its
+    units: the models solve in units of the largest link cost)."""
+    budget = " within the budget" if np.isfinite(budget_limit) else ""
+    return f"no spanning tree meets diameter_bound {diameter_bound}{budget}"
 
 
 def infeasible_tree(

@@ -41,7 +41,14 @@ from numpy.typing import NDArray
 
 from ..decision import Limit, Status
 from ..graph import hop_distances
-from .center import CenterModel, build_center_model, infeasible_tree, tree_depth, trivial_tree
+from .center import (
+    CenterModel,
+    build_center_model,
+    infeasible_tree,
+    no_tree,
+    tree_depth,
+    trivial_tree,
+)
 from .mip import FormulationResult, SolveOutcome, certify, highs_tolerance, solve_highs
 
 __all__ = ["centre_groups", "solve_center_split"]
@@ -49,8 +56,12 @@ __all__ = ["centre_groups", "solve_center_split"]
 Int = NDArray[np.int64]
 
 
-def centre_groups(n: int, links: Int, diameter_bound: int) -> dict[int, NDArray[np.bool_]]:
+def centre_groups(
+    n: int, links: Int, diameter_bound: int, dist: NDArray[np.integer] | None = None
+) -> dict[int, NDArray[np.bool_]]:
     """The groups of step 2, by node: which centres (nodes, or links for odd D) each allows.
+
+    ``dist``: the base graph's hop distances, if the caller has them.
 
     Examples
     --------
@@ -64,7 +75,8 @@ def centre_groups(n: int, links: Int, diameter_bound: int) -> dict[int, NDArray[
     {1: [1], 2: [1, 2], 3: [2]}
     """
     h, odd = tree_depth(diameter_bound)
-    dist = hop_distances(n, links)
+    if dist is None:
+        dist = hop_distances(n, links)
     if not odd:
         return {int(c): np.arange(n) == c for c in np.flatnonzero(dist.max(axis=1) <= h)}
     central = np.minimum(dist[links[:, 0]], dist[links[:, 1]]).max(axis=1) <= h
@@ -197,23 +209,24 @@ def solve_center_split(
     t0 = time.perf_counter()
     links = np.asarray(links, dtype=np.int64).reshape(-1, 2)
     cost = np.asarray(cost, dtype=np.float64)
-    settled = trivial_tree(n, links)
+    dist = hop_distances(n, links) if n > 1 else None
+    settled = trivial_tree(n, links, dist)
     if settled is not None:
         return settled
-    groups = centre_groups(n, links, diameter_bound)
+    groups = centre_groups(n, links, diameter_bound, dist)
     search = _Search(
         n, links, cost, int(diameter_bound), budget_limit, mip_rel_gap, t0 + float(time_limit)
     )
-    budget_note = " within the budget" if np.isfinite(budget_limit) else ""
-    no_tree = f"no spanning tree meets diameter_bound {diameter_bound}{budget_note}"
     if not groups:
-        return infeasible_tree(no_tree, 0.0, time.perf_counter() - t0)
+        return infeasible_tree(no_tree(diameter_bound, budget_limit), 0.0, time.perf_counter() - t0)
     search.lp = build_center_model(n, links, cost, diameter_bound, budget_limit, integer=False)
     search.mip = build_center_model(n, links, cost, diameter_bound, budget_limit, integer=True)
     search.compile_s += time.perf_counter() - t0
     _search_groups(search, groups, links if diameter_bound % 2 else None, objective != "cost")
     if search.best is None and search.limit is Limit.NONE and not search.message:
-        return infeasible_tree(no_tree, search.compile_s, search.solve_s)
+        return infeasible_tree(
+            no_tree(diameter_bound, budget_limit), search.compile_s, search.solve_s
+        )
     return _result(search, len(links), objective, len(groups))
 
 
