@@ -100,8 +100,9 @@ class Decision:
         ``diameter_cuts``, ``directed_cuts``; layered ``aggregated``, ``strict``,
         ``sources``; center ``variables``, ``depth``, ``centre`` ("node" or "link").
         ``relaxation``: ``lp_bound``, ``mst_bound``, ``sources``, ``source_mode`` ("all",
-        "generate", or None without an LP round), ``rounds``. ``mst_diameter``:
-        ``swaps``. Empty for the others.
+        "generate", or None without an LP round), ``rounds``, ``rounding_threshold`` and
+        ``deletion_order`` (of the LP rounding that made the answer; None otherwise).
+        ``mst_diameter``: ``swaps``. Empty for the others.
     """
 
     deleted_links: tuple[Link, ...]

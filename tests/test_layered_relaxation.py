@@ -13,9 +13,10 @@ from solvers import Status
 from solvers.examples import random_problem
 from solvers.graph import hop_distances
 from solvers.methods.layered import build_layered, source_sizes
-from solvers.methods.layered_solve import initial_sources, repair_keep, solve_layered
+from solvers.methods.layered_solve import initial_sources, solve_layered
 from solvers.methods.mip import fixed_links
 from solvers.methods.relaxation import lagrangian_bound
+from solvers.methods.rounding import repair_keep
 from tests.problems import Table, brute_force, feasibility_table, nx_graph, random_graph
 
 VARIANTS = [(True, True), (True, False), (False, True), (False, False)]  # aggregated, strict

@@ -18,9 +18,9 @@ from solvers import Decision, Limit, Parameters, Status, decide
 from solvers.decide import COMMON_OPTIONS, scored_context
 from solvers.examples import random_problem
 from solvers.methods import milp as milp_module
-from solvers.methods.layered_solve import repair_keep
 from solvers.methods.mip import FormulationResult, fixed_links
 from solvers.methods.mst import spanning_tree_mask
+from solvers.methods.rounding import repair_keep
 
 
 def assert_stopped_by_time(d: Decision) -> None:

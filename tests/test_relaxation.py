@@ -18,9 +18,9 @@ from numpy.typing import NDArray
 from solvers import METHODS, Limit, Problem, Status, decide
 from solvers.decide import COMMON_OPTIONS
 from solvers.examples import random_problem
-from solvers.methods.layered_solve import repair_keep
 from solvers.methods.mip import fixed_links
 from solvers.methods.mst import spanning_tree_mask
+from solvers.methods.rounding import repair_keep
 from solvers.scores import link_scores
 from tests.live_server import ROOT
 from tests.problems import brute_force, feasibility_table, nx_graph, random_graph

@@ -139,6 +139,14 @@ _DETAIL_PROPERTIES: dict[str, Any] = {
     "lp_bound": _nullable("number", "relaxation: the LP's (Lagrangian) bound."),
     "mst_bound": _nullable("number", "relaxation: the spanning-tree bound."),
     "source_mode": _nullable("string", "relaxation: 'all' or 'generate'."),
+    "rounding_threshold": _nullable(
+        "number", "relaxation: the threshold of the rounding that made the answer."
+    ),
+    "deletion_order": _nullable(
+        "string",
+        "relaxation: the pruning order of that rounding ('cost', 'lp_weighted_cost',"
+        " 'lp_value'); null when the answer came from the spanning tree or the base graph.",
+    ),
     "swaps": _count("mst_diameter: swaps made."),
 }
 
@@ -250,7 +258,8 @@ class Decision(ResponseModel):
         " formulation, rounds and cuts, presolve ('mst' when no model was built), and per"
         " formulation lp_rounds, mip_rounds, diameter_cuts, directed_cuts (covering),"
         " aggregated, strict, sources (layered), variables, depth, centre (center);"
-        " relaxation its lp_bound, mst_bound, sources, source_mode and rounds; mst_diameter"
+        " relaxation its lp_bound, mst_bound, sources, source_mode, rounds, rounding_threshold"
+        " and deletion_order; mst_diameter"
         " its swaps; empty for the others and when no solver result came back.",
     )
     provenance: Provenance = Field(description="What produced this answer, to reproduce it.")

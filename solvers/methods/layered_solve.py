@@ -5,8 +5,8 @@ node; the loop here starts from a few sources (:func:`initial_sources`) and adds
 whose eccentricity in the kept graph exceeds tau_D. A model over a subset of sources keeps a
 subset of the full model's rows, so it is a relaxation: its optimum and dual bound are lower
 bounds on every feasible decision, and its answer, once it passes the BFS check, is optimal
-for the full model. :func:`repair_keep` turns a failing answer into a certified incumbent
-(it also serves the LP relaxation method).
+for the full model. :func:`~solvers.methods.rounding.repair_keep` turns a failing answer
+into a certified incumbent.
 """
 
 from __future__ import annotations
@@ -20,15 +20,15 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..decision import Limit, Status
-from ..decremental import DecrementalEccentricity
 from ..graph import central_node, eccentricities, hop_distances
 from ..parameters import budget_slack
 from ..trees import bfs_tree_mask
 from .base import base_graph_too_wide
 from .layered import build_layered
 from .mip import FormulationResult, certify, highs_tolerance, solve_highs
+from .rounding import repair_keep
 
-__all__ = ["fit_sources", "initial_sources", "repair_keep", "solve_layered", "violated_nodes"]
+__all__ = ["fit_sources", "initial_sources", "solve_layered", "violated_nodes"]
 
 
 def initial_sources(n: int, dist: NDArray[np.integer]) -> NDArray[np.int64]:
@@ -46,102 +46,6 @@ def initial_sources(n: int, dist: NDArray[np.integer]) -> NDArray[np.int64]:
     b = int(np.argmax(dist[a]))
     order = [a, b, central_node(ecc)]
     return np.array(list(dict.fromkeys(order)), dtype=np.int64)
-
-
-def repair_keep(
-    n: int,
-    links: NDArray[np.int64],
-    cost: NDArray[np.float64],
-    keep: NDArray[np.bool_],
-    fixed: NDArray[np.bool_],
-    diameter_bound: int,
-    max_pairs: int = 256,
-    priority: NDArray[np.float64] | None = None,
-    deadline: float | None = None,
-) -> NDArray[np.bool_] | None:
-    """Turn a keep-mask into a feasible one: add links back, then delete greedily.
-
-    While the kept graph is disconnected or too deep, the deleted link with the largest
-    shortening of the violating pairs (distances capped at ``n``; at most ``max_pairs``
-    of them, evenly spread) per unit cost is added back (all of them, in the rare case
-    that no single one shortens a sampled pair). Then the kept non-fixed links are
-    deleted in descending ``priority`` (default: the cost) while connectivity and the
-    diameter bound hold (Part A of Algorithm 1 on the repaired graph). Returns None when
-    the base graph itself violates the bound.
-
-    ``deadline`` (a :func:`time.perf_counter` value) is checked between additions and
-    between blocks of deletions: past it, an unfinished repair returns None and an
-    unfinished pruning returns the graph as pruned so far (it meets the bound).
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> links = np.array([[0, 1], [1, 2], [2, 3], [3, 0]])
-    >>> keep = np.array([True, False, False, False])
-    >>> repair_keep(4, links, np.array([1.0, 1, 1, 5]), keep, ~keep & False, 3).tolist()
-    [True, True, True, False]
-    """
-    tau = int(diameter_bound)
-    keep = keep | fixed
-    eps = 1e-6 + 1e-3 * float(np.mean(cost)) if cost.size else 1.0
-    # capped distances stay <= n and their pairwise sums <= 2n + 1: int16 when that fits
-    # halves the memory traffic of the gain arrays; the values are the same exact integers
-    small = np.int16 if 2 * n + 2 <= np.iinfo(np.int16).max else np.int32
-    dist, pi, pj = _capped_distances(n, links[keep], tau, small)
-    while pi.size:
-        if deadline is not None and time.perf_counter() > deadline:
-            return None
-        cand = np.flatnonzero(~keep)
-        if cand.size == 0:
-            return None
-        si, sj = pi, pj
-        if si.size > max_pairs:
-            pick = np.linspace(0, si.size - 1, max_pairs).astype(np.int64)
-            si, sj = si[pick], sj[pick]
-        a, b = links[cand, 0], links[cand, 1]
-        di, dj = dist[si], dist[sj]
-        via = np.minimum(di[:, a] + dj[:, b], di[:, b] + dj[:, a]) + 1
-        gain = np.maximum(dist[si, sj][:, None] - via, 0).sum(axis=0, dtype=np.int64)
-        if gain.max() > 0:
-            e = int(cand[int(np.argmax(gain / (cost[cand] + eps)))])
-            keep[e] = True
-            # adding a link only shortens paths: exact update through its two ends, and
-            # the violating pairs (still in row-major order) are a subset of the old ones
-            u, v = links[e]
-            through = np.minimum(dist[:, u, None] + dist[v], dist[:, v, None] + dist[u]) + 1
-            np.minimum(dist, through, out=dist)
-            still = dist[pi, pj] > tau
-            pi, pj = pi[still], pj[still]
-            continue
-        # no single link shortens a sampled pair (rare): restore them all, then prune
-        keep[:] = True
-        dist, pi, pj = _capped_distances(n, links, tau, small)
-    de = DecrementalEccentricity(n, links[keep])
-    order = np.flatnonzero(keep & ~fixed)
-    weight = cost if priority is None else priority
-    order = order[np.argsort(-weight[order], kind="stable")]
-    # deleting in blocks makes the same decisions as one pass (each test sees the graph
-    # left by the ones before) and lets the deadline be checked in between
-    for start in range(0, order.size, _PRUNE_BLOCK):
-        if deadline is not None and time.perf_counter() > deadline:
-            break
-        block = order[start : start + _PRUNE_BLOCK]
-        keep[block[de.try_delete_many(links[block], tau)]] = False
-    return keep
-
-
-# links tested per compiled pruning call between two looks at the clock (about 10 ms of
-# work at N = 1000)
-_PRUNE_BLOCK = 128
-
-
-def _capped_distances(
-    n: int, kept: NDArray[np.int64], tau: int, dtype: type[np.signedinteger[Any]]
-) -> tuple[NDArray[np.signedinteger[Any]], NDArray[np.intp], NDArray[np.intp]]:
-    """Hop distances capped at ``n`` and the pairs ``i < j`` beyond ``tau``, row-major."""
-    dist = np.minimum(hop_distances(n, kept), n).astype(dtype)
-    pi, pj = np.nonzero(np.triu(dist > tau, 1))
-    return dist, pi, pj
 
 
 @dataclass

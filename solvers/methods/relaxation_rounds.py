@@ -21,7 +21,8 @@ from numpy.typing import NDArray
 
 from ..decision import Limit
 from .layered import LayeredModel, build_layered, source_sizes
-from .layered_solve import fit_sources, initial_sources, repair_keep, violated_nodes
+from .layered_solve import fit_sources, initial_sources, violated_nodes
+from .rounding import BASIC_ROUNDING, ROUNDING_ORDERS, ROUNDING_THRESHOLDS, round_lp
 from .solver_stack import unpack_solution
 
 __all__ = ["LPRun", "lagrangian_bound", "lp_rounds"]
@@ -78,10 +79,16 @@ class LPRun:
     infeasible: bool = False
     note: str = ""  # why an LP round was not started, for the message
     sources: list[int] = field(default_factory=list)
+    # (threshold, deletion order) of the LP rounding that made ``keep``; None otherwise
+    rounded_by: tuple[float, str] | None = None
 
-    def offer(self, keep: NDArray[np.bool_] | None, cost: NDArray[np.float64]) -> None:
+    def offer(self, keep: NDArray[np.bool_] | None, cost: NDArray[np.float64]) -> bool:
+        """Take ``keep`` if it is cheaper than the best so far; whether it was taken."""
         if keep is not None and float(cost[keep].sum()) < self.value:
             self.keep, self.value = keep, float(cost[keep].sum())
+            self.rounded_by = None
+            return True
+        return False
 
 
 def lp_rounds(
@@ -209,9 +216,10 @@ def lp_rounds(
         if model.x.value is None:
             return run
         x_lp = np.asarray(model.x.value, dtype=np.float64)
-        for threshold in _THRESHOLDS:
-            rounded = (x_lp >= threshold) | fixed
-            run.offer(repair_keep(n, links, cost, rounded, fixed, tau, deadline=deadline), cost)
+        thresholds, orders = _ROUNDINGS[str(opts["rounding"])]
+        rounded = round_lp(n, links, cost, x_lp, fixed, tau, thresholds, orders, deadline)
+        if rounded is not None and run.offer(rounded.keep, cost):
+            run.rounded_by = (rounded.threshold, rounded.order)
         proven = run.value - max(run.bound, floor) <= 1e-9 * abs(run.value)
         if mode == "all" or run.limit is not Limit.NONE or proven:
             return run
@@ -248,5 +256,6 @@ def _setup_per_compile(nonzeros_per_source: float) -> float:
     return max(_SETUP_PER_COMPILE, _SETUP_PER_SQRT_BLOCK * math.sqrt(nonzeros_per_source))
 
 
-# Rounding thresholds tried on each LP answer; the cheapest repaired graph is kept.
-_THRESHOLDS = (0.5, 0.25, 0.75)
+# The rounding option: thresholds and deletion orders tried on each LP answer (see
+# solvers.methods.rounding); the cheapest repaired graph is kept.
+_ROUNDINGS = {"many": (ROUNDING_THRESHOLDS, ROUNDING_ORDERS), "basic": BASIC_ROUNDING}

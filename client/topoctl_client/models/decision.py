@@ -48,8 +48,8 @@ class Decision:
             details (DecisionDetails): What the method reports of its own work (nodes as labels): milp its formulation,
                 rounds and cuts, presolve ('mst' when no model was built), and per formulation lp_rounds, mip_rounds,
                 diameter_cuts, directed_cuts (covering), aggregated, strict, sources (layered), variables, depth, centre
-                (center); relaxation its lp_bound, mst_bound, sources, source_mode and rounds; mst_diameter its swaps; empty for
-                the others and when no solver result came back.
+                (center); relaxation its lp_bound, mst_bound, sources, source_mode, rounds, rounding_threshold and
+                deletion_order; mst_diameter its swaps; empty for the others and when no solver result came back.
             diameter_after (int | None): Hop diameter of (E - E_d) + E_f; null for a disconnected graph or when unknown.
             diameter_after_deletion (int | None): Hop diameter of E - E_d; null for a disconnected graph or when unknown.
             diameter_before (int | None): Hop diameter of E; null for a disconnected graph or when unknown.

@@ -17,12 +17,15 @@ class DecisionDetails:
     """What the method reports of its own work (nodes as labels): milp its formulation, rounds and cuts, presolve ('mst'
     when no model was built), and per formulation lp_rounds, mip_rounds, diameter_cuts, directed_cuts (covering),
     aggregated, strict, sources (layered), variables, depth, centre (center); relaxation its lp_bound, mst_bound,
-    sources, source_mode and rounds; mst_diameter its swaps; empty for the others and when no solver result came back.
+    sources, source_mode, rounds, rounding_threshold and deletion_order; mst_diameter its swaps; empty for the others
+    and when no solver result came back.
 
         Attributes:
             aggregated (bool | Unset): milp layered: aggregated linking rows.
             centre (DecisionDetailsCentre | Unset): milp center: a central node or link.
             cuts (int | Unset): milp: rows generated (diameter and directed cuts).
+            deletion_order (None | str | Unset): relaxation: the pruning order of that rounding ('cost', 'lp_weighted_cost',
+                'lp_value'); null when the answer came from the spanning tree or the base graph.
             depth (int | Unset): milp center: the tree's depth from its centre.
             diameter_cuts (int | Unset): milp covering: diameter (covering) rows.
             directed_cuts (int | Unset): milp covering: directed-cut rows.
@@ -36,6 +39,7 @@ class DecisionDetails:
             mst_bound (float | None | Unset): relaxation: the spanning-tree bound.
             presolve (str | Unset): milp: 'mst' when no model was built.
             pruned (int | Unset): milp center_split: groups and links closed by their LP bound.
+            rounding_threshold (float | None | Unset): relaxation: the threshold of the rounding that made the answer.
             rounds (int | Unset): milp, relaxation: solver rounds (LP and MIP).
             source_mode (None | str | Unset): relaxation: 'all' or 'generate'.
             sources (list[int | str] | Unset): milp layered, relaxation: the BFS sources of the model (labels).
@@ -47,6 +51,7 @@ class DecisionDetails:
     aggregated: bool | Unset = UNSET
     centre: DecisionDetailsCentre | Unset = UNSET
     cuts: int | Unset = UNSET
+    deletion_order: None | str | Unset = UNSET
     depth: int | Unset = UNSET
     diameter_cuts: int | Unset = UNSET
     directed_cuts: int | Unset = UNSET
@@ -60,6 +65,7 @@ class DecisionDetails:
     mst_bound: float | None | Unset = UNSET
     presolve: str | Unset = UNSET
     pruned: int | Unset = UNSET
+    rounding_threshold: float | None | Unset = UNSET
     rounds: int | Unset = UNSET
     source_mode: None | str | Unset = UNSET
     sources: list[int | str] | Unset = UNSET
@@ -76,6 +82,12 @@ class DecisionDetails:
             centre = self.centre.value
 
         cuts = self.cuts
+
+        deletion_order: None | str | Unset
+        if isinstance(self.deletion_order, Unset):
+            deletion_order = UNSET
+        else:
+            deletion_order = self.deletion_order
 
         depth = self.depth
 
@@ -111,6 +123,12 @@ class DecisionDetails:
 
         pruned = self.pruned
 
+        rounding_threshold: float | None | Unset
+        if isinstance(self.rounding_threshold, Unset):
+            rounding_threshold = UNSET
+        else:
+            rounding_threshold = self.rounding_threshold
+
         rounds = self.rounds
 
         source_mode: None | str | Unset
@@ -142,6 +160,8 @@ class DecisionDetails:
             field_dict["centre"] = centre
         if cuts is not UNSET:
             field_dict["cuts"] = cuts
+        if deletion_order is not UNSET:
+            field_dict["deletion_order"] = deletion_order
         if depth is not UNSET:
             field_dict["depth"] = depth
         if diameter_cuts is not UNSET:
@@ -168,6 +188,8 @@ class DecisionDetails:
             field_dict["presolve"] = presolve
         if pruned is not UNSET:
             field_dict["pruned"] = pruned
+        if rounding_threshold is not UNSET:
+            field_dict["rounding_threshold"] = rounding_threshold
         if rounds is not UNSET:
             field_dict["rounds"] = rounds
         if source_mode is not UNSET:
@@ -196,6 +218,15 @@ class DecisionDetails:
             centre = DecisionDetailsCentre(_centre)
 
         cuts = d.pop("cuts", UNSET)
+
+        def _parse_deletion_order(data: object) -> None | str | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(None | str | Unset, data)
+
+        deletion_order = _parse_deletion_order(d.pop("deletion_order", UNSET))
 
         depth = d.pop("depth", UNSET)
 
@@ -237,6 +268,17 @@ class DecisionDetails:
 
         pruned = d.pop("pruned", UNSET)
 
+        def _parse_rounding_threshold(data: object) -> float | None | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            return cast(float | None | Unset, data)
+
+        rounding_threshold = _parse_rounding_threshold(
+            d.pop("rounding_threshold", UNSET)
+        )
+
         rounds = d.pop("rounds", UNSET)
 
         def _parse_source_mode(data: object) -> None | str | Unset:
@@ -271,6 +313,7 @@ class DecisionDetails:
             aggregated=aggregated,
             centre=centre,
             cuts=cuts,
+            deletion_order=deletion_order,
             depth=depth,
             diameter_cuts=diameter_cuts,
             directed_cuts=directed_cuts,
@@ -284,6 +327,7 @@ class DecisionDetails:
             mst_bound=mst_bound,
             presolve=presolve,
             pruned=pruned,
+            rounding_threshold=rounding_threshold,
             rounds=rounds,
             source_mode=source_mode,
             sources=sources,
