@@ -22,6 +22,7 @@ from solvers.methods.rounding import (
     ROUNDING_THRESHOLDS,
     prune_keep,
     repair_keep,
+    restore_keep,
     round_lp,
 )
 from tests.problems import nx_graph, random_graph
@@ -116,11 +117,24 @@ def test_round_lp_starts_no_candidate_past_its_deadline() -> None:
     x = np.random.default_rng(3).random(len(links))
     full = round_lp(n, links, cost, x, fixed, tau)
     assert full is not None and full.candidates == len(ROUNDING_THRESHOLDS) * 3
-    # a deadline in the past: the first threshold's candidates only (a decision in hand)
-    late = round_lp(n, links, cost, x, fixed, tau, deadline=time.perf_counter() - 1.0)
-    if late is not None:
-        assert late.candidates <= len(ROUNDING_ORDERS)
-        assert _meets(n, links, late.keep, tau)
+    past = time.perf_counter() - 1.0
+    # past the deadline: the first threshold only, whose restore gives up at once ...
+    assert round_lp(n, links, cost, x, fixed, tau, deadline=past) is None
+    # ... or, when its rounded graph meets the bound already, one unpruned candidate
+    late = round_lp(n, links, cost, np.ones(len(links)), fixed, tau, deadline=past)
+    assert late is not None and late.candidates == 1 and late.keep.all()
+
+
+@pytest.mark.parametrize("bound", [3, 10, 2**29 - 1, 2**29, 2**31 - 1, 2**40])
+def test_a_bound_above_n_minus_1_reads_as_n_minus_1(bound: int) -> None:
+    # a path whose middle link is deleted: every bound asks for it back
+    links = np.array([[0, 1], [1, 2], [2, 3]])
+    cost, fixed = np.ones(3), np.zeros(3, dtype=bool)
+    keep = np.array([True, False, True])
+    restored = restore_keep(4, links, cost, keep, fixed, bound)
+    assert restored is not None and restored.all()
+    rounded = round_lp(4, links, cost, keep.astype(np.float64), fixed, bound)
+    assert rounded is not None and rounded.keep.all()
 
 
 def _problems() -> list[tuple[str, Problem]]:

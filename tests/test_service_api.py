@@ -117,6 +117,24 @@ def test_same_input_and_seed_same_answer(live_server: str) -> None:
     assert plain["provenance"]["input_hash"] == explicit["provenance"]["input_hash"]
 
 
+@pytest.mark.parametrize("rounding", ["basic", "many"])
+def test_relaxation_rounding_over_http_is_the_cores(live_server: str, rounding: str) -> None:
+    problem, _ = random_problem(20, seed=1)
+    body = {"problem": problem_to_dict(problem), "method": "relaxation"}
+    r = post(live_server, "/v1/decisions", {**body, "options": {"rounding": rounding}})
+    assert r.status_code == 200, r.text
+    ref = decide(problem, "relaxation", rounding=rounding)
+    got = r.json()
+    assert got["options"]["rounding"] == rounding
+    assert [tuple(e) for e in got["deleted_links"]] == list(ref.deleted_links)
+    assert got["details"] == dict(ref.details)
+    bad = post(live_server, "/v1/decisions", {**body, "options": {"rounding": "bogus"}})
+    assert bad.status_code == 422
+    [error] = bad.json()["detail"]
+    assert error["loc"] == ["body", "options", "rounding"]
+    assert "'many' or 'basic'" in error["msg"]
+
+
 def test_milp_time_limit_is_a_status(live_server: str) -> None:
     problem, _ = random_problem(150, seed=3)
     start = time.perf_counter()

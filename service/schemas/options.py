@@ -35,6 +35,7 @@ __all__ = [
     "Objective",
     "Options",
     "Reading",
+    "Rounding",
     "ScoreMethod",
     "ScoringOptions",
 ]
@@ -115,6 +116,13 @@ class LpSources(StrEnum):
     GENERATE = "generate"
 
 
+class Rounding(StrEnum):
+    """How the relaxation rounds its LP answer."""
+
+    MANY = "many"
+    BASIC = "basic"
+
+
 class KktSolver(StrEnum):
     """Clarabel's linear-system solver."""
 
@@ -132,6 +140,7 @@ CHOICE_OPTIONS: dict[str, type[StrEnum]] = {
     "formulation": Formulation,
     "objective": Objective,
     "lp_sources": LpSources,
+    "rounding": Rounding,
     "kkt_solver": KktSolver,
 }
 
@@ -199,4 +208,5 @@ class Options(ScoringOptions):
     max_lp_size: int | None = _opt("max_lp_size", ge=1)
     lp_tolerance: float | None = _opt("lp_tolerance", ge=1e-12)
     lp_max_iter: int | None = _opt("lp_max_iter", ge=1, le=100_000)
+    rounding: Annotated[Rounding, _FROM_VALUE] | None = _opt("rounding")
     kkt_solver: Annotated[KktSolver, _FROM_VALUE] | None = _opt("kkt_solver")

@@ -93,11 +93,11 @@ def restore_keep(
     """Add deleted links back until the kept graph is connected within ``diameter_bound``.
 
     While it is not, the deleted link with the largest shortening of the violating pairs
-    (distances capped at ``max(n, diameter_bound + 1)``; at most ``max_pairs`` of them,
-    evenly spread) per unit cost is added back (all of them, in the rare case that no
-    single one shortens a sampled pair). The fixed links are always kept. Returns a new
-    mask, or None when the base graph violates the bound or the ``deadline`` passes
-    (checked between additions).
+    (distances capped at ``n``; at most ``max_pairs`` of them, evenly spread) per unit cost
+    is added back (all of them, in the rare case that no single one shortens a sampled
+    pair). The fixed links are always kept; a bound above ``n - 1`` is read as ``n - 1``.
+    Returns a new mask, or None when the base graph violates the bound or the ``deadline``
+    passes (checked between additions).
 
     >>> links = np.array([[0, 1], [1, 2], [2, 3], [3, 0]])
     >>> start = np.array([True, False, False, False])
@@ -106,16 +106,15 @@ def restore_keep(
     >>> restore_keep(4, links, np.ones(4), start, np.zeros(4, bool), 2).tolist()  # all four
     [True, True, True, True]
     """
-    tau = int(diameter_bound)
+    # no connected graph is wider than n - 1 (decide() reads larger bounds so too); beyond
+    # it, unreachable pairs, counted at distance n, would pass for short ones
+    tau = min(int(diameter_bound), max(n - 1, 0))
     keep = keep | fixed
     eps = 1e-6 + 1e-3 * float(np.mean(cost)) if cost.size else 1.0
-    # a cap above tau keeps unreachable pairs violating (decide() reads a bound above n - 1
-    # as n - 1, but these helpers take any); capped distances and their pairwise sums stay
-    # small: int16 when that fits halves the memory traffic of the gain arrays (the values
-    # are the same exact integers)
-    cap = max(n, tau + 1)
-    small = np.int16 if 2 * cap + 2 <= np.iinfo(np.int16).max else np.int32
-    dist, pi, pj = _capped_distances(n, links[keep], tau, cap, small)
+    # capped distances stay <= n and their pairwise sums <= 2n + 1: int16 when that fits
+    # halves the memory traffic of the gain arrays; the values are the same exact integers
+    small = np.int16 if 2 * n + 2 <= np.iinfo(np.int16).max else np.int32
+    dist, pi, pj = _capped_distances(n, links[keep], tau, small)
     while pi.size:
         if deadline is not None and time.perf_counter() > deadline:
             return None
@@ -143,7 +142,7 @@ def restore_keep(
             continue
         # no single link shortens a sampled pair (rare): restore them all
         keep[:] = True
-        dist, pi, pj = _capped_distances(n, links, tau, cap, small)
+        dist, pi, pj = _capped_distances(n, links, tau, small)
     return keep
 
 
@@ -190,10 +189,10 @@ _PRUNE_BLOCK = 128
 
 
 def _capped_distances(
-    n: int, kept: NDArray[np.int64], tau: int, cap: int, dtype: type[np.signedinteger[Any]]
+    n: int, kept: NDArray[np.int64], tau: int, dtype: type[np.signedinteger[Any]]
 ) -> tuple[NDArray[np.signedinteger[Any]], NDArray[np.intp], NDArray[np.intp]]:
-    """Hop distances capped at ``cap`` and the pairs ``i < j`` beyond ``tau``, row-major."""
-    dist = np.minimum(hop_distances(n, kept), cap).astype(dtype)
+    """Hop distances capped at ``n`` and the pairs ``i < j`` beyond ``tau``, row-major."""
+    dist = np.minimum(hop_distances(n, kept), n).astype(dtype)
     pi, pj = np.nonzero(np.triu(dist > tau, 1))
     return dist, pi, pj
 
@@ -224,9 +223,9 @@ def round_lp(
 
     Candidates are made threshold by threshold, each order in turn, and a later one
     replaces the best only when strictly cheaper (ties go to the plain rule, listed
-    first). Past the ``deadline`` no further candidate is started. None when no
-    candidate could be restored (the base graph violates the bound, or the deadline
-    passed first).
+    first). Past the ``deadline`` only the first threshold is tried, and pruned in its
+    first order only. None when no candidate could be restored (the base graph violates
+    the bound, or the deadline passed first).
 
     Examples
     --------
@@ -245,8 +244,8 @@ def round_lp(
     best: Rounded | None = None
     seen: set[bytes] = set()
     made = 0
-    for threshold in thresholds:
-        if made and deadline is not None and time.perf_counter() > deadline:
+    for k, threshold in enumerate(thresholds):
+        if k and _past(deadline):
             break
         rounded = (x >= threshold) | fixed
         if rounded.tobytes() in seen:
@@ -255,7 +254,9 @@ def round_lp(
         restored = restore_keep(n, links, cost, rounded, fixed, diameter_bound, deadline=deadline)
         if restored is None:
             continue
-        for order in orders:
+        for j, order in enumerate(orders):
+            if j and _past(deadline):
+                break
             keep = prune_keep(
                 n, links, cost, restored, fixed, diameter_bound, weights[order], deadline
             )
@@ -266,3 +267,7 @@ def round_lp(
     if best is not None:
         best = Rounded(best.keep, best.value, best.threshold, best.order, made)
     return best
+
+
+def _past(deadline: float | None) -> bool:
+    return deadline is not None and time.perf_counter() > deadline

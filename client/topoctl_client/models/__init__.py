@@ -51,6 +51,7 @@ from .regions_request_on_inconsistent import RegionsRequestOnInconsistent
 from .regions_request_reports import RegionsRequestReports
 from .regions_response import RegionsResponse
 from .report import Report
+from .rounding import Rounding
 from .score_method import ScoreMethod
 from .status import Status
 from .timings import Timings
@@ -110,6 +111,7 @@ __all__ = (
     "RegionsRequestReports",
     "RegionsResponse",
     "Report",
+    "Rounding",
     "ScoreMethod",
     "Status",
     "Timings",

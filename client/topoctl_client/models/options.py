@@ -13,6 +13,7 @@ from ..models.kkt_solver import KktSolver
 from ..models.lp_sources import LpSources
 from ..models.objective import Objective
 from ..models.reading import Reading
+from ..models.rounding import Rounding
 from ..models.score_method import ScoreMethod
 from ..types import UNSET, Unset
 
@@ -63,6 +64,9 @@ class Options:
             links within the budget. Methods: milp (default 'cost'), relaxation (default 'cost').
         reading (None | Reading | Unset): Reading of the score measure: 'uniform' or 'interval'. All methods; default
             'uniform'.
+        rounding (None | Rounding | Unset): How the LP answer x is rounded: 'basic' keeps x >= 0.5, 0.25 or 0.75 and
+            prunes by cost; 'many' (never costlier) adds thresholds 0.1, 0.4, 0.6, 0.9 and 0.01 and the pruning orders cost
+            * (1 - x) and x. The cheapest repaired graph is kept. Methods: relaxation (default 'many').
         score_method (None | ScoreMethod | Unset): 'exact' closed forms (balls) / smoothed QMC estimates (intersections
             of balls), or the paper's 'montecarlo'; reading='uniform' only (the interval reading needs no samples: closed
             forms for balls, certified d_min and best-found d_max for intersections). All methods; default 'exact'.
@@ -94,6 +98,7 @@ class Options:
     mip_rel_gap: float | None | Unset = UNSET
     objective: None | Objective | Unset = UNSET
     reading: None | Reading | Unset = UNSET
+    rounding: None | Rounding | Unset = UNSET
     score_method: None | ScoreMethod | Unset = UNSET
     score_samples: int | None | Unset = UNSET
     seed: int | None | Unset = UNSET
@@ -202,6 +207,14 @@ class Options:
         else:
             reading = self.reading
 
+        rounding: None | str | Unset
+        if isinstance(self.rounding, Unset):
+            rounding = UNSET
+        elif isinstance(self.rounding, Rounding):
+            rounding = self.rounding.value
+        else:
+            rounding = self.rounding
+
         score_method: None | str | Unset
         if isinstance(self.score_method, Unset):
             score_method = UNSET
@@ -271,6 +284,8 @@ class Options:
             field_dict["objective"] = objective
         if reading is not UNSET:
             field_dict["reading"] = reading
+        if rounding is not UNSET:
+            field_dict["rounding"] = rounding
         if score_method is not UNSET:
             field_dict["score_method"] = score_method
         if score_samples is not UNSET:
@@ -480,6 +495,23 @@ class Options:
 
         reading = _parse_reading(d.pop("reading", UNSET))
 
+        def _parse_rounding(data: object) -> None | Rounding | Unset:
+            if data is None:
+                return data
+            if isinstance(data, Unset):
+                return data
+            try:
+                if not isinstance(data, str):
+                    raise TypeError()
+                rounding_type_0 = Rounding(data)
+
+                return rounding_type_0
+            except (TypeError, ValueError, AttributeError, KeyError):
+                pass
+            return cast(None | Rounding | Unset, data)
+
+        rounding = _parse_rounding(d.pop("rounding", UNSET))
+
         def _parse_score_method(data: object) -> None | ScoreMethod | Unset:
             if data is None:
                 return data
@@ -557,6 +589,7 @@ class Options:
             mip_rel_gap=mip_rel_gap,
             objective=objective,
             reading=reading,
+            rounding=rounding,
             score_method=score_method,
             score_samples=score_samples,
             seed=seed,
