@@ -18,7 +18,7 @@ from solvers import Decision, Limit, Parameters, Status, decide
 from solvers.decide import COMMON_OPTIONS, scored_context
 from solvers.examples import random_problem
 from solvers.methods import milp as milp_module
-from solvers.methods.mip import FormulationResult, fixed_links
+from solvers.methods.mip import FormulationResult, fixed_links, solve_highs
 from solvers.methods.mst import spanning_tree_mask
 from solvers.methods.rounding import repair_keep
 
@@ -73,6 +73,20 @@ def test_a_large_layered_search_keeps_its_limit_with_compile_time_and_fallback()
     wall = time.perf_counter() - start
     assert d.status is Status.FEASIBLE and d.limit is Limit.TIME, d.message
     assert wall < 2.0, wall
+
+
+def test_highs_is_not_started_when_the_compile_used_up_the_limit() -> None:
+    import cvxpy as cp
+
+    x = cp.Variable(40, boolean=True)
+    problem = cp.Problem(cp.Minimize(cp.sum(x)), [cp.sum(x[:20]) >= 3, x[5] + x[30] >= 1])
+    out = solve_highs(problem, x, 1e-3, 1e-6)  # any CVXPY compile takes more than 1 ms
+    assert out.status is Status.NO_SOLUTION_FOUND and out.limit is Limit.TIME
+    assert out.x is None and out.solve_seconds == 0.0 and "no time left" in out.message
+    assert out.compile_seconds > 0.0
+    # with time, the same model solves
+    solved = solve_highs(problem, x, 10.0, 1e-6)
+    assert solved.status is Status.OPTIMAL and solved.objective == pytest.approx(3.0)
 
 
 def test_auto_spends_the_time_left_when_no_tree_is_found() -> None:

@@ -181,6 +181,12 @@ def solve_highs(
     so an answer that breaks one (a budget equal to the optimum, say) is solved again with
     HiGHS's tightest feasibility tolerances (1e-10) in the time left; only then, since a
     tolerance of 1e-9 on every solve made one N = 50 tree model 16 times slower.
+
+    HiGHS's clock starts with its run, and its start (CVXPY handing it the model, presolve,
+    the first LP) cannot be interrupted: at N = 1000 (the layered model, one source) about
+    0.15 s of hand-over and 0.34 s of HiGHS for a limit near zero, against a compile of
+    0.34 s. So HiGHS is given the time left less the compile time, and is not started when
+    that leaves nothing (NO_SOLUTION_FOUND, limit TIME).
     """
     import cvxpy as cp
 
@@ -198,6 +204,16 @@ def solve_highs(
             warnings.filterwarnings("ignore", _INACCURATE_WARNING, UserWarning)
             data, chain, inverse = problem.get_problem_data(cp.HIGHS)
             compile_s = time.perf_counter() - t0
+            # the uninterruptible start, estimated by the compile time of the same model
+            end -= compile_s
+            if end <= time.perf_counter():
+                message = (
+                    f"no time left to start HiGHS after CVXPY's compile ({compile_s:.3g} s;"
+                    " its start takes about as long)"
+                )
+                return SolveOutcome(
+                    None, Status.NO_SOLUTION_FOUND, Limit.TIME, None, None, compile_s, 0.0, message
+                )
             raw = _solve_chain(problem, chain, data, inverse, opts, end)
             if end > time.perf_counter() and _breaks(exact_rows, x):
                 raw = _solve_chain(problem, chain, data, inverse, {**opts, **_TIGHT}, end)
