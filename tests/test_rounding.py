@@ -163,3 +163,21 @@ def test_many_roundings_are_never_costlier_than_the_plain_rule() -> None:
                 assert order in allowed and threshold in ROUNDING_THRESHOLDS, name
     # the point of the extra candidates: they find cheaper decisions on some of these teams
     assert cheaper >= 1
+
+
+@pytest.mark.parametrize(("n", "seed"), [(53, 636), (53, 175), (54, 135)])
+def test_a_budget_equal_to_the_unbudgeted_answer_is_met(n: int, seed: int) -> None:
+    # the budget row changes the LP and so its roundings: on these teams every rounding of
+    # the budgeted LP exceeded the cost the method finds without a budget, until the LP is
+    # solved again without the row
+    problem, _ = random_problem(n, seed=seed)
+    free = decide(problem, "relaxation", time_limit=30)
+    assert free.objective is not None
+    params = replace(problem.parameters, budget=free.objective)
+    tight = decide(replace(problem, parameters=params), "relaxation", time_limit=30)
+    assert tight.status.name == "FEASIBLE", tight.message
+    assert tight.objective is not None and tight.objective <= free.objective * (1 + 1e-12)
+    assert tight.bound is not None and tight.bound <= tight.objective
+    # the budgeted LP's bound is kept (the LP with the row is the tighter one)
+    assert tight.bound >= free.bound * (1 - 1e-9)
+    assert "without the budget row" in tight.message
