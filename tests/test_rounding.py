@@ -181,3 +181,15 @@ def test_a_budget_equal_to_the_unbudgeted_answer_is_met(n: int, seed: int) -> No
     # the budgeted LP's bound is kept (the LP with the row is the tighter one)
     assert tight.bound >= free.bound * (1 - 1e-9)
     assert "without the budget row" in tight.message
+
+
+def test_no_retry_when_the_bound_already_rules_the_budget_out() -> None:
+    # an iteration cap stops the budgeted LP before Clarabel calls it infeasible; its bound
+    # and the spanning tree's already exceed the budget, so a second LP would be wasted
+    problem, _ = random_problem(40, seed=1)
+    mst = decide(problem, "mst").cost_after_deletion
+    params = replace(problem.parameters, budget=0.9 * mst)
+    d = decide(replace(problem, parameters=params), "relaxation", lp_max_iter=10)
+    assert d.status.name == "INFEASIBLE", d.message
+    assert d.details["rounds"] == 1
+    assert "without the budget row" not in d.message

@@ -179,8 +179,10 @@ def relaxation(ctx: DecisionContext) -> MethodResult:
     tree_keep = repair_keep(n, links, cost, tree, fixed, tau, deadline=deadline)
     run = lp_rounds(n, links, cost, tau, fixed, limit, base_dist, opts, t0, mst_bound, scale)
     run.offer(tree_keep, cost)
-    if run.rounds and not run.infeasible and _misses_budget(run, cost, limit):
-        floor = max(run.bound, mst_bound)
+    floor = max(run.bound, mst_bound)
+    # no retry when the bound already shows that no graph fits the budget
+    fits = not math.isfinite(limit) or floor <= limit + budget_slack(cost)
+    if run.rounds and fits and not run.infeasible and _misses_budget(run, cost, limit):
         _retry_without_budget(run, n, links, cost, tau, fixed, base_dist, opts, t0, floor, scale)
     if run.keep is None:
         # the clock stopped every repair: the cheap path, greedy deletions from the base
@@ -281,7 +283,9 @@ def _retry_without_budget(
 
     The budget row changes the LP's answer and so its roundings, and not always for the
     better: a budget equal to the cost the method finds without one was missed on 4 of
-    120 random teams (n = 12-60). The budgeted LP's bound is the stronger one and stays.
+    120 random teams (n = 12-60). Both LPs are relaxations: the larger of their bounds is
+    kept (usually the budgeted one's, not always under the loose tolerance of source
+    generation).
     """
     again = lp_rounds(n, links, cost, tau, fixed, math.inf, base_dist, opts, t0, floor, scale)
     run.rounds += again.rounds
@@ -292,10 +296,10 @@ def _retry_without_budget(
         run.rounded_by = again.rounded_by
     if again.limit is not Limit.NONE:
         run.limit = again.limit
-    run.note += again.note + (
+    run.note += (
         "; the roundings of the budgeted LP missed the budget: LP solved again without the "
         "budget row" + ("" if again.rounds else " (no round fitted in the time left)")
-    )
+    ) + again.note
 
 
 def _number(value: float | None) -> str:
