@@ -110,7 +110,7 @@ def test_read_problem_files_hashes_the_files_bytes_and_names_the_other_spelling(
     assert name == str(path) and sha == hashlib.sha256(path.read_bytes()).hexdigest()
     with pytest.raises(ValueError) as info:
         read_problem_files([str(path), str(path)])
-    assert str(info.value) == f"{str(path)!r} given more than once"
+    assert str(info.value) == f"argument --problems: {str(path)!r} given more than once"
     other = f"{tmp_path}/./p.json"
     with pytest.raises(ValueError, match=r"\(as '"):
         read_problem_files([str(path), other])

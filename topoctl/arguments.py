@@ -10,16 +10,19 @@ import argparse
 import json
 import math
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any
 
 from solvers.errors import TopoctlError
 
 __all__ = [
+    "Accumulate",
     "UsageError",
     "int_at_least",
     "int_list",
     "name_list",
     "name_value",
+    "output_stem",
     "port",
     "seconds",
 ]
@@ -76,10 +79,9 @@ def int_list(minimum: int) -> Callable[[str], list[int]]:
     one = int_at_least(minimum)
 
     def parse(text: str) -> list[int]:
-        items = [v.strip() for v in text.split(",") if v.strip()]
-        if not items:
-            raise argparse.ArgumentTypeError(f"expected comma-separated integers, got {text!r}")
-        return [one(v) for v in items]
+        values = [one(v) for v in _items(text, "integers")]
+        _refuse_repeats(values)
+        return values
 
     parse.__name__ = f"list of integers >= {minimum}"
     return parse
@@ -93,9 +95,8 @@ def name_list(choices: Sequence[str], what: str = "name") -> Callable[[str], lis
     """
 
     def parse(text: str) -> list[str]:
-        names = [v.strip() for v in text.split(",") if v.strip()]
-        if not names:
-            raise argparse.ArgumentTypeError(f"expected comma-separated {what}s, got {text!r}")
+        names = _items(text, f"{what}s")
+        _refuse_repeats(names)
         unknown = [v for v in names if v not in choices]
         if unknown:
             raise argparse.ArgumentTypeError(
@@ -105,6 +106,73 @@ def name_list(choices: Sequence[str], what: str = "name") -> Callable[[str], lis
 
     parse.__name__ = f"list of {what}s"
     return parse
+
+
+def _items(text: str, what: str) -> list[str]:
+    """The comma-separated items of ``text``; an empty one (``"12,"``, ``"a,,b"``) is refused."""
+    items = [v.strip() for v in text.split(",")]
+    if not any(items):
+        raise argparse.ArgumentTypeError(f"expected comma-separated {what}, got {text!r}")
+    if not all(items):
+        raise argparse.ArgumentTypeError(f"an empty item in {text!r}")
+    return items
+
+
+def _refuse_repeats(values: Sequence[object]) -> None:
+    # a value given twice would count twice (in a study's cells, a comparison's medians)
+    seen: set[object] = set()
+    for value in values:
+        if value in seen:
+            raise argparse.ArgumentTypeError(f"{value!r} given more than once")
+        seen.add(value)
+
+
+class Accumulate(argparse.Action):
+    """Join the lists of a repeated flag: ``--sizes 12 --sizes 15`` is ``--sizes 12,15``.
+
+    argparse's plain ``store`` keeps the last one only, so the earlier ones were dropped
+    without a word; a value given twice is refused, as within one list.
+
+    >>> parser = argparse.ArgumentParser(exit_on_error=False)
+    >>> _ = parser.add_argument("--sizes", type=int_list(2), action=Accumulate, default=[20])
+    >>> parser.parse_args([]).sizes, parser.parse_args(["--sizes", "12", "--sizes", "15"]).sizes
+    ([20], [12, 15])
+    """
+
+    def __call__(
+        self,
+        parser: argparse.ArgumentParser,
+        namespace: argparse.Namespace,
+        values: Any,
+        option_string: str | None = None,
+    ) -> None:
+        current = getattr(namespace, self.dest, None)
+        # the first time the flag is seen the value there is the default, which it replaces
+        earlier = current if isinstance(current, list) and current is not self.default else []
+        joined = [*earlier, *(values if isinstance(values, list) else [values])]
+        try:
+            _refuse_repeats(joined)
+        except argparse.ArgumentTypeError as exc:
+            raise argparse.ArgumentError(self, str(exc)) from None
+        setattr(namespace, self.dest, joined)
+
+
+def output_stem(text: str) -> Path:
+    """A type for an output stem ``OUT`` (the files are ``OUT.csv`` and ``OUT.json``).
+
+    A name that ends in a separator, or is empty, ``.`` or ``..``, names a folder, not
+    files, and is refused (``.`` used to fail with a traceback, ``..`` to write files named
+    ``...csv``).
+
+    >>> output_stem("results/compare")
+    PosixPath('results/compare')
+    """
+    path = Path(text)
+    if not text.strip() or text.endswith("/") or path.name in ("", ".", ".."):
+        raise argparse.ArgumentTypeError(
+            f"{text!r} names a folder; give the files' stem, e.g. {str(path / 'compare')!r}"
+        )
+    return path
 
 
 def seconds(text: str) -> float:

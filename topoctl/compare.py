@@ -92,6 +92,7 @@ def _instance(job: Job) -> tuple[Problem, int]:
 def _run(job: Job) -> list[dict[str, Any]]:
     problem, base_diameter = _instance(job)
     budget = float(problem.parameters.budget)
+    margin = float(problem.parameters.budget_margin)
     rows: list[dict[str, Any]] = []
     for name in job.variants:
         method, options = VARIANTS[name]
@@ -110,6 +111,7 @@ def _run(job: Job) -> list[dict[str, Any]]:
                 "seed": job.seed,
                 "instance": job.instance or f"seed {job.seed}",
                 "budget": None if math.isinf(budget) else budget,
+                "budget_margin": margin,
                 "base_diameter": base_diameter,
                 "variant": name,
                 "status": d.status.value,

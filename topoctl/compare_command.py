@@ -12,13 +12,34 @@ from typing import Any
 from solvers import Problem
 from solvers.errors import InvalidProblemError
 from solvers.interchange import problem_from_dict
-from topoctl.arguments import int_at_least, int_list, name_list, seconds
+from topoctl.arguments import (
+    Accumulate,
+    UsageError,
+    int_at_least,
+    int_list,
+    name_list,
+    output_stem,
+    seconds,
+)
 from topoctl.compare import VARIANTS, InvalidInstanceError, compare, compare_problems
-from topoctl.compare_report import format_table, summarise, unwritable, write_results
+from topoctl.compare_report import (
+    format_table,
+    output_paths,
+    summarise,
+    unwritable,
+    write_results,
+)
 from topoctl.json_input import read_json
 from topoctl.run_record import run_record
 
-__all__ = ["GENERATED", "add_parser", "read_problem_files", "repeated_file", "run"]
+__all__ = [
+    "GENERATED",
+    "add_parser",
+    "overwritten_input",
+    "read_problem_files",
+    "repeated_file",
+    "run",
+]
 
 #: The generator's arguments and their defaults.
 GENERATED = {"sizes": [20, 50], "tau": [5, 8, 10, 15], "seeds": 3, "first_seed": 0}
@@ -56,17 +77,20 @@ def add_parser(sub: Any) -> None:
     # --problems is refused rather than silently unused; run() fills in GENERATED
     for flag, kind, what in (
         ("--sizes", int_list(2), "comma-separated team sizes N >= 2"),
-        ("--tau", int_list(1), "comma-separated bounds >= 1"),
+        ("--tau", int_list(1), "comma-separated bounds >= 1 (above N - 1 one constrains as N - 1)"),
         ("--seeds", int_at_least(1), "instances per (N, tau_D)"),
         ("--first-seed", int_at_least(0), "seed of the first instance"),
     ):
         default = GENERATED[flag[2:].replace("-", "_")]
         shown = ",".join(map(str, default)) if isinstance(default, list) else default
-        add(flag, type=kind, default=argparse.SUPPRESS,
+        # a list flag given twice joins its lists (argparse would keep the last one only)
+        action = Accumulate if isinstance(default, list) else "store"
+        add(flag, type=kind, default=argparse.SUPPRESS, action=action,
             help=f"{what} (default: {shown}); not with --problems")  # fmt: skip
     add(
         "--problems",
         nargs="+",
+        action=Accumulate,
         metavar="FILE",
         default=argparse.SUPPRESS,
         help="problem JSON files (as for 'topoctl decide'; '-' for standard input, once),"
@@ -76,12 +100,13 @@ def add_parser(sub: Any) -> None:
     add(
         "--methods",
         type=name_list(list(VARIANTS), "variant"),
+        action=Accumulate,
         default=",".join(VARIANTS),  # parsed by the type, shown as typed in --help
         help=_variants_help(),
     )
     add("--workers", type=int_at_least(1), default=2, help="worker processes")
     add("--time-limit", type=seconds, default=10.0, help="seconds per milp or relaxation solve")
-    add("--out", type=Path, default=None, help="write OUT.csv and OUT.json")
+    add("--out", type=output_stem, default=None, help="write OUT.csv and OUT.json")
 
 
 def repeated_file(paths: list[str]) -> str | None:
@@ -111,21 +136,45 @@ def read_problem_files(paths: list[str]) -> list[tuple[str, Problem, str]]:
         For a file whose problem is malformed (its name, the field, the problem).
     InvalidFileError, OSError
         For a file that cannot be read as JSON (the message names it).
-    ValueError
-        For a file given twice (by its resolved path, or '-' twice).
+    UsageError
+        For a file given twice (by its resolved path, or '-' twice), or two files of the
+        same content.
     """
     twice = repeated_file(paths)
     if twice:
-        raise ValueError(twice)
+        raise UsageError(f"argument --problems: {twice}")
     problems = []
+    by_content: dict[str, str] = {}
     for path in paths:
         data, raw = read_json(path)
+        sha = hashlib.sha256(raw).hexdigest()
+        if sha in by_content:  # the same problem would weigh twice in every summary
+            same = f"{path!r} has the same content as {by_content[sha]!r}"
+            raise UsageError(f"argument --problems: {same}")
+        by_content[sha] = path
         try:
             problem = problem_from_dict(data)
         except InvalidProblemError as exc:
             raise InvalidInstanceError(path, exc.field, exc.message) from None
-        problems.append((path, problem, hashlib.sha256(raw).hexdigest()))
+        problems.append((path, problem, sha))
     return problems
+
+
+def overwritten_input(out: Path, paths: list[str]) -> str | None:
+    """Which problem file ``out.csv`` or ``out.json`` would overwrite, or None.
+
+    >>> overwritten_input(Path("runs/team"), ["runs/team.json", "other.json"])
+    "--out runs/team would overwrite the problem file 'runs/team.json'"
+    >>> overwritten_input(Path("runs/result"), ["runs/team.json"]) is None
+    True
+    """
+    inputs = {os.path.realpath(p): p for p in paths if p != "-"}
+    for target in output_paths(out):
+        if os.path.realpath(target) in inputs:
+            return (
+                f"--out {out} would overwrite the problem file {inputs[os.path.realpath(target)]!r}"
+            )
+    return None
 
 
 def _refuse(argument: str, why: str) -> int:
@@ -152,6 +201,9 @@ def run(args: argparse.Namespace) -> int:
     twice = repeated_file(args.problems or [])
     if twice:
         return _refuse("--problems", twice)
+    clobbered = args.out is not None and overwritten_input(args.out, args.problems or [])
+    if clobbered:
+        return _refuse("--out", clobbered)
     # every file is read and validated before any worker starts (errors name the file)
     files = read_problem_files(args.problems or [])
     record = run_record("topoctl compare", vars(args))

@@ -73,6 +73,7 @@ def summarise(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
             {
                 "instance": instance or None,
                 "budget": items[0].get("budget") if instance else None,
+                "budget_margin": items[0].get("budget_margin") if instance else None,
                 "n": n,
                 "tau_D": tau,
                 "variant": variant,
@@ -129,14 +130,23 @@ def format_table(summary: Sequence[dict[str, Any]]) -> str:
             gap += f" ({s['gap_instances']} of {s['instances']})"
         first = ""
         if own:
-            budget = "-" if s.get("budget") is None else f"{s['budget']:g}"
-            first = f"| {s.get('instance') or '-'} | {budget} "
+            # a pipe in a file name would split the markdown cell
+            name = str(s.get("instance") or "-").replace("|", "\\|")
+            first = f"| {name} | {_budget(s)} "
         lines.append(
             f"{first}| {s['n']} | {s['tau_D']} | {s['variant']} | {s['instances']} "
             f"| {s['cost']:.3f} | {gap} | {s['diameter']:g} | {s['seconds']:.3f} "
             f"| {s['statuses']} |"
         )
     return "\n".join(lines)
+
+
+def _budget(entry: dict[str, Any]) -> str:
+    """The budget cell: ``C``, or ``C - delta`` when a margin is subtracted from it."""
+    if entry.get("budget") is None:
+        return "-"
+    margin = entry.get("budget_margin") or 0.0
+    return f"{entry['budget']:.10g}" + (f" - {margin:.10g}" if margin else "")
 
 
 def output_paths(out: Path) -> tuple[Path, Path]:
@@ -157,9 +167,10 @@ def output_paths(out: Path) -> tuple[Path, Path]:
 def unwritable(out: Path) -> str | None:
     """Why ``out.csv`` and ``out.json`` could not be written, or None when they can.
 
-    The folder is created if needed and a temporary file written into it (and removed), and
-    either file that exists already must be a writable file, so that a run can be refused
-    before it starts rather than fail at its end.
+    A temporary file is written (and removed) in the folder, or in its nearest existing
+    ancestor when the folder is still to be made (nothing is created: a refused run leaves
+    no empty folders behind), and either file that exists already must be a writable file,
+    so that a run can be refused before it starts rather than fail at its end.
 
     Parameters
     ----------
@@ -180,15 +191,19 @@ def unwritable(out: Path) -> str | None:
     ...     fine = unwritable(Path(tmp) / "new" / "run")
     ...     refused = unwritable(Path(tmp) / "taken" / "run")
     ...     folder = unwritable(Path(tmp) / "run")
-    >>> fine is None, refused.startswith("cannot write into"), refused.endswith("File exists")
+    >>> fine is None, refused.startswith("cannot write into"), refused.endswith("not a folder")
     (True, True, True)
     >>> folder.endswith("run.json: it is a directory")
     True
     """
     folder = out.parent
+    existing = folder
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir():
+        return f"cannot write into {folder}: {existing} is not a folder"
     try:
-        folder.mkdir(parents=True, exist_ok=True)
-        with tempfile.NamedTemporaryFile(dir=folder):
+        with tempfile.NamedTemporaryFile(dir=existing):
             pass
     except OSError as exc:
         return f"cannot write into {folder}: {exc.strerror or exc}"
@@ -244,9 +259,18 @@ def write_results(
     """
     out.parent.mkdir(parents=True, exist_ok=True)
     csv_path, json_path = output_paths(out)
-    with csv_path.open("w", newline="", encoding="utf-8") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else ["n"])
-        writer.writeheader()
-        writer.writerows(rows)
-    write_strict_json(json_path, {"run": run, "rows": list(rows), "summary": summarise(rows)})
+    # both are written to temporary files first and then moved into place, so that a
+    # failure leaves neither a half-written file nor a new CSV beside an older run's JSON
+    csv_tmp, json_tmp = (p.with_name(f".{p.name}.{os.getpid()}.tmp") for p in (csv_path, json_path))
+    try:
+        with csv_tmp.open("w", newline="", encoding="utf-8") as fh:
+            writer = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else ["n"])
+            writer.writeheader()
+            writer.writerows(rows)
+        write_strict_json(json_tmp, {"run": run, "rows": list(rows), "summary": summarise(rows)})
+        os.replace(json_tmp, json_path)
+        os.replace(csv_tmp, csv_path)
+    finally:
+        for tmp in (csv_tmp, json_tmp):
+            tmp.unlink(missing_ok=True)
     return csv_path, json_path
