@@ -106,7 +106,8 @@ def _options(method: str, given: dict[str, Any], loc: Loc) -> dict[str, Any]:
     try:
         options = resolve_options(method, given)
     except UnknownOptionError as exc:
-        raise EdgeError.invalid([*loc, exc.option], str(exc), "unknown_option") from None
+        # the names were checked above: what is left is a value, or how values combine
+        raise EdgeError.invalid([*loc, exc.option], str(exc), "invalid_option") from None
     for name in HIDDEN_OPTIONS:
         options.pop(name, None)
     return options

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import time
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -44,7 +43,6 @@ from .schemas.common import MAX_LENGTH
 __all__ = ["error_of", "evaluate", "regions", "solve"]
 
 _COSTS = ("cost_before", "cost_after_deletion", "cost_after")
-_LEAST_TIME = 0.001  # the smallest time_limit the methods take
 
 
 def error_of(exc: TopoctlError) -> dict[str, Any]:
@@ -57,7 +55,8 @@ def error_of(exc: TopoctlError) -> dict[str, Any]:
             "reason": exc.message,  # without the core's field, for index-based inputs
         }
     if isinstance(exc, UnknownOptionError):
-        return {"kind": "unknown_option", "field": f"options.{exc.option}", "message": str(exc)}
+        # options reach the worker by name already checked: a value, or a combination
+        return {"kind": "invalid_option", "field": f"options.{exc.option}", "message": str(exc)}
     if isinstance(exc, UnknownMethodError):
         return {"kind": "unknown_method", "field": "method", "message": str(exc)}
     return {"kind": "invalid_input", "field": "", "message": str(exc)}
@@ -76,15 +75,15 @@ def solve(
     """Decide a problem (already validated by the server) with ``method`` and ``options``.
 
     ``finish_by`` (a :func:`time.monotonic` instant, the same clock in every process of
-    the machine) cuts the method's ``time_limit`` to the time left when the call starts: a
-    request that waited in the line still answers before its hard deadline.
+    the machine) cuts the method's ``time_limit`` to the time left once the links are
+    scored (:func:`solvers.decide`): a request that waited in the line, or whose scoring
+    was slow, still answers before its hard deadline.
     """
-    given, options = options, dict(options)
-    if finish_by is not None and "time_limit" in options:
-        left = finish_by - time.monotonic()
-        options["time_limit"] = max(min(float(options["time_limit"]), left), _LEAST_TIME)
+    given = options
     try:
-        decision = _decide(problem_of(problem), method, **options, validate=False)
+        decision = _decide(
+            problem_of(problem), method, **options, validate=False, finish_by=finish_by
+        )
     except TopoctlError as exc:
         return {"ok": False, "error": error_of(exc)}
     result = decision_of(decision)

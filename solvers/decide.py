@@ -53,7 +53,9 @@ __all__ = [
 ]
 
 
-def decide(problem: Problem, method: str = "greedy", **options: Any) -> Decision:
+def decide(
+    problem: Problem, method: str = "greedy", *, finish_by: float | None = None, **options: Any
+) -> Decision:
     """Decide which links to delete (E_d) and add (E_f), and the next central node.
 
     Parameters
@@ -67,6 +69,13 @@ def decide(problem: Problem, method: str = "greedy", **options: Any) -> Decision
     **options
         The common options (:data:`COMMON_OPTIONS`) and the method's own
         (:func:`method_options`). An unknown option raises :class:`UnknownOptionError`.
+    finish_by : float, optional
+        A :func:`time.monotonic` instant by which the whole call should be done. A method
+        with a ``time_limit`` (which counts from the method's start, scoring excluded) then
+        gets at most the time left once the links are scored (at least 0.001 s); the
+        decision records the ``time_limit`` asked for. The HTTP service passes its hard
+        deadline here, so that slow scoring (say Monte Carlo with many samples) shortens
+        the search instead of making the answer late.
 
     Returns
     -------
@@ -86,6 +95,8 @@ def decide(problem: Problem, method: str = "greedy", **options: Any) -> Decision
         raise InvalidProblemError(
             "problem", f"must be a solvers.Problem, got {type(problem).__name__}"
         )
+    if finish_by is not None and not math.isfinite(finish_by):
+        raise ValueError(f"finish_by must be a finite time.monotonic() instant, got {finish_by}")
     opts = resolve_options(method, options)
     t_start = time.perf_counter()
     if opts["validate"]:
@@ -93,6 +104,9 @@ def decide(problem: Problem, method: str = "greedy", **options: Any) -> Decision
     t_score = time.perf_counter()
     ctx = scored_context(problem, opts)
     scoring = time.perf_counter() - t_score
+    if finish_by is not None and "time_limit" in opts:
+        left = max(min(float(opts["time_limit"]), finish_by - time.monotonic()), _LEAST_TIME)
+        ctx = replace(ctx, options={**ctx.options, "time_limit": left})
     result = METHODS[method].fn(ctx)
     return _finish(problem, ctx, result, method, opts, scoring, t_start)
 
@@ -157,6 +171,10 @@ def scored_context(problem: Problem, options: Mapping[str, Any]) -> DecisionCont
     return DecisionContext(
         idx, _take(scores, slice(0, m)), _take(scores, slice(m, None)), dict(options)
     )
+
+
+# the smallest time_limit the methods take (their OptionSpec minimum)
+_LEAST_TIME = 0.001
 
 
 def _take(scores: Any, part: slice) -> Any:

@@ -181,3 +181,20 @@ def test_details_name_nodes_by_their_labels_and_keep_one_key_set() -> None:
     loose = replace(labelled, parameters=replace(labelled.parameters, diameter_bound=11))
     assert set(decide(wide, "relaxation").details) == keys
     assert set(decide(loose, "relaxation").details) == keys
+
+
+@pytest.mark.parametrize("method", ["milp", "relaxation"])
+def test_finish_by_cuts_the_time_limit_to_what_scoring_left(method: str) -> None:
+    # a reviewer's case over HTTP: Monte Carlo scoring took 2.6 s, then the method spent
+    # its whole time_limit and the answer came after the server's hard deadline
+    import time
+
+    problem, _ = random_problem(60, seed=0)
+    opts = {"time_limit": 60.0, "score_method": "montecarlo", "score_samples": 4096}
+    d = decide(problem, method, finish_by=time.monotonic(), **opts)
+    assert d.limit.value == "TIME", d.message
+    assert d.status.value in ("FEASIBLE", "NO_SOLUTION_FOUND")
+    assert d.timings.total - d.timings.scoring < 10.0  # not the 60 s asked for
+    assert d.options["time_limit"] == 60.0  # the limit asked for is what the record shows
+    with pytest.raises(ValueError, match="finish_by"):
+        decide(problem, method, finish_by=math.nan)

@@ -153,6 +153,24 @@ def test_milp_time_limit_is_a_status(live_server: str) -> None:
     assert elapsed < 2.0  # the issue's requirement: a 1 s limit answers within 2 s
 
 
+def test_slow_scoring_shortens_the_search_instead_of_missing_the_deadline(
+    live_server: str,
+) -> None:
+    # a reviewer's case: Monte Carlo scoring of 120 robots' links took seconds, then milp
+    # spent its whole time_limit, and the hard deadline (time_limit + 1 s) killed it: an
+    # empty NO_SOLUTION_FOUND where the core returns a decision
+    problem, _ = random_problem(120, seed=0)
+    options = {"time_limit": 6.0, "score_method": "montecarlo", "score_samples": 32768}
+    body = {"problem": problem_to_dict(problem), "method": "milp", "options": options}
+    r = post(live_server, "/v1/decisions", body)
+    assert r.status_code == 200, r.text
+    got = r.json()
+    assert "hard deadline" not in got["message"]
+    assert got["status"] == "FEASIBLE" and got["limit"] == "TIME", got["message"]
+    assert got["deleted_links"] and got["options"]["time_limit"] == 6.0
+    assert got["timings"]["scoring"] > 0.0
+
+
 def test_time_limit_is_capped_by_the_server(live_server: str) -> None:
     r = post(
         live_server,

@@ -333,3 +333,24 @@ def test_a_batch_items_errors_carry_ctx_as_a_whole_requests_do(live_server: str)
     assert alone["ctx"] == {"ge": 0}
     assert item["detail"][0]["ctx"] == alone["ctx"]
     assert item["detail"][0]["loc"][-1] == alone["loc"][-1] == "seed"
+
+
+@pytest.mark.parametrize(
+    ("method", "options", "field", "kind"),
+    [
+        ("relaxation", {"objective": "keep_most"}, "objective", "invalid_option"),
+        ("milp", {"formulation": "center"}, "formulation", "invalid_option"),
+        ("milp", {"rounding": "many"}, "rounding", "unknown_option"),
+        ("relaxation", {"max_lp_size": 2**70}, "max_lp_size", "less_than_equal"),
+        ("mst_diameter", {"max_swaps": 2**53}, "max_swaps", "less_than_equal"),
+    ],
+)
+def test_an_option_error_says_whether_the_name_or_the_value_is_wrong(
+    live_server: str, method: str, options: dict[str, Any], field: str, kind: str
+) -> None:
+    # a reviewer's finding: bad values of options a method does take came back as
+    # 'unknown_option', and integers beyond 2**53 - 1 were accepted and echoed
+    body = {"problem": copy.deepcopy(DECISION_REQUEST["problem"]), "method": method}
+    first = assert_422(post(live_server, "/v1/decisions", {**body, "options": options}),
+                       ["body", "options", field])  # fmt: skip
+    assert first["type"] == kind, first

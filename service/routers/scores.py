@@ -64,7 +64,7 @@ def prepare_scores(body: LinkScoresRequest, settings: Settings) -> PreparedScore
         checked = check_options("scores", _SPECS, given)
     except UnknownOptionError as exc:
         raise EdgeError.invalid(
-            ["body", "options", exc.option], str(exc), "unknown_option"
+            ["body", "options", exc.option], str(exc), "invalid_option"
         ) from None
     options = {name: checked[name] for name in SCORE_OPTIONS}  # one order, as the core's
     data = core_problem(body.problem, ("body", "problem"))

@@ -96,8 +96,10 @@ class FieldError(ResponseModel):
     loc: list[str | int] = Field(description="Path of the offending field.")
     msg: str = Field(description="What is wrong with the field.")
     type: str = Field(
-        description="A machine-readable error kind (pydantic's, e.g. 'missing', or this "
-        "service's, e.g. 'invalid_problem', 'unknown_option')."
+        description="A machine-readable error kind: pydantic's (e.g. 'missing') or this "
+        "service's: 'invalid_problem', 'unknown_method', 'unknown_option' (a name the "
+        "method does not take), 'invalid_option' (a value it does not take, or values "
+        "that do not go together)."
     )
     ctx: dict[str, Any] | None = Field(
         default=None,

@@ -46,8 +46,10 @@ HIDDEN_OPTIONS = frozenset({"validate"})
 #: The service's cap on ``score_samples`` (memory grows with samples x regions).
 MAX_SCORE_SAMPLES = 65536
 
-#: The largest seed: the largest integer every JSON client (JavaScript included) holds exactly.
-_SEED_MAX = 2**53 - 1
+#: The largest integer option (a seed, max_lp_size, max_swaps): the largest integer every
+#: JSON client (JavaScript included) holds exactly; larger ones were accepted and echoed,
+#: beyond what a client with 64-bit integer fields can read back.
+_INT_MAX = 2**53 - 1
 
 
 # One named enum per option with choices: the document then holds each set of choices once
@@ -153,7 +155,15 @@ def _describe(name: str) -> str:
     takers = [(m, s.options[name]) for m, s in METHODS.items() if name in s.options]
     if not takers:
         return "Not taken by any registered method."
-    uses = ", ".join(f"{m} (default {opt.default!r})" for m, opt in takers)
+    # an enum field lists every method's values: say which method takes which
+    choices = {tuple(opt.choices or ()) for _, opt in takers}
+
+    def use(method: str, opt: Any) -> str:
+        only = " only" if len(opt.choices or ()) == 1 else ""
+        values = f"; {' or '.join(map(repr, opt.choices))}{only}" if len(choices) > 1 else ""
+        return f"{method} (default {opt.default!r}{values})"
+
+    uses = ", ".join(use(m, opt) for m, opt in takers)
     return f"{takers[0][1].doc} Methods: {uses}."
 
 
@@ -178,7 +188,7 @@ class ScoringOptions(StrictModel):
     reading: Annotated[Reading, _FROM_VALUE] | None = _opt("reading")
     score_method: Annotated[ScoreMethod, _FROM_VALUE] | None = _opt("score_method")
     score_samples: int | None = _opt("score_samples", ge=1, le=MAX_SCORE_SAMPLES)
-    seed: int | None = _opt("seed", ge=0, le=_SEED_MAX)
+    seed: int | None = _opt("seed", ge=0, le=_INT_MAX)
     central_node_rule: Annotated[CentralNodeRule, _FROM_VALUE] | None = _opt("central_node_rule")
 
 
@@ -191,7 +201,7 @@ class Options(ScoringOptions):
 
     candidate_order: Annotated[CandidateOrder, _FROM_VALUE] | None = _opt("candidate_order")
     budget_rule: Annotated[BudgetRule, _FROM_VALUE] | None = _opt("budget_rule")
-    max_swaps: int | None = _opt("max_swaps", ge=0)
+    max_swaps: int | None = _opt("max_swaps", ge=0, le=_INT_MAX)
     formulation: Annotated[Formulation, _FROM_VALUE] | None = _opt("formulation")
     objective: Annotated[Objective, _FROM_VALUE] | None = _opt("objective")
     tree: bool | None = _opt("tree")
@@ -205,7 +215,7 @@ class Options(ScoringOptions):
     aggregated: bool | None = _opt("aggregated")
     strict: bool | None = _opt("strict")
     lp_sources: Annotated[LpSources, _FROM_VALUE] | None = _opt("lp_sources")
-    max_lp_size: int | None = _opt("max_lp_size", ge=1)
+    max_lp_size: int | None = _opt("max_lp_size", ge=1, le=_INT_MAX)
     lp_tolerance: float | None = _opt("lp_tolerance", ge=1e-12)
     lp_max_iter: int | None = _opt("lp_max_iter", ge=1, le=100_000)
     rounding: Annotated[Rounding, _FROM_VALUE] | None = _opt("rounding")

@@ -21,8 +21,9 @@ class FieldError:
     Attributes:
         loc (list[int | str]): Path of the offending field.
         msg (str): What is wrong with the field.
-        type_ (str): A machine-readable error kind (pydantic's, e.g. 'missing', or this service's, e.g.
-            'invalid_problem', 'unknown_option').
+        type_ (str): A machine-readable error kind: pydantic's (e.g. 'missing') or this service's: 'invalid_problem',
+            'unknown_method', 'unknown_option' (a name the method does not take), 'invalid_option' (a value it does not
+            take, or values that do not go together).
         ctx (FieldErrorCtxType0 | None | Unset): The values the check compared with (e.g. {'gt': 0}), when it has any.
     """
 

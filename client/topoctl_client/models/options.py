@@ -61,7 +61,8 @@ class Options:
             absolute gap of 1e-6 (in units of the largest link cost), so the searches read gaps below that as that: OPTIMAL
             is then optimal within it, and the bound says so. Methods: milp (default 1e-06).
         objective (None | Objective | Unset): 'cost': minimise the estimated cost kept; 'keep_most': delete the fewest
-            links within the budget. Methods: milp (default 'cost'), relaxation (default 'cost').
+            links within the budget. Methods: milp (default 'cost'; 'cost' or 'keep_most'), relaxation (default 'cost';
+            'cost' only).
         reading (None | Reading | Unset): Reading of the score measure: 'uniform' or 'interval'. All methods; default
             'uniform'.
         rounding (None | Rounding | Unset): How the LP answer x is rounded: 'basic' keeps x >= 0.5, 0.25 or 0.75 and
