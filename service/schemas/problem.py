@@ -100,7 +100,8 @@ class Parameters(StrictModel):
         default=None,
         ge=0.0,
         allow_inf_nan=True,
-        description="Total cost budget [C], >= 0; null (or +Infinity) for no budget.",
+        description="Total cost budget [C], >= 0; null for no budget (the server also reads"
+        " the non-standard literal Infinity, which strict JSON encoders refuse to write).",
     )
 
     @field_validator("budget", mode="before")

@@ -17,7 +17,8 @@ class Parameters:
     Attributes:
         alpha (float | Unset): Threshold of the risk score P>(alpha), reported per base link by POST /v1/scores
             (risk_score); no method uses it. Default: 0.8.
-        budget (float | None | Unset): Total cost budget [C], >= 0; null (or +Infinity) for no budget.
+        budget (float | None | Unset): Total cost budget [C], >= 0; null for no budget (the server also reads the non-
+            standard literal Infinity, which strict JSON encoders refuse to write).
         budget_margin (float | Unset): Safety margin [delta] subtracted from the budget: a decision meets the budget
             when cost_after_deletion <= budget - budget_margin. Default: 0.0.
         c_max (float | Unset): Cost slope of a stretched link. Default: 1.0.
