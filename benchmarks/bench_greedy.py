@@ -30,7 +30,7 @@ from benchmarks.reference_greedy import montecarlo_scores, reference_greedy
 from solvers import Problem, decide
 from solvers.examples import estimator_problem, random_problem
 from solvers.scores import link_scores
-from topoctl.arguments import int_at_least, int_list
+from topoctl.arguments import Accumulate, int_at_least, int_list
 from topoctl.run_record import run_record, write_strict_json
 
 SIZES = (20, 30, 40, 50, 60, 100, 200, 500, 1000)
@@ -129,7 +129,13 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=" ".join(__doc__.split("\n\n")[0].split()))
     add = ap.add_argument
     add("--regions", choices=("ball", "paper"), default="ball", help="region model")
-    add("--sizes", type=int_list(2), default=list(SIZES), help="team sizes N, comma-separated")
+    add(
+        "--sizes",
+        type=int_list(2),
+        action=Accumulate,
+        default=list(SIZES),
+        help="team sizes N, comma-separated",
+    )
     add("--instances", type=int_at_least(1), default=3, help="instances per size")
     add("--repeats", type=int_at_least(1), default=5, help="timed repeats per instance (median)")
     add("--reference-max", type=int_at_least(0), default=100, help="largest N timed, reference")

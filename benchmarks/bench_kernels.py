@@ -48,7 +48,7 @@ from solvers.methods.mst import spanning_tree_mask
 from solvers.scores.bounds import distance_bounds
 from solvers.scores.intersections import smoothed_distance_cdf
 from solvers.scores.sampling import sample_regions
-from topoctl.arguments import int_at_least, int_list
+from topoctl.arguments import Accumulate, int_at_least, int_list
 from topoctl.run_record import run_record, write_strict_json
 
 __all__ = ["KERNELS", "time_pair"]
@@ -147,7 +147,13 @@ def main(argv: list[str] | None = None) -> int:
     )
     add = ap.add_argument
     add("--kernels", default=",".join(KERNELS), help="comma-separated, from: " + ", ".join(KERNELS))
-    add("--sizes", type=int_list(2), default=None, help="team sizes N (default: per kernel)")
+    add(
+        "--sizes",
+        type=int_list(2),
+        action=Accumulate,
+        default=None,
+        help="team sizes N (default: per kernel)",
+    )
     add("--repeats", type=int_at_least(1), default=5, help="timed runs per backend (median)")
     add("--out", type=Path, default=None, help="write the rows as JSON here")
     args = ap.parse_args(argv)

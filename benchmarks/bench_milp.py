@@ -41,7 +41,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from solvers import Parameters, Problem, decide
 from solvers.examples import random_problem
 from solvers.graph import diameter, hop_distances
-from topoctl.arguments import int_at_least, int_list, seconds
+from topoctl.arguments import Accumulate, int_at_least, int_list, seconds
 from topoctl.run_record import run_record, write_strict_json
 
 __all__ = ["CASES", "Outcome", "bench_instances", "greedy_gaps", "run_case", "write_rows"]
@@ -203,6 +203,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument(
         "--sizes",
         type=int_list(1),
+        action=Accumulate,
         default=sizes,
         help=f"run only the instance sets of these N, comma-separated (of {sizes})",
     )

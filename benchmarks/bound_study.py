@@ -41,7 +41,7 @@ from solvers import decide
 from solvers.decide import resolve_options, scored_context
 from solvers.methods.covering import _Search  # the study extends this very LP
 from solvers.methods.mip import fixed_links
-from topoctl.arguments import int_at_least, int_list
+from topoctl.arguments import Accumulate, int_at_least, int_list
 from topoctl.run_record import run_record
 
 Vec = NDArray[np.float64]
@@ -188,6 +188,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--seeds",
         type=int_list(0),
+        action=Accumulate,
         default=[0, 4],
         help="indices among the benchmark's instances, comma-separated (default 0,4)",
     )

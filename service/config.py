@@ -47,9 +47,11 @@ class Settings(BaseSettings):
         default=1.0,
         ge=0,
         description="Seconds added to the time limit to form the hard deadline. It must cover"
-        " the work outside the method's clock (validation, the answer's return; scoring"
-        " shortens the method's time instead), or time-limited calls overrun and have their"
-        " workers replaced: with 0, every milp call on 80 nodes with a 1 s limit did.",
+        " the work outside the method's clock (validation, the answer's return), or"
+        " time-limited calls overrun and have their workers replaced: with 0, every milp"
+        " call on 80 nodes with a 1 s limit did. Scoring shortens the method's time instead,"
+        " but cannot be interrupted: scoring longer than time limit + margin (Monte Carlo"
+        " with many samples on a large team) still misses the deadline.",
     )
     default_deadline: float = Field(
         default=30.0, gt=0, description="Hard deadline (s) of work without a time limit."

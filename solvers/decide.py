@@ -104,10 +104,16 @@ def decide(
     t_score = time.perf_counter()
     ctx = scored_context(problem, opts)
     scoring = time.perf_counter() - t_score
+    cut = None
     if finish_by is not None and "time_limit" in opts:
         left = max(min(float(opts["time_limit"]), finish_by - time.monotonic()), _LEAST_TIME)
+        if left < 0.95 * float(opts["time_limit"]):  # not the usual few milliseconds
+            cut = left
         ctx = replace(ctx, options={**ctx.options, "time_limit": left})
     result = METHODS[method].fn(ctx)
+    if cut is not None:  # the record shows the limit asked for: say what the method got
+        note = f"time_limit cut to {cut:.3g} s by finish_by (scoring took {scoring:.3g} s)"
+        result.message = f"{result.message}; {note}" if result.message else note
     return _finish(problem, ctx, result, method, opts, scoring, t_start)
 
 

@@ -119,3 +119,47 @@ def test_the_table_shows_the_margin_and_escapes_a_pipe_in_a_name() -> None:
     assert line.startswith("| a\\|b.json | 5.123456789 - 10 | 8 | 3 | greedy_cost |")
     plain = format_table(summarise([{**row, "budget_margin": 0.0}])).splitlines()[2]
     assert "| 5.123456789 | 8 |" in plain
+
+
+def test_an_out_under_a_broken_link_is_refused_before_the_run(tmp_path: Path) -> None:
+    team = _problem_file(tmp_path / "team.json")
+    (tmp_path / "dl").symlink_to(tmp_path / "nowhere" / "dir")
+    res = _topoctl("--problems", str(team), "--methods", "greedy_cost", "--workers", "1",
+                   "--out", str(tmp_path / "dl" / "res"))  # fmt: skip
+    _refused(res, "is a broken link")
+
+
+def test_a_failed_second_move_leaves_the_old_pair(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    rows = [{"n": 8, "tau_D": 3, "seed": 0, "variant": "old", "status": "FEASIBLE",
+             "cost": 1.0, "gap": None, "diameter": 3, "seconds": 0.1}]  # fmt: skip
+    csv_path, json_path = write_results(rows, tmp_path / "res")
+    old_csv, old_json = csv_path.read_bytes(), json_path.read_bytes()
+    import os
+
+    real = os.replace
+
+    def failing(src: object, dst: object) -> None:
+        if str(dst) == str(csv_path):  # the CSV's move: the only one that fails
+            raise PermissionError(13, "Permission denied", str(dst))
+        real(src, dst)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(os, "replace", failing)
+    with pytest.raises(PermissionError):
+        write_results([{**rows[0], "variant": "new"}], tmp_path / "res")
+    assert csv_path.read_bytes() == old_csv and json_path.read_bytes() == old_json
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["res.csv", "res.json"]
+
+
+def test_a_stem_ending_in_a_dot_component_is_refused(tmp_path: Path) -> None:
+    _refused(_topoctl("--sizes", "8", "--seeds", "1", "--out", "x/.", cwd=tmp_path), "folder")
+
+
+def test_study_joins_repeated_sizes() -> None:
+    from topoctl.cli import build_parser
+
+    args = build_parser().parse_args(["study", "table1", "--n", "20", "--n", "30"])
+    assert args.n == [20, 30]
+    with pytest.raises(SystemExit):
+        build_parser().parse_args(["study", "table1", "--n", "20", "--n", "20"])

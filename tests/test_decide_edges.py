@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import replace
+from pathlib import Path
 
 import networkx as nx
 import pytest
@@ -20,6 +21,7 @@ from solvers import (
     evaluate,
 )
 from solvers.examples import example_problem, random_problem
+from solvers.interchange import problem_to_dict
 from tests.problems import point_problem
 
 
@@ -198,3 +200,25 @@ def test_finish_by_cuts_the_time_limit_to_what_scoring_left(method: str) -> None
     assert d.options["time_limit"] == 60.0  # the limit asked for is what the record shows
     with pytest.raises(ValueError, match="finish_by"):
         decide(problem, method, finish_by=math.nan)
+
+
+def test_the_answer_says_when_finish_by_cut_the_time_limit() -> None:
+    import time
+
+    problem, _ = random_problem(20, seed=0)
+    cut = decide(problem, "milp", time_limit=30.0, finish_by=time.monotonic())
+    assert "time_limit cut to 0.001 s by finish_by" in cut.message
+    roomy = decide(problem, "milp", time_limit=30.0, finish_by=time.monotonic() + 60.0)
+    assert "finish_by" not in roomy.message
+
+
+def test_the_cli_refuses_finish_by_as_an_option(tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    path = tmp_path / "p.json"
+    path.write_text(json.dumps(problem_to_dict(example_problem())), "utf-8")
+    cmd = [sys.executable, "-m", "topoctl", "decide", str(path), "--method", "milp",
+           "--option", "finish_by=0"]  # fmt: skip
+    res = subprocess.run(cmd, capture_output=True, text=True, timeout=120, check=False)
+    assert res.returncode == 2 and "option 'finish_by': not an option" in res.stderr

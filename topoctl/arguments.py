@@ -168,7 +168,8 @@ def output_stem(text: str) -> Path:
     PosixPath('results/compare')
     """
     path = Path(text)
-    if not text.strip() or text.endswith("/") or path.name in ("", ".", ".."):
+    last = text.rsplit("/", 1)[-1]  # pathlib would read "x/." as "x"
+    if not text.strip() or last in ("", ".", "..") or path.name in ("", ".", ".."):
         raise argparse.ArgumentTypeError(
             f"{text!r} names a folder; give the files' stem, e.g. {str(path / 'compare')!r}"
         )

@@ -31,6 +31,7 @@ from collections.abc import Sequence
 from typing import Any
 
 from solvers import METHODS, Decision, Parameters, decide
+from solvers.decide import resolve_options
 from solvers.errors import TopoctlError
 from solvers.examples import example_problem
 from solvers.interchange import decision_to_dict, problem_from_dict, problem_to_dict
@@ -83,6 +84,8 @@ def _format(decision: Decision, par: Parameters) -> str:
 
 def _decide_and_print(problem: Any, args: argparse.Namespace) -> int:
     options = dict(args.option or [])
+    # names are checked before decide(), whose own keywords (finish_by) are no options
+    resolve_options(args.method, options)
     decision = decide(problem, args.method, **options)
     if args.json:
         print(json.dumps(decision_to_dict(decision), indent=2, default=str, allow_nan=False))

@@ -198,10 +198,12 @@ def unwritable(out: Path) -> str | None:
     """
     folder = out.parent
     existing = folder
-    while not existing.exists() and existing != existing.parent:
+    # lexists: a dangling link is there (mkdir would fail on it), not missing
+    while not os.path.lexists(existing) and existing != existing.parent:
         existing = existing.parent
     if not existing.is_dir():
-        return f"cannot write into {folder}: {existing} is not a folder"
+        what = "a broken link" if existing.is_symlink() else "not a folder"
+        return f"cannot write into {folder}: {existing} is {what}"
     try:
         with tempfile.NamedTemporaryFile(dir=existing):
             pass
@@ -259,18 +261,32 @@ def write_results(
     """
     out.parent.mkdir(parents=True, exist_ok=True)
     csv_path, json_path = output_paths(out)
-    # both are written to temporary files first and then moved into place, so that a
-    # failure leaves neither a half-written file nor a new CSV beside an older run's JSON
-    csv_tmp, json_tmp = (p.with_name(f".{p.name}.{os.getpid()}.tmp") for p in (csv_path, json_path))
+    # both are written to temporary files first and then moved into place, the old JSON
+    # kept aside until the CSV has moved too, so that a failure leaves neither a half-written
+    # file nor a new file beside an older run's other one
+    csv_tmp, json_tmp, json_old = (
+        p.with_name(f".{p.name}.{os.getpid()}.{tag}")
+        for p, tag in ((csv_path, "tmp"), (json_path, "tmp"), (json_path, "old"))
+    )
     try:
         with csv_tmp.open("w", newline="", encoding="utf-8") as fh:
             writer = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else ["n"])
             writer.writeheader()
             writer.writerows(rows)
         write_strict_json(json_tmp, {"run": run, "rows": list(rows), "summary": summarise(rows)})
+        had_json = os.path.lexists(json_path)
+        if had_json:
+            os.replace(json_path, json_old)
         os.replace(json_tmp, json_path)
-        os.replace(csv_tmp, csv_path)
+        try:
+            os.replace(csv_tmp, csv_path)
+        except OSError:
+            if had_json:
+                os.replace(json_old, json_path)  # the old pair stands
+            else:
+                json_path.unlink(missing_ok=True)
+            raise
     finally:
-        for tmp in (csv_tmp, json_tmp):
+        for tmp in (csv_tmp, json_tmp, json_old):
             tmp.unlink(missing_ok=True)
     return csv_path, json_path

@@ -25,7 +25,14 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from topoctl.arguments import UsageError, int_at_least, int_list, name_list, name_value
+from topoctl.arguments import (
+    Accumulate,
+    UsageError,
+    int_at_least,
+    int_list,
+    name_list,
+    name_value,
+)
 from topoctl.run_record import run_record
 from topoctl.study_exec import RunJob, execute, run_job
 from topoctl.study_report import markdown_table, summarise, write_study
@@ -222,11 +229,15 @@ def add_parser(sub: Any) -> None:
     )
     p.add_argument("name", choices=sorted(STUDIES), help="which experiment")
     p.add_argument("--runs", type=int_at_least(1), default=None, help="runs per (N, tau, method)")
-    p.add_argument("--n", type=int_list(2), default=None, help="comma-separated team sizes N")
-    p.add_argument("--tau", type=int_list(1), default=None, help="comma-separated bounds tau_D")
+    # repeated list flags join (argparse would keep the last one only)
+    p.add_argument("--n", type=int_list(2), default=None, action=Accumulate,
+                   help="comma-separated team sizes N")  # fmt: skip
+    p.add_argument("--tau", type=int_list(1), default=None, action=Accumulate,
+                   help="comma-separated bounds tau_D")  # fmt: skip
     p.add_argument(
         "--methods",
         type=name_list(METHODS, "method"),
+        action=Accumulate,
         default=None,
         help=f"comma-separated, from {','.join(METHODS)}",
     )
