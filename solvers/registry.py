@@ -9,7 +9,7 @@ options combine) before any work is done; :func:`~solvers.decide.decide` and
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -17,7 +17,7 @@ import numpy as np
 from .errors import UnknownMethodError, UnknownOptionError
 from .methods.base import MethodFn, MethodSpec, OptionSpec
 from .methods.greedy import GREEDY_OPTIONS, greedy
-from .methods.milp import MILP_OPTIONS, milp
+from .methods.milp import MILP_OPTIONS, check_milp_options, milp
 from .methods.mst import MST_DIAMETER_OPTIONS, mst, mst_diameter
 from .methods.relaxation import RELAXATION_OPTIONS, relaxation
 from .scores import READINGS, SCORE_METHODS
@@ -69,7 +69,11 @@ METHODS: dict[str, MethodSpec] = {}
 
 
 def register_method(
-    name: str, fn: MethodFn, summary: str, options: Mapping[str, OptionSpec] | None = None
+    name: str,
+    fn: MethodFn,
+    summary: str,
+    options: Mapping[str, OptionSpec] | None = None,
+    check: Callable[[Mapping[str, Any]], None] | None = None,
 ) -> None:
     """Add a method to the registry under ``name`` (replacing one of the same name).
 
@@ -86,6 +90,9 @@ def register_method(
         One line describing the method (``GET /v1/methods`` lists it).
     options : mapping of str to OptionSpec, optional
         The method's own options, beside :data:`COMMON_OPTIONS`.
+    check : callable, optional
+        ``check(options)`` on the resolved options: raises :class:`UnknownOptionError` for
+        values that do not go together (each alone is checked by its OptionSpec).
 
     Examples
     --------
@@ -105,7 +112,7 @@ def register_method(
     ('keep_all', 'FEASIBLE', (), True)
     >>> del METHODS["keep_all"]
     """
-    METHODS[name] = MethodSpec(name, fn, summary, dict(options or {}))
+    METHODS[name] = MethodSpec(name, fn, summary, dict(options or {}), check)
 
 
 register_method(
@@ -127,6 +134,7 @@ register_method(
     milp,
     "Exact MILP (HiGHS via CVXPY): least cost (or fewest deletions) meeting the diameter bound.",
     MILP_OPTIONS,
+    check_milp_options,
 )
 register_method(
     "relaxation",
@@ -202,7 +210,11 @@ def resolve_options(method: str, given: Mapping[str, Any]) -> dict[str, Any]:
     ...
     solvers.errors.UnknownOptionError: method 'greedy', option 'time_limit': not an option; ...
     """
-    return check_options(method, method_options(method), given)
+    options = check_options(method, method_options(method), given)
+    spec = METHODS[method]
+    if spec.check is not None:
+        spec.check(options)
+    return options
 
 
 def check_options(

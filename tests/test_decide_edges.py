@@ -222,3 +222,12 @@ def test_the_cli_refuses_finish_by_as_an_option(tmp_path: Path) -> None:
            "--option", "finish_by=0"]  # fmt: skip
     res = subprocess.run(cmd, capture_output=True, text=True, timeout=120, check=False)
     assert res.returncode == 2 and "option 'finish_by': not an option" in res.stderr
+
+
+def test_a_bad_option_combination_is_refused_before_scoring() -> None:
+    from solvers import UnknownOptionError
+    from solvers.decide import resolve_options
+
+    with pytest.raises(UnknownOptionError, match="tree mode only"):
+        resolve_options("milp", {"formulation": "center"})
+    assert resolve_options("milp", {"formulation": "center", "tree": True})["tree"] is True

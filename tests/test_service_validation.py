@@ -354,3 +354,23 @@ def test_an_option_error_says_whether_the_name_or_the_value_is_wrong(
     first = assert_422(post(live_server, "/v1/decisions", {**body, "options": options}),
                        ["body", "options", field])  # fmt: skip
     assert first["type"] == kind, first
+
+
+@pytest.mark.parametrize("path", ["/v1/decisions", "/v1/decisions/evaluate"])
+def test_a_tree_only_formulation_outside_tree_mode_is_refused_with_the_options(
+    live_server: str, path: str
+) -> None:
+    # it was refused inside the method, after scoring: a 200 from evaluate, and a decision
+    # whose scoring was slow ran into the hard deadline instead of a 422
+    body = {
+        "problem": copy.deepcopy(DECISION_REQUEST["problem"]),
+        "method": "milp",
+        "options": {"formulation": "center_split"},
+        "deleted_links": [],
+        "added_links": [],
+    }
+    if path == "/v1/decisions":
+        del body["deleted_links"], body["added_links"]
+    first = assert_422(post(live_server, path, body), ["body", "options", "formulation"],
+                       "tree mode only")  # fmt: skip
+    assert first["type"] == "invalid_option"

@@ -109,6 +109,9 @@ class MethodSpec:
     fn: MethodFn
     summary: str
     options: Mapping[str, OptionSpec] = field(default_factory=dict)
+    # checks how the resolved options go together (raises UnknownOptionError), so that a
+    # bad combination is refused with the options, before any link is scored
+    check: Callable[[Mapping[str, Any]], None] | None = None
 
 
 def base_graph_too_wide(diameter: int, bound: int) -> str:

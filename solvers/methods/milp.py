@@ -33,7 +33,9 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Mapping
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -56,7 +58,7 @@ from .mip import (
 from .mst import mst_diameter, spanning_tree_mask
 from .solver_stack import load_solver_stack
 
-__all__ = ["FORMULATIONS", "MILP_OPTIONS", "milp"]
+__all__ = ["FORMULATIONS", "MILP_OPTIONS", "check_milp_options", "milp"]
 
 FORMULATIONS = ("auto", "covering", "center", "center_split", "layered", "layered_plain")
 
@@ -97,6 +99,29 @@ _MIN_RESUME_SECONDS = 0.5
 _FALLBACK_SWAPS = 0
 
 
+def check_milp_options(options: Mapping[str, Any]) -> None:
+    """The combinations ``milp`` refuses: a tree-only formulation outside tree mode.
+
+    Raises
+    ------
+    UnknownOptionError
+        Naming ``formulation``.
+
+    Examples
+    --------
+    >>> check_milp_options({"formulation": "center", "tree": True})
+    >>> check_milp_options({"formulation": "center", "tree": False})  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    solvers.errors.UnknownOptionError: method 'milp', option 'formulation': 'center' solves ...
+    """
+    formulation = options.get("formulation", "auto")
+    if formulation in ("center", "center_split") and not options.get("tree", False):
+        raise UnknownOptionError(
+            "milp", "formulation", f"'{formulation}' solves tree mode only (tree=True)"
+        )
+
+
 def milp(ctx: DecisionContext) -> MethodResult:
     """The exact decision (see the module docstring) on the scored problem.
 
@@ -121,10 +146,7 @@ def milp(ctx: DecisionContext) -> MethodResult:
     auto = formulation == "auto"
     if auto:
         formulation = "center_split" if tree else "covering"
-    if formulation in ("center", "center_split") and not tree:
-        raise UnknownOptionError(
-            "milp", "formulation", f"'{formulation}' solves tree mode only (tree=True)"
-        )
+    check_milp_options(opts)  # resolve_options has done so; a direct call may not have
     added = confident_additions(ctx)
     base_ecc = eccentricities(hop_distances(n, links)) if n else np.zeros(0, np.int32)
     diameter_before = int(base_ecc.max()) if n else 0
