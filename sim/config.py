@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -163,6 +163,7 @@ class SimConfig:
     reuse_decisions: bool = True
 
     def __post_init__(self) -> None:
+        _check_kinds(self)
         object.__setattr__(self, "decision_options", dict(self.decision_options))
         for name in ("disturbance_wavelength", "disturbance_period"):
             value = getattr(self, name)
@@ -294,6 +295,36 @@ class SimConfig:
         if values.get("budget") == "inf":
             values["budget"] = math.inf
         return cls(**values)
+
+
+def _is_number(value: object) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+# What each annotation of SimConfig admits: a value of another kind (a string for the gain,
+# 2.0 for the dimension, 5 for a range) is an InvalidProblemError naming the constant, not
+# a TypeError from deep inside the run
+_KINDS: dict[str, tuple[str, Callable[[object], bool]]] = {
+    "int": ("an integer", lambda v: isinstance(v, int) and not isinstance(v, bool)),
+    "float": ("a number", _is_number),
+    "float | None": ("a number or null", lambda v: v is None or _is_number(v)),
+    "bool": ("true or false", lambda v: isinstance(v, bool)),
+    "Mapping[str, Any]": ("an object of options", lambda v: isinstance(v, Mapping)),
+    "tuple[float, float]": (
+        "a range [low, high] of two numbers",
+        lambda v: isinstance(v, list | tuple) and len(v) == 2 and all(map(_is_number, v)),
+    ),
+    "GoalRule": ("a string", lambda v: isinstance(v, str)),
+    "Backend": ("a string", lambda v: isinstance(v, str)),
+}
+
+
+def _check_kinds(config: SimConfig) -> None:
+    for f in dataclasses.fields(config):
+        value = getattr(config, f.name)
+        what, admits = _KINDS[str(f.type)]
+        if not admits(value):
+            raise InvalidProblemError(f.name, f"must be {what}, got {value!r}")
 
 
 def _int_at_least(name: str, value: object, low: int) -> None:

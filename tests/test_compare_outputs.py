@@ -141,7 +141,8 @@ def test_a_failed_second_move_leaves_the_old_pair(
     real = os.replace
 
     def failing(src: object, dst: object) -> None:
-        if str(dst) == str(csv_path):  # the CSV's move: the only one that fails
+        # the new CSV's move is the one that fails (restoring the old one works)
+        if str(dst) == str(csv_path) and str(src).endswith(".tmp"):
             raise PermissionError(13, "Permission denied", str(dst))
         real(src, dst)  # type: ignore[arg-type]
 

@@ -11,11 +11,11 @@ from __future__ import annotations
 import csv
 import os
 import statistics
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from topoctl.output_files import move_into_place, temporary_twin, unwritable_folder
 from topoctl.run_record import write_strict_json
 
 __all__ = ["format_table", "output_paths", "summarise", "unwritable", "write_results"]
@@ -196,19 +196,9 @@ def unwritable(out: Path) -> str | None:
     >>> folder.endswith("run.json: it is a directory")
     True
     """
-    folder = out.parent
-    existing = folder
-    # lexists: a dangling link is there (mkdir would fail on it), not missing
-    while not os.path.lexists(existing) and existing != existing.parent:
-        existing = existing.parent
-    if not existing.is_dir():
-        what = "a broken link" if existing.is_symlink() else "not a folder"
-        return f"cannot write into {folder}: {existing} is {what}"
-    try:
-        with tempfile.NamedTemporaryFile(dir=existing):
-            pass
-    except OSError as exc:
-        return f"cannot write into {folder}: {exc.strerror or exc}"
+    problem = unwritable_folder(out.parent)
+    if problem:
+        return problem
     for path in output_paths(out):
         if path.is_dir():
             return f"cannot write {path}: it is a directory"
@@ -261,32 +251,18 @@ def write_results(
     """
     out.parent.mkdir(parents=True, exist_ok=True)
     csv_path, json_path = output_paths(out)
-    # both are written to temporary files first and then moved into place, the old JSON
-    # kept aside until the CSV has moved too, so that a failure leaves neither a half-written
-    # file nor a new file beside an older run's other one
-    csv_tmp, json_tmp, json_old = (
-        p.with_name(f".{p.name}.{os.getpid()}.{tag}")
-        for p, tag in ((csv_path, "tmp"), (json_path, "tmp"), (json_path, "old"))
-    )
+    # written beside their names, then moved into place together: a failure leaves the
+    # previous run's pair as it was, neither half-written files nor one file of each run
+    csv_tmp, json_tmp = temporary_twin(csv_path), temporary_twin(json_path)
     try:
         with csv_tmp.open("w", newline="", encoding="utf-8") as fh:
             writer = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else ["n"])
             writer.writeheader()
             writer.writerows(rows)
         write_strict_json(json_tmp, {"run": run, "rows": list(rows), "summary": summarise(rows)})
-        had_json = os.path.lexists(json_path)
-        if had_json:
-            os.replace(json_path, json_old)
-        os.replace(json_tmp, json_path)
-        try:
-            os.replace(csv_tmp, csv_path)
-        except OSError:
-            if had_json:
-                os.replace(json_old, json_path)  # the old pair stands
-            else:
-                json_path.unlink(missing_ok=True)
-            raise
-    finally:
-        for tmp in (csv_tmp, json_tmp, json_old):
-            tmp.unlink(missing_ok=True)
+    except BaseException:
+        csv_tmp.unlink(missing_ok=True)
+        json_tmp.unlink(missing_ok=True)
+        raise
+    move_into_place([(json_tmp, json_path), (csv_tmp, csv_path)])
     return csv_path, json_path

@@ -33,6 +33,7 @@ from topoctl.arguments import (
     name_list,
     name_value,
 )
+from topoctl.output_files import unwritable_folder
 from topoctl.run_record import run_record
 from topoctl.study_exec import RunJob, execute, run_job
 from topoctl.study_report import markdown_table, summarise, write_study
@@ -179,8 +180,12 @@ def run_study(
         for run in range(n_runs)
     ]
     start = time.perf_counter()
-    sizes = [int(j.config["steps"]) for j in jobs]
-    outputs = execute(run_job, jobs, workers, scheduler, progress, sizes, study, "step")
+    # every file is written at the end: a folder that cannot take them is refused first
+    problem = None if out is None else unwritable_folder(out)
+    if problem:
+        raise UsageError(f"--out: {problem}")
+    step_counts = [int(j.config["steps"]) for j in jobs]  # the progress bar's units
+    outputs = execute(run_job, jobs, workers, scheduler, progress, step_counts, study, "step")
     seconds = time.perf_counter() - start
     order = {m: k for k, m in enumerate(METHODS)}
     records = sorted(
@@ -217,6 +222,12 @@ def run_study(
             results = [o["result"] for o in outputs]
             files += write_figures(out, [j.method for j in jobs], results, configs)
     return StudyOutcome(records, summary, table, files, seconds)
+
+
+def _folder(text: str) -> Path:
+    if not text.strip():  # Path("") is the current folder: say so rather than write there
+        raise argparse.ArgumentTypeError("an empty folder name; give '.' for this folder")
+    return Path(text)
 
 
 def add_parser(sub: Any) -> None:
@@ -256,13 +267,18 @@ def add_parser(sub: Any) -> None:
         "--set", dest="overrides", action="append", type=name_value, metavar="NAME=VALUE",
         help="a simulation constant of sim.config.SimConfig (repeatable)",
     )  # fmt: skip
-    p.add_argument("--out", type=Path, default=None, help="folder (default study-results/NAME)")
+    p.add_argument("--out", type=_folder, default=None, help="folder (default study-results/NAME)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the study the parsed ``args`` describe; print its table and files."""
     out = args.out if args.out is not None else Path("study-results") / args.name
+    names = [name for name, _ in args.overrides or []]
+    twice = sorted({name for name in names if names.count(name) > 1})
+    if twice:  # the last value would win without a word
+        print(f"topoctl: error: argument --set: {twice[0]} given more than once", file=sys.stderr)
+        return 2
     try:
         outcome = run_study(
             args.name, runs=args.runs, sizes=args.n, taus=args.tau, methods=args.methods,

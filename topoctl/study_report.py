@@ -12,12 +12,15 @@ beside it.
 from __future__ import annotations
 
 import csv
+import itertools
 import json
 import math
 import statistics
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
+
+from topoctl.output_files import move_into_place, temporary_twin
 
 __all__ = [
     "PAPER",
@@ -95,8 +98,15 @@ def cost_ordering(costs: Mapping[str, float]) -> str:
     --------
     >>> cost_ordering({m: cost for m, (cost, _) in PAPER["table1"].items()})
     'B < A < D < C'
+    >>> cost_ordering({"A": 2.0, "B": 1.0, "C": 1.0})
+    'B = C < A'
     """
-    return " < ".join(sorted(costs, key=lambda m: (costs[m], m)))
+    ranked = sorted(costs, key=lambda m: (costs[m], m))
+    # exact ties (B and C often cost the same when the bound does not bind) are "="
+    text = ranked[:1]
+    for before, method in itertools.pairwise(ranked):
+        text += [" = " if costs[method] == costs[before] else " < ", method]
+    return "".join(text)
 
 
 def paired_costs(
@@ -340,11 +350,20 @@ def write_study(
     """Write the study's CSV, JSON and markdown files into ``out``; return their paths."""
     out.mkdir(parents=True, exist_ok=True)
     runs_csv, summary_csv = out / f"{study}_runs.csv", out / f"{study}_summary.csv"
-    _csv(runs_csv, records)
-    _csv(summary_csv, summary)
-    doc = {"study": study, "setup": setup, "summary": summary, "runs": records}
-    json_path = out / f"{study}.json"
-    json_path.write_text(json.dumps(_jsonable(doc), indent=1, allow_nan=False) + "\n")
-    md_path = out / f"{study}.md"
-    md_path.write_text(f"# {study}\n\n{table}\n", encoding="utf-8")
-    return [runs_csv, summary_csv, json_path, md_path]
+    json_path, md_path = out / f"{study}.json", out / f"{study}.md"
+    finals = [runs_csv, summary_csv, json_path, md_path]
+    temps = [temporary_twin(path) for path in finals]
+    # written beside their names, then moved into place together (a failure, say a full
+    # disk at the last file, leaves the previous study's files as they were)
+    try:
+        _csv(temps[0], records)
+        _csv(temps[1], summary)
+        doc = {"study": study, "setup": setup, "summary": summary, "runs": records}
+        temps[2].write_text(json.dumps(_jsonable(doc), indent=1, allow_nan=False) + "\n")
+        temps[3].write_text(f"# {study}\n\n{table}\n", encoding="utf-8")
+    except BaseException:
+        for path in temps:
+            path.unlink(missing_ok=True)
+        raise
+    move_into_place(list(zip(temps, finals, strict=True)))
+    return finals

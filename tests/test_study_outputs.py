@@ -1,0 +1,96 @@
+"""``topoctl study``'s arguments and files, hardened after a reviewer's findings: constants
+of the wrong kind, a --set given twice, an --out that cannot take the files (refused before
+any run), files moved into place together, the run record's sizes, ties in the ordering."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import pytest
+
+from topoctl.cli import main
+from topoctl.output_files import move_into_place, temporary_twin
+from topoctl.study import run_study
+from topoctl.study_report import cost_ordering
+
+TINY = ["--runs", "1", "--n", "6", "--steps", "2", "--workers", "1", "--no-progress"]
+
+
+@pytest.mark.parametrize(
+    ("setting", "fragment"),
+    [
+        ('gain="abc"', "gain: must be a number"),
+        ("disturbance_wavelength=5", "disturbance_wavelength: must be a range"),
+        ("dimension=2.0", "dimension: must be an integer"),
+        ("decision_options=5", "decision_options: must be an object"),
+        ('reuse_decisions="maybe"', "reuse_decisions: must be true or false"),
+        ("goal_spread=true", "goal_spread: must be a number"),
+    ],
+)
+def test_a_constant_of_the_wrong_kind_is_one_line_and_exit_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], setting: str, fragment: str
+) -> None:
+    code = main(["study", "table1", *TINY, "--set", setting, "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert code == 2 and fragment in err and len(err.strip().splitlines()) == 1, err
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_constant_set_twice_is_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    args = ["--set", "goal_jitter=1", "--set", "goal_jitter=0", "--out", str(tmp_path / "o")]
+    assert main(["study", "table1", *TINY, *args]) == 2
+    assert "goal_jitter given more than once" in capsys.readouterr().err
+
+
+def test_an_out_that_cannot_take_the_files_is_refused_before_any_run(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    taken = tmp_path / "taken"
+    taken.write_text("a file where the folder should be", "utf-8")
+    assert main(["study", "table1", *TINY, "--out", str(taken)]) == 2
+    captured = capsys.readouterr()
+    assert "--out: cannot write into" in captured.err and "|" not in captured.out
+
+
+def test_the_run_record_keeps_the_sizes_asked_for(tmp_path: Path) -> None:
+    run_study("table1", runs=1, sizes=[6, 7], steps=3, workers=1, progress=False, out=tmp_path)
+    doc = json.loads((tmp_path / "table1.json").read_text())
+    assert doc["setup"]["run"]["arguments"]["sizes"] == [6, 7]  # was the steps per job
+
+
+def test_move_into_place_is_all_or_none(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    finals = [tmp_path / f"f{k}.txt" for k in range(3)]
+    for path in finals:
+        path.write_text("old", "utf-8")
+    temps = [temporary_twin(path) for path in finals]
+    for path in temps:
+        path.write_text("new", "utf-8")
+    real = os.replace
+
+    def failing(src: object, dst: object) -> None:
+        # a full disk, say, at the last file's move (restoring the old one works)
+        if str(dst) == str(finals[2]) and str(src).endswith(".tmp"):
+            raise OSError(28, "No space left on device", str(dst))
+        real(src, dst)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(os, "replace", failing)
+    with pytest.raises(OSError):
+        move_into_place(list(zip(temps, finals, strict=True)))
+    assert [p.read_text() for p in finals] == ["old"] * 3
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["f0.txt", "f1.txt", "f2.txt"]
+    monkeypatch.setattr(os, "replace", real)
+    for path in temps:
+        path.write_text("new", "utf-8")
+    move_into_place(list(zip(temps, finals, strict=True)))
+    assert [p.read_text() for p in finals] == ["new"] * 3
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["f0.txt", "f1.txt", "f2.txt"]
+
+
+def test_exact_ties_in_the_cost_ordering_are_equal_signs() -> None:
+    assert cost_ordering({"A": 1.0, "B": 1.0, "C": 1.0}) == "A = B = C"
+    assert cost_ordering({"A": 2.0, "B": 1.0, "C": 1.0, "D": 3.0}) == "B = C < A < D"
+    assert cost_ordering({"A": 1.0, "B": 1.0 + 1e-12}) == "A < B"
