@@ -94,3 +94,19 @@ def test_exact_ties_in_the_cost_ordering_are_equal_signs() -> None:
     assert cost_ordering({"A": 1.0, "B": 1.0, "C": 1.0}) == "A = B = C"
     assert cost_ordering({"A": 2.0, "B": 1.0, "C": 1.0, "D": 3.0}) == "B = C < A < D"
     assert cost_ordering({"A": 1.0, "B": 1.0 + 1e-12}) == "A < B"
+
+
+def test_decisions_without_an_answer_show_in_the_records_and_the_table() -> None:
+    # a reviewer's case: with a budget no graph meets, every decision was INFEASIBLE, and
+    # the study's files said nothing of it (only SKIPPED decisions were counted)
+    outcome = run_study("table1", runs=1, sizes=[8], steps=200, methods=["A", "C"],
+                        workers=1, progress=False, overrides={"budget": 0.05})  # fmt: skip
+    for record in outcome.records:
+        counted = sum(record[f"{s}_decisions"] for s in
+                      ("optimal", "feasible", "infeasible", "no_solution_found",
+                       "numerical_error", "skipped"))  # fmt: skip
+        assert counted == record["decisions"] > 0
+        assert record["infeasible_decisions"] == record["decisions"]
+    assert "Decisions without a valid answer: A at N = 8, tau_D = 8, run 0: INFEASIBLE" in (
+        outcome.table
+    )

@@ -19,6 +19,7 @@ from typing import Any, TypeVar
 
 from tqdm import tqdm  # type: ignore[import-untyped]
 
+from solvers.decision import Status
 from topoctl.worker_watch import exit_with
 
 __all__ = [
@@ -71,6 +72,10 @@ class RunJob:
     keep_result: bool = False
 
 
+#: The core's statuses, counted per run as ``<status>_decisions`` (lower case).
+DECISION_STATUSES = tuple(status.value for status in Status)
+
+
 def summary_record(job: RunJob, result: Any) -> dict[str, Any]:
     """The flat per-run record of a :class:`sim.result.RunResult` (one CSV row)."""
     config, metrics, summary = job.config, result.metrics, result.summary()
@@ -86,6 +91,12 @@ def summary_record(job: RunJob, result: Any) -> dict[str, Any]:
         "broken_links": int(summary["total_broken"]),
         "decisions": int(summary["decisions"]),
         "skipped_decisions": sum(d.status == "SKIPPED" for d in result.decisions),
+        # what the decider answered: a study where every decision was INFEASIBLE (a tight
+        # budget) or NO_SOLUTION_FOUND (a time limit) must not look like one that was not
+        **{
+            f"{status.lower()}_decisions": sum(d.status == status for d in result.decisions)
+            for status in DECISION_STATUSES
+        },
         "mean_links": float(summary["mean_links"]),
         "mean_stressed_links": float(summary["mean_stressed_links"]),
         "final_real_links": int(metrics.real_links[-1]),

@@ -316,7 +316,28 @@ def markdown_table(
     lines = build(summary)
     if study != "table2":
         lines += _paired_lines(records, reference)
+    lines += _unsolved_lines(records)
     return "\n".join(lines)
+
+
+def _unsolved_lines(records: Sequence[Mapping[str, Any]]) -> list[str]:
+    """Which methods had decisions without an answer (INFEASIBLE, NO_SOLUTION_FOUND, ...).
+
+    >>> _unsolved_lines([{"method": "C", "n": 8, "tau_D": 4, "decisions": 5,
+    ...                   "infeasible_decisions": 5, "skipped_decisions": 0}])
+    ['', 'Decisions without a valid answer: C at N = 8, tau_D = 4: INFEASIBLE 5 of 5']
+    """
+    counted = ("infeasible", "no_solution_found", "numerical_error", "skipped")
+    notes = []
+    for r in records:
+        parts = [f"{name.upper()} {r[f'{name}_decisions']}" for name in counted
+                 if r.get(f"{name}_decisions")]  # fmt: skip
+        if parts:
+            where = f"{r['method']} at N = {r['n']}, tau_D = {r['tau_D']}"
+            if "run" in r:
+                where += f", run {r['run']}"
+            notes.append(f"{where}: {', '.join(parts)} of {r['decisions']}")
+    return ["", "Decisions without a valid answer: " + "; ".join(notes)] if notes else []
 
 
 def _csv(path: Path, rows: Sequence[Mapping[str, Any]]) -> None:
