@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from solvers.errors import InvalidProblemError
-from solvers.graph import diameter, hop_distances
+from solvers.graph import UNREACHABLE, diameter, hop_distances
 
 from .config import SimConfig
 
@@ -99,13 +99,24 @@ def draw_scenario(config: SimConfig, seed: int | Sequence[int]) -> Scenario:
     """
     rng = np.random.default_rng(np.random.SeedSequence(seed))
     n, dim = config.n_robots, config.dimension
+    narrowest = None  # the smallest diameter of a connected start drawn
     for _ in range(MAX_DRAWS):
         start = _uniform_in_ball(rng, n, dim, config.start_radius)
         adj = pairs_within(start, config.plan_radius)
         links = np.argwhere(np.triu(adj))
-        if diameter(hop_distances(n, links)) <= config.diameter_bound:
+        width = diameter(hop_distances(n, links))
+        if width <= config.diameter_bound:
             break
+        if width < UNREACHABLE:
+            narrowest = width if narrowest is None else min(narrowest, width)
     else:
+        if narrowest is not None:  # connected starts were drawn: the bound rejected them
+            raise InvalidProblemError(
+                "diameter_bound",
+                f"no start within diameter_bound {config.diameter_bound} in {MAX_DRAWS} draws"
+                f" (the narrowest connected one had diameter {narrowest}); raise it or make"
+                " start_radius smaller",
+            )
         raise InvalidProblemError(
             "start_radius", f"no connected start found in {MAX_DRAWS} draws; make it smaller"
         )

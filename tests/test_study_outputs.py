@@ -110,3 +110,13 @@ def test_decisions_without_an_answer_show_in_the_records_and_the_table() -> None
     assert "Decisions without a valid answer: A at N = 8, tau_D = 8, run 0: INFEASIBLE" in (
         outcome.table
     )
+
+
+def test_a_bound_no_start_meets_is_blamed_on_the_bound(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # connected starts were drawn, but none within tau_D = 1: start_radius was blamed
+    args = ["--n", "12", "--tau", "1", "--runs", "1", "--steps", "2", "--no-progress"]
+    assert main(["study", "table1", *args, "--workers", "1", "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "diameter_bound: no start within diameter_bound 1" in err, err
