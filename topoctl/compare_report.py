@@ -15,7 +15,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from topoctl.output_files import move_into_place, temporary_twin, unwritable_folder
+from topoctl.output_files import staged, unwritable_folder
 from topoctl.run_record import write_strict_json
 
 __all__ = ["format_table", "output_paths", "summarise", "unwritable", "write_results"]
@@ -253,16 +253,10 @@ def write_results(
     csv_path, json_path = output_paths(out)
     # written beside their names, then moved into place together: a failure leaves the
     # previous run's pair as it was, neither half-written files nor one file of each run
-    csv_tmp, json_tmp = temporary_twin(csv_path), temporary_twin(json_path)
-    try:
+    with staged([csv_path, json_path]) as (csv_tmp, json_tmp):
         with csv_tmp.open("w", newline="", encoding="utf-8") as fh:
             writer = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else ["n"])
             writer.writeheader()
             writer.writerows(rows)
         write_strict_json(json_tmp, {"run": run, "rows": list(rows), "summary": summarise(rows)})
-    except BaseException:
-        csv_tmp.unlink(missing_ok=True)
-        json_tmp.unlink(missing_ok=True)
-        raise
-    move_into_place([(json_tmp, json_path), (csv_tmp, csv_path)])
     return csv_path, json_path

@@ -10,9 +10,8 @@ Examples
 >>> import tempfile
 >>> with tempfile.TemporaryDirectory() as tmp:
 ...     final = Path(tmp) / "out.txt"
-...     tmp_path = temporary_twin(final)
-...     _ = tmp_path.write_text("new")
-...     move_into_place([(tmp_path, final)])
+...     with staged([final]) as (tmp_path,):
+...         _ = tmp_path.write_text("new")
 ...     print(final.read_text(), sorted(p.name for p in Path(tmp).iterdir()))
 new ['out.txt']
 """
@@ -21,10 +20,11 @@ from __future__ import annotations
 
 import os
 import tempfile
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["move_into_place", "temporary_twin", "unwritable_folder"]
+__all__ = ["move_into_place", "staged", "temporary_twin", "unwritable_folder"]
 
 
 def unwritable_folder(folder: Path) -> str | None:
@@ -90,3 +90,19 @@ def move_into_place(moves: Sequence[tuple[Path, Path]]) -> None:
             old.unlink(missing_ok=True)
         for temporary, _ in moves:
             temporary.unlink(missing_ok=True)
+
+
+@contextmanager
+def staged(finals: Sequence[Path]) -> Iterator[list[Path]]:
+    """Temporary paths to write ``finals`` to, moved into place together on success.
+
+    When the block raises, the temporary files are removed and ``finals`` stay as they were.
+    """
+    temporaries = [temporary_twin(path) for path in finals]
+    try:
+        yield temporaries
+    except BaseException:
+        for path in temporaries:
+            path.unlink(missing_ok=True)
+        raise
+    move_into_place(list(zip(temporaries, finals, strict=True)))

@@ -20,7 +20,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from topoctl.output_files import move_into_place, temporary_twin
+from topoctl.output_files import staged
 
 __all__ = [
     "PAPER",
@@ -373,18 +373,12 @@ def write_study(
     runs_csv, summary_csv = out / f"{study}_runs.csv", out / f"{study}_summary.csv"
     json_path, md_path = out / f"{study}.json", out / f"{study}.md"
     finals = [runs_csv, summary_csv, json_path, md_path]
-    temps = [temporary_twin(path) for path in finals]
     # written beside their names, then moved into place together (a failure, say a full
     # disk at the last file, leaves the previous study's files as they were)
-    try:
+    with staged(finals) as temps:
         _csv(temps[0], records)
         _csv(temps[1], summary)
         doc = {"study": study, "setup": setup, "summary": summary, "runs": records}
         temps[2].write_text(json.dumps(_jsonable(doc), indent=1, allow_nan=False) + "\n")
         temps[3].write_text(f"# {study}\n\n{table}\n", encoding="utf-8")
-    except BaseException:
-        for path in temps:
-            path.unlink(missing_ok=True)
-        raise
-    move_into_place(list(zip(temps, finals, strict=True)))
     return finals
