@@ -120,3 +120,33 @@ def test_a_bound_no_start_meets_is_blamed_on_the_bound(
     assert main(["study", "table1", *args, "--workers", "1", "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
     assert "diameter_bound: no start within diameter_bound 1" in err, err
+
+
+def test_ctrl_c_in_a_study_is_one_line_and_exit_130(tmp_path: Path) -> None:
+    # a reviewer's case: a 53-line KeyboardInterrupt traceback; the signal goes to the whole
+    # process group, workers included, as a terminal's Ctrl-C does
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    args = ["--runs", "4", "--n", "60", "--steps", "30000", "--workers", "2", "--no-progress"]
+    cmd = [sys.executable, "-m", "topoctl", "study", "table1", *args, "--out", str(tmp_path)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)  # fmt: skip
+    time.sleep(4.0)  # past the start-up, well before the end (minutes of simulation)
+    os.killpg(proc.pid, signal.SIGINT)
+    sent = time.perf_counter()
+    _, err = proc.communicate(timeout=120)
+    # it used to run every queued job first (47 s here); now well under a second
+    assert time.perf_counter() - sent < 30.0
+    assert proc.returncode == 130, err
+    assert err.strip() == "topoctl: interrupted" and list(tmp_path.iterdir()) == []
+
+
+def test_a_shortened_study_says_its_paper_values_are_for_full_runs() -> None:
+    outcome = run_study("table1", runs=1, sizes=[6], steps=40, workers=1, progress=False)
+    assert "These runs have 40 steps each" in outcome.table
+    full = run_study("table3", runs=1, sizes=[6], taus=[5], workers=1, progress=False,
+                     overrides={"decision_period": 1})  # fmt: skip
+    assert "steps each" not in full.table

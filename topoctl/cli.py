@@ -139,6 +139,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (TopoctlError, OSError) as exc:
         print(f"topoctl: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # Ctrl-C in a long study or comparison: no traceback
+        print("topoctl: interrupted", file=sys.stderr)
+        return 130
 
 
 def _stdout_broken() -> bool:

@@ -26,7 +26,7 @@ from solvers.errors import InvalidProblemError
 from solvers.examples import random_problem
 from solvers.graph import diameter, hop_distances
 from solvers.interchange import problem_from_dict, problem_to_dict
-from topoctl.worker_watch import exit_with
+from topoctl.worker_watch import exit_with, stopped_on_error
 
 __all__ = ["VARIANTS", "InvalidInstanceError", "compare", "compare_problems"]
 
@@ -272,12 +272,13 @@ def _execute(jobs: Sequence[Job], variants: Sequence[str], workers: int) -> list
     # forkserver, not fork: a forked child of a process that has run Clarabel (whose thread
     # pool does not survive fork) can deadlock.
     context = multiprocessing.get_context("forkserver")
-    with ProcessPoolExecutor(
+    pool = ProcessPoolExecutor(
         max_workers=max(1, workers),
         mp_context=context,
         initializer=_warm_up,
         initargs=(os.getpid(), tuple(variants)),
-    ) as pool:
+    )
+    with stopped_on_error(pool):  # Ctrl-C or a failed job: the queue is dropped
         for result in pool.map(_run, jobs):
             rows.extend(result)
     return rows

@@ -194,6 +194,11 @@ def run_study(
     )
     summary = summarise(records)
     table = markdown_table(study, summary, records)
+    if steps is not None:  # the paper's columns are for its full runs, not these
+        table += (
+            f"\n\nThese runs have {steps} steps each: the paper's values beside them are for"
+            " the paper's full runs."
+        )
     files: list[Path] = []
     if out is not None:
         setup = {
@@ -261,7 +266,11 @@ def add_parser(sub: Any) -> None:
     )
     p.add_argument("--scheduler", default=None, help="Dask scheduler address, tcp://host:port")
     p.add_argument(
-        "--via", default=None, help="decide through the service at http://127.0.0.1:PORT"
+        "--via",
+        default=None,
+        help="decide through the service at http://127.0.0.1:PORT (methods B and C reuse a"
+        " repeated problem's decision without asking; --set reuse_decisions=false asks every"
+        " time)",
     )
     p.add_argument(
         "--set", dest="overrides", action="append", type=name_value, metavar="NAME=VALUE",

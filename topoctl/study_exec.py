@@ -20,7 +20,7 @@ from typing import Any, TypeVar
 from tqdm import tqdm  # type: ignore[import-untyped]
 
 from solvers.decision import Status
-from topoctl.worker_watch import exit_with
+from topoctl.worker_watch import exit_with, stopped_on_error
 
 __all__ = [
     "TIMING_FIELDS",
@@ -151,9 +151,10 @@ def _local(
     # forkserver, not fork: a child forked from a process that has run Clarabel (whose
     # thread pool does not survive a fork) can deadlock.
     context = multiprocessing.get_context("forkserver")
-    with ProcessPoolExecutor(
+    pool = ProcessPoolExecutor(
         max_workers=workers, mp_context=context, initializer=exit_with, initargs=(os.getpid(),)
-    ) as pool:
+    )
+    with stopped_on_error(pool):
         index = {pool.submit(fn, item, None): k for k, item in enumerate(items)}
         pending: set[Future[R]] = set(index)
         while pending:

@@ -13,9 +13,12 @@ from __future__ import annotations
 import os
 import threading
 import time
+from collections.abc import Iterator
+from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["alive", "exit_with"]
+__all__ = ["alive", "exit_with", "stopped_on_error"]
 
 
 def alive(pid: int) -> bool:
@@ -50,3 +53,22 @@ def exit_with(pid: int, interval: float = 0.5) -> None:
         os._exit(1)
 
     threading.Thread(target=watch, name=f"exit-with-{pid}", daemon=True).start()
+
+
+@contextmanager
+def stopped_on_error(pool: ProcessPoolExecutor) -> Iterator[ProcessPoolExecutor]:
+    """Use ``pool``; on any exception (Ctrl-C included) drop its queue and end its workers.
+
+    A plain ``with pool:`` shuts down by running every queued job first: an interrupted
+    study went on for 47 s, and a failed run left the others to finish unread. On success
+    the pool is shut down as usual (waiting for its workers).
+    """
+    try:
+        yield pool
+    except BaseException:
+        processes = list((getattr(pool, "_processes", None) or {}).values())  # shutdown drops it
+        pool.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
+            process.terminate()
+        raise
+    pool.shutdown(wait=True)
