@@ -299,14 +299,54 @@ def test_methods_list_the_registry(live_server: str) -> None:
         for option in info["options"]:
             spec = specs[option["name"]]
             assert option["choices"] == (None if spec.choices is None else list(spec.choices))
-            assert option["minimum"] == spec.minimum
-            if option["name"] not in ("time_limit", "score_samples"):  # the server's own caps
-                assert option["maximum"] == spec.maximum
+            # The listing may be tighter than the core (the service's caps), never looser.
+            for bound, core, tighter in (
+                ("minimum", spec.minimum, max),
+                ("maximum", spec.maximum, min),
+            ):
+                if core is not None:
+                    assert option[bound] == tighter(option[bound], core)
             if option["name"] != "time_limit":
                 assert option["default"] == spec.default
     milp = {o["name"]: o for o in methods["milp"]["options"]}
     assert milp["time_limit"]["default"] == 10.0 and milp["time_limit"]["maximum"] == 120.0
     assert milp["tree"]["type"] == "boolean"
+
+
+def test_listed_bounds_are_the_ones_enforced(live_server: str) -> None:
+    # A client reads GET /v1/methods to pick values: one step beyond a listed bound must be
+    # a 422 naming the option, and every integer option must list its maximum (seed's cap of
+    # 2**53 - 1 was enforced but not listed).
+    listed = {
+        option["name"]: option
+        for method in httpx.get(f"{live_server}/v1/methods").json()["methods"]
+        for option in method["options"]
+    }
+    for name in ("seed", "score_samples", "max_swaps", "max_lp_size", "lp_max_iter"):
+        assert listed[name]["maximum"] is not None, name
+    method_of: dict[str, str] = {}
+    for method in METHODS:
+        for option in method_options(method):
+            method_of.setdefault(option, method)
+    problem = problem_to_dict(example_problem())
+    for name, option in listed.items():
+        if option["type"] not in ("integer", "number"):
+            continue
+        integer = option["type"] == "integer"
+        beyond = []
+        if option["maximum"] is not None:
+            beyond.append(int(option["maximum"]) + 1 if integer else option["maximum"] * 1.001)
+        if option["minimum"] is not None:
+            low = option["minimum"]
+            beyond.append(int(low) - 1 if integer else (low * 0.999 if low > 0 else -1e-9))
+        for value in beyond:
+            body = {"problem": problem, "method": method_of[name], "options": {name: value}}
+            r = post(live_server, "/v1/decisions", body)
+            if name == "time_limit" and value > option["maximum"]:  # capped, as documented
+                assert r.status_code == 200 and r.json()["options"][name] == option["maximum"]
+                continue
+            assert r.status_code == 422, (name, value, r.text)
+            assert name in str(r.json()["detail"][0]["loc"]), (name, r.text)
 
 
 def test_health_and_version(live_server: str) -> None:

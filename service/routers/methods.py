@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import annotated_types
 from fastapi import APIRouter, Request
 
 from solvers import METHODS, method_options
@@ -11,22 +12,41 @@ from solvers.methods.base import OptionSpec
 
 from ..config import Settings
 from ..schemas import MethodsResponse
-from ..schemas.options import HIDDEN_OPTIONS, MAX_SCORE_SAMPLES
+from ..schemas.options import HIDDEN_OPTIONS, Options
 
 __all__ = ["methods_listing", "router"]
 
 router = APIRouter(tags=["methods"])
 
 _JSON_TYPES = {str: "string", int: "integer", float: "number", bool: "boolean"}
-# The service's own caps and defaults, where they differ from the core's.
-_MAXIMUM = {"score_samples": float(MAX_SCORE_SAMPLES)}
+
+
+def _edge_bounds(name: str) -> tuple[float | None, float | None]:
+    """The request schema's own bounds on option ``name`` (what a request is checked against)."""
+    field = Options.model_fields.get(name)
+    low = high = None
+    for rule in field.metadata if field is not None else ():
+        if isinstance(rule, annotated_types.Ge):
+            low = float(rule.ge)  # type: ignore[arg-type]
+        elif isinstance(rule, annotated_types.Le):
+            high = float(rule.le)  # type: ignore[arg-type]
+    return low, high
+
+
+def _tightest(core: float | None, edge: float | None, pick: Any) -> float | None:
+    known = [b for b in (core, edge) if b is not None]
+    return pick(known) if known else None
 
 
 def _option(name: str, spec: OptionSpec, settings: Settings) -> dict[str, Any]:
     kinds = spec.kind if isinstance(spec.kind, tuple) else (spec.kind,)
     concrete = [k for k in kinds if k is not type(None)]
     default = spec.default
-    maximum = _MAXIMUM.get(name, spec.maximum)
+    # A request is refused beyond either the core's bounds or the schema's (the service's
+    # caps, and 2**53 - 1 for integers): list the tighter, so the listing never promises more.
+    edge_low, edge_high = _edge_bounds(name)
+    minimum = _tightest(spec.minimum, edge_low, max)
+    maximum = _tightest(spec.maximum, edge_high, min)
     if name == "time_limit":
         default, maximum = settings.default_time_limit, settings.max_time_limit
     return {
@@ -35,7 +55,7 @@ def _option(name: str, spec: OptionSpec, settings: Settings) -> dict[str, Any]:
         "nullable": len(concrete) < len(kinds),
         "default": default,
         "choices": None if spec.choices is None else list(spec.choices),
-        "minimum": spec.minimum,
+        "minimum": minimum,
         "maximum": maximum,
         "description": spec.doc,
     }

@@ -129,8 +129,8 @@ _OPTION: dict[str, Any] = {
     "nullable": False,
     "default": 0,
     "choices": None,
-    "minimum": None,
-    "maximum": None,
+    "minimum": 0,
+    "maximum": 2**53 - 1,
     "description": "Seed of every random choice; same input and seed, same answer.",
 }
 
