@@ -14,12 +14,16 @@ from __future__ import annotations
 
 import importlib
 import ipaddress
+import json
 import math
+import re
 import sys
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 from urllib.parse import urlsplit
+
+import httpx
 
 from solvers import Problem
 from solvers.errors import TopoctlError
@@ -27,7 +31,13 @@ from solvers.graph import UNREACHABLE
 from solvers.interchange import problem_to_dict
 from topoctl.arguments import UsageError
 
-__all__ = ["Decider", "check_loopback_url", "from_service_decision", "http_decider"]
+__all__ = [
+    "Decider",
+    "check_loopback_url",
+    "from_service_decision",
+    "http_decider",
+    "refusal_reason",
+]
 
 #: ``(problem, method, options) -> decision dict`` (the ``decision_to_dict`` shape).
 Decider = Callable[[Problem, str, Mapping[str, Any]], dict[str, Any]]
@@ -143,11 +153,50 @@ def http_decider(url: str, timeout: float = 120.0) -> Decider:
         request = request_type.from_dict(_json_body(problem, method, options))
         try:
             answer = api.sync_detailed(client=client, body=request)
-        except Exception as exc:  # httpx transport errors, named in the message
+        except httpx.HTTPError as exc:  # could not connect, timed out, ...
             raise ServiceError(f"--via {base}: {type(exc).__name__}: {exc}") from exc
+        except (ValueError, KeyError, TypeError) as exc:  # a 200 the client cannot read
+            raise ServiceError(f"--via {base}: {_NOT_TOPOCTL} ({exc!r})") from exc
         if answer.status_code != 200:
-            text = answer.content.decode("utf-8", "replace")[:500]
-            raise ServiceError(f"--via {base}: HTTP {int(answer.status_code)}: {text}")
+            reason = refusal_reason(answer.content)
+            raise ServiceError(f"--via {base}: HTTP {int(answer.status_code)}: {reason}")
         return from_service_decision(answer.parsed.to_dict())
 
     return decider
+
+
+_NOT_TOPOCTL = "the answer is not a topoctl decision; is `topoctl serve` listening there?"
+
+
+def refusal_reason(content: bytes, limit: int = 300) -> str:
+    """One line saying why a server refused a request, from its answer's body.
+
+    A topoctl error names the first field and the problem (and counts the rest); any
+    other body (a foreign server's HTML page) is squeezed into one shortened line.
+
+    Examples
+    --------
+    >>> refusal_reason(b'{"detail": [{"loc": ["body", "method"], "msg": "no such method"}]}')
+    'body.method: no such method'
+    >>> refusal_reason(b"<html>\\n<h1>Not Found</h1>\\n</html>")
+    'Not Found (the answer is not a topoctl error; is `topoctl serve` listening there?)'
+    """
+    text = content.decode("utf-8", "replace")
+    try:
+        detail = json.loads(text)["detail"]
+    except (ValueError, KeyError, TypeError):
+        detail = None
+    if isinstance(detail, str) and detail:
+        return _one_line(detail, limit)
+    if isinstance(detail, list) and detail and isinstance(detail[0], dict):
+        first = detail[0]
+        where = ".".join(str(part) for part in first.get("loc", ()))
+        more = f" (and {len(detail) - 1} more)" if len(detail) > 1 else ""
+        return _one_line(f"{where}: {first.get('msg', '')}{more}", limit)
+    words = _one_line(re.sub(r"<[^>]*>", " ", text), limit) or "an empty answer"
+    return f"{words} (the answer is not a topoctl error; is `topoctl serve` listening there?)"
+
+
+def _one_line(text: str, limit: int) -> str:
+    line = " ".join(text.split())
+    return line if len(line) <= limit else line[: limit - 3] + "..."

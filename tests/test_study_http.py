@@ -1,0 +1,89 @@
+"""``--via``: what the study says when the server at the URL refuses or is not topoctl."""
+
+from __future__ import annotations
+
+import http.server
+import threading
+from collections.abc import Iterator
+
+import pytest
+
+from solvers.examples import example_problem
+from topoctl.study_http import ServiceError, http_decider, refusal_reason
+
+_PAGE = b"<html>\n<head><title>404 Not Found</title></head>\n<body>\n<h1>Not Found</h1>\n</html>"
+
+
+def _foreign_server(status: int, body: bytes, content_type: str) -> Iterator[str]:
+    class Handler(http.server.BaseHTTPRequestHandler):
+        def do_POST(self) -> None:
+            self.rfile.read(int(self.headers.get("content-length", 0)))
+            self.send_response(status)
+            self.send_header("content-type", content_type)
+            self.send_header("content-length", str(len(body)))
+            self.end_headers()
+            self.wfile.write(body)
+
+        def log_message(self, *args: object) -> None:
+            pass
+
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), Handler)
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    try:
+        yield f"http://127.0.0.1:{server.server_address[1]}"
+    finally:
+        server.shutdown()
+        server.server_close()
+
+
+@pytest.fixture
+def html_404() -> Iterator[str]:
+    yield from _foreign_server(404, _PAGE, "text/html")
+
+
+@pytest.fixture
+def html_200() -> Iterator[str]:
+    yield from _foreign_server(200, b"<html>fine</html>", "text/html")
+
+
+@pytest.fixture
+def other_json_200() -> Iterator[str]:
+    yield from _foreign_server(200, b'{"hello": 1}', "application/json")
+
+
+def _message(url: str, options: dict[str, object] | None = None) -> str:
+    with pytest.raises(ServiceError) as caught:
+        http_decider(url, timeout=30.0)(example_problem(), "greedy", options or {})
+    return str(caught.value)
+
+
+def test_a_foreign_error_page_is_one_line(html_404: str) -> None:
+    message = _message(html_404)
+    assert "\n" not in message
+    assert message.startswith(f"--via {html_404}: HTTP 404: ")
+    assert "Not Found" in message and "<" not in message and "is `topoctl serve`" in message
+
+
+@pytest.mark.parametrize("server", ["html_200", "other_json_200"])
+def test_a_foreign_success_is_not_read_as_a_decision(
+    server: str, request: pytest.FixtureRequest
+) -> None:
+    url = request.getfixturevalue(server)
+    message = _message(url)
+    assert "\n" not in message and "not a topoctl decision" in message
+
+
+def test_a_topoctl_refusal_names_the_field(live_server: str) -> None:
+    message = _message(live_server, {"seed": -1})
+    assert "\n" not in message
+    assert message.startswith(f"--via {live_server}: HTTP 422: body.options.seed: ")
+
+
+def test_refusal_reason_counts_the_other_fields_and_shortens() -> None:
+    two = b'{"detail": [{"loc": ["body", "a"], "msg": "bad"}, {"loc": ["body", "b"], "msg": "x"}]}'
+    assert refusal_reason(two) == "body.a: bad (and 1 more)"
+    assert refusal_reason(b'{"detail": "the solver pool is busy"}') == "the solver pool is busy"
+    long = refusal_reason(b"word " * 500, limit=50)
+    assert long.startswith("word word") and "..." in long and "\n" not in long
+    assert refusal_reason(b"").startswith("an empty answer")
