@@ -20,6 +20,7 @@ from .graph import _check_graph
 __all__ = [
     "bfs_tree_mask",
     "breadth_first_tree",
+    "cheapest_layered_tree",
     "link_ids",
     "link_mask",
     "minimum_spanning_tree_mask",
@@ -177,6 +178,50 @@ def bfs_tree_mask(n: int, links: ArrayLike, root: int) -> NDArray[np.bool_]:
     _, pred = breadth_first_tree(n, links, root)
     child = np.flatnonzero(pred >= 0)
     return link_mask(n, links, np.stack([child, pred[child]], axis=1))
+
+
+def cheapest_layered_tree(
+    links: NDArray[np.int64], cost: NDArray[np.float64], depth: NDArray[np.integer]
+) -> NDArray[np.bool_]:
+    """Mask over ``links`` of the cheapest tree that keeps every node at its ``depth``.
+
+    ``depth`` holds each node's hop distance from a root set (one node, or the two ends
+    of a link): every node of depth ``d > 0`` keeps the cheapest of its links to a node
+    of depth ``d - 1`` (ties: the lowest link row), so the kept links are a shortest-path
+    forest from the roots, the cheapest of all of them, since each node's choice is free.
+    Two roots stay apart: the caller adds the link joining them.
+
+    Parameters
+    ----------
+    links : ndarray of int, shape (m, 2)
+        Undirected links.
+    cost : ndarray of float, shape (m,)
+        Link costs.
+    depth : ndarray of int, shape (n,)
+        Hop distances from the roots (0 at the roots), as from
+        :func:`solvers.graph.hop_distances`; every node must be reached.
+
+    Returns
+    -------
+    ndarray of bool, shape (m,)
+        One parent link per node of positive depth.
+
+    Examples
+    --------
+    >>> links = np.array([[0, 1], [0, 2], [1, 3], [2, 3]])
+    >>> depth = np.array([0, 1, 1, 2])
+    >>> cheapest_layered_tree(links, np.array([1.0, 1.0, 5.0, 2.0]), depth).tolist()
+    [True, True, False, True]
+    """
+    da, db = depth[links[:, 0]], depth[links[:, 1]]
+    parent_link = np.flatnonzero(np.abs(da - db) == 1)
+    child = np.where(da[parent_link] > db[parent_link], links[parent_link, 0],
+                     links[parent_link, 1])  # fmt: skip
+    order = np.lexsort((parent_link, cost[parent_link], child))
+    _, first = np.unique(child[order], return_index=True)
+    mask = np.zeros(len(links), dtype=np.bool_)
+    mask[parent_link[order[first]]] = True
+    return mask
 
 
 def minimum_spanning_tree_mask(n: int, links: ArrayLike, weights: ArrayLike) -> NDArray[np.bool_]:

@@ -27,7 +27,7 @@ from solvers.graph import eccentricities, hop_distances
 from solvers.methods.base import DecisionContext, MethodResult, base_graph_too_wide
 from solvers.methods.mst import (
     _best_swap,
-    _bfs_tree_mask,
+    _layered_fallback,
     _tree_diameter_path,
     mst_diameter,
     spanning_tree_mask,
@@ -114,14 +114,15 @@ def _reference_mst_diameter(ctx: DecisionContext) -> MethodResult:
     if diam > bound:
         why = f"swaps stalled after {swaps}" if stalled else f"max_swaps ({cap}) reached"
         limit = Limit.NONE if stalled else Limit.ITERATION
-        bfs_keep = _bfs_tree_mask(n, links, pb.central_node)
-        bfs_diam = _ref_tree_diameter(n, links[bfs_keep])
-        if bfs_diam <= bound:
-            keep, message = bfs_keep, f"{why}; fell back to the BFS tree"
+        fallback = _reference_fallback(n, links, cost, bound, pb.central_node)
+        if fallback is not None:
+            keep, root = fallback
+            message = f"{why}; fell back to the cheapest BFS tree within the bound ({root})"
         else:
             message = (
-                f"no spanning tree found with diameter <= {bound} ({why} at diameter {diam}, "
-                f"BFS tree {bfs_diam}); nothing deleted, the base graph meets the bound"
+                f"no spanning tree found with diameter <= {bound} ({why} at diameter {diam}; "
+                f"no BFS tree from a node or a link meets it); nothing deleted, the base "
+                f"graph meets the bound"
             )
             keep = np.ones(len(links), dtype=bool)
     else:
@@ -135,6 +136,38 @@ def _reference_mst_diameter(ctx: DecisionContext) -> MethodResult:
         diameter_before=base_diameter,
         extra={"swaps": swaps},
     )
+
+
+def _reference_fallback(
+    n: int, links: Int, cost: NDArray[np.float64], bound: int, central: int
+) -> tuple[NDArray[np.bool_], str] | None:
+    """Every node's and every link's cheapest shortest-path tree, built link by link in
+    networkx; the cheapest within the bound (ties: the central node, the other nodes, the
+    links, in order)."""
+    graph = nx.Graph()
+    graph.add_nodes_from(range(n))
+    for k, (i, j) in enumerate(links.tolist()):
+        graph.add_edge(i, j, row=k)
+    roots: list[tuple[list[int], int, str]] = [([central], -1, f"node {central}")]
+    roots += [([v], -1, f"node {v}") for v in range(n) if v != central]
+    roots += [([int(i), int(j)], k, f"link {(int(i), int(j))}") for k, (i, j) in enumerate(links)]
+    best: tuple[float, int, NDArray[np.bool_], str] | None = None
+    for rank, (sources, join, name) in enumerate(roots):
+        depth = nx.multi_source_dijkstra_path_length(graph, sources, weight=lambda *_: 1)
+        keep = np.zeros(len(links), dtype=bool)
+        if join >= 0:
+            keep[join] = True
+        for v in range(n):
+            ups = [graph.edges[v, u]["row"] for u in graph[v] if depth[u] == depth[v] - 1]
+            if ups:
+                keep[min(ups, key=lambda k: (cost[k], k))] = True
+        tree = nx.Graph([tuple(e) for e in links[keep].tolist()])
+        tree.add_nodes_from(range(n))
+        assert nx.is_tree(tree)
+        price = float(cost[keep].sum())
+        if nx.diameter(tree) <= bound and (best is None or (price, rank) < best[:2]):
+            best = (price, rank, keep, name)
+    return None if best is None else (best[2], best[3])
 
 
 # --- instances --------------------------------------------------------------------------------
@@ -238,3 +271,77 @@ def test_swaps_run_on_a_large_instance() -> None:
     got = mst_diameter(ctx)
     assert got.extra["swaps"] > 0
     _same(got, _reference_mst_diameter(ctx))
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    seed=st.integers(0, 100_000),
+    n=st.integers(2, 8),
+    extra=st.integers(0, 6),
+    slack=st.integers(-1, 2),
+)
+def test_fallback_finds_a_tree_whenever_one_meets_the_bound(
+    seed: int, n: int, extra: int, slack: int
+) -> None:
+    # The least diameter of a spanning tree of an unweighted graph is that of a BFS tree
+    # from a node or a link: so the fallback gives up (keeps the base graph) only when no
+    # spanning tree at all meets the bound, checked here over every spanning tree.
+    links = _graph_case(seed, n, extra)
+    cost = _costs(np.random.default_rng(seed + 1), len(links), tied=seed % 2 == 0)
+    hops = hop_distances(n, links)
+    bound = max(1, int(hops.max()) + slack)
+    got = _layered_fallback(n, links, cost, hops, bound, seed % n)
+    widths = []
+    for rows in itertools.combinations(range(len(links)), n - 1):
+        tree = nx.Graph([tuple(e) for e in links[list(rows)].tolist()])
+        tree.add_nodes_from(range(n))
+        if nx.is_tree(tree):
+            widths.append(nx.diameter(tree))
+    assert (got is not None) == (min(widths) <= bound)
+    if got is not None:
+        keep, diam, _ = got
+        assert keep.sum() == n - 1 and _nx_tree_diameter(n, links[keep]) == diam <= bound
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    seed=st.integers(0, 100_000),
+    n=st.integers(2, 14),
+    extra=st.integers(0, 25),
+    scale=st.sampled_from([1e-300, 1e-20, 1e-12, 1.0, 1e12, 1e300]),
+)
+def test_minimum_spanning_tree_at_any_cost_scale(
+    seed: int, n: int, extra: int, scale: float
+) -> None:
+    # Method B's tree (and decide's INFEASIBLE proof, built on it) must be minimal whatever
+    # the cost unit: shifting the costs by 1 rounded away differences below 1e-16.
+    links = _graph_case(seed, n, extra)
+    cost = _costs(np.random.default_rng(seed + 1), len(links), tied=seed % 2 == 0) * scale
+    keep = spanning_tree_mask(n, links, cost)
+    graph = nx.Graph()
+    for (i, j), c in zip(links.tolist(), cost.tolist(), strict=True):
+        graph.add_edge(i, j, weight=c)
+    tree = nx.minimum_spanning_tree(graph)
+    best = sum(w for *_, w in tree.edges(data="weight"))
+    assert keep.sum() == n - 1
+    assert float(cost[keep].sum()) == pytest.approx(best, rel=1e-12, abs=0.0)
+
+
+def test_tiny_costs_prove_nothing_false() -> None:
+    # a reviewer's triangle: two free links and one stretched, budget 0; with c_max 1e-20
+    # Method B kept the stretched link and decide called the budget INFEASIBLE
+    from solvers import Problem, Region, decide
+    from solvers.parameters import Parameters
+
+    spots = [(0.0, 0.0), (0.5, 0.0), (0.95, 0.0)]
+    for c_max in (1.0, 1e-20):
+        par = Parameters(c_max=c_max, diameter_bound=2, budget=0.0, cost_threshold=0.8 * c_max)
+        problem = Problem(
+            nodes=[0, 1, 2], links=[(0, 2), (0, 1), (1, 2)], candidate_links=[],
+            central_node=1, regions=[Region.ball(list(s), 0.01) for s in spots], parameters=par,
+        )  # fmt: skip
+        tree = decide(problem, "mst")
+        assert tree.status is Status.FEASIBLE and tree.deleted_links == ((0, 2),), c_max
+        assert tree.cost_after_deletion == 0.0
+        assert decide(problem, "greedy").status is not Status.INFEASIBLE
+        assert decide(problem, "milp").status is Status.OPTIMAL

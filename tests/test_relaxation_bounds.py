@@ -19,7 +19,6 @@ from numpy.typing import NDArray
 from solvers import Limit, Status, UnknownOptionError, decide
 from solvers.examples import random_problem
 from solvers.methods.layered import LayeredModel, build_layered
-from solvers.methods.mst import _bfs_tree_mask
 from solvers.methods.relaxation import lagrangian_bound
 from tests.problems import brute_force, feasibility_table, nx_graph, random_graph
 from tests.test_relaxation import base_costs
@@ -160,22 +159,6 @@ def test_a_time_limit_stops_a_started_lp() -> None:
     assert d.timings.build + d.timings.solve <= 2 * time_limit + 1.0  # a minute otherwise
     assert d.details["lp_bound"] is not None and d.bound is not None
     assert d.bound <= d.objective
-
-
-@pytest.mark.parametrize("seed", range(12))
-def test_method_c_fallback_tree_grows_from_a_centre(seed: int) -> None:
-    # Method C falls back to a BFS tree; grown from a centre of the graph it has depth
-    # radius(G), hence diameter <= 2 radius(G), whichever node is the central node now
-    rng = np.random.default_rng(seed)
-    n = 12
-    links = random_graph(n, int(rng.integers(0, 12)), rng)
-    graph = nx_graph(n, links)
-    radius = nx.radius(graph)
-    for current in range(n):
-        keep = _bfs_tree_mask(n, links, current)
-        tree = nx_graph(n, links[keep])
-        assert nx.is_tree(tree)
-        assert nx.diameter(tree) <= 2 * radius
 
 
 @pytest.mark.parametrize("value", [0, 100_001, 2**32, 2.5, "5"])

@@ -6,8 +6,9 @@ diameter the way the paper describes: while the tree is too deep, try every swap
 on the current diameter path for a non-tree link reconnecting the two halves, and take the
 swap giving the smallest diameter (ties: the smallest cost increase, then the lowest link
 ids), all candidates priced at once from the tree's hop matrix. When no swap shortens
-the diameter, fall back to the breadth-first-search tree from the graph's central node,
-whose diameter is at most twice the graph's radius.
+the diameter, fall back to the cheapest breadth-first-search tree within the bound grown
+from a node or from a link (each node keeping its cheapest link one layer up), and keep
+the base graph only when none is within it.
 """
 
 from __future__ import annotations
@@ -18,8 +19,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..decision import Limit, Status
-from ..graph import central_node, eccentricities, hop_distances
-from ..trees import bfs_tree_mask, breadth_first_tree, link_ids, minimum_spanning_tree_mask
+from ..graph import eccentricities, hop_distances
+from ..trees import (
+    breadth_first_tree,
+    cheapest_layered_tree,
+    link_ids,
+    minimum_spanning_tree_mask,
+)
 from .base import DecisionContext, MethodResult, OptionSpec, base_graph_too_wide
 
 __all__ = ["MST_DIAMETER_OPTIONS", "mst", "mst_diameter", "spanning_tree_mask"]
@@ -36,8 +42,11 @@ def spanning_tree_mask(
 ) -> NDArray[np.bool_]:
     """Mask over ``links`` of a minimum spanning tree of the estimated costs.
 
-    All spanning trees have ``n - 1`` links, so shifting every weight by 1 leaves the
-    minimiser unchanged while keeping zero-cost links, which a sparse matrix would drop.
+    A minimum spanning tree depends only on the order of the weights, so the tree is
+    computed on the costs' ranks (1 for the cheapest, equal costs sharing one): positive,
+    as the sparse matrix needs (it would drop a zero-cost link), and exact at any scale.
+    A shift such as ``cost - cost.min() + 1`` rounded away differences below about 1e-16
+    and, with link costs of 1e-20, kept a stretched link over a free one.
 
     Parameters
     ----------
@@ -61,7 +70,8 @@ def spanning_tree_mask(
     """
     if n <= 1 or len(links) == 0:
         return np.zeros(len(links), dtype=bool)
-    return minimum_spanning_tree_mask(n, links, cost - cost.min() + 1.0)
+    _, rank = np.unique(cost, return_inverse=True)
+    return minimum_spanning_tree_mask(n, links, rank.astype(np.float64) + 1.0)
 
 
 def _tree_diameter_path(n: int, tree_links: NDArray[np.int64]) -> tuple[int, list[int]]:
@@ -140,7 +150,8 @@ def mst_diameter(ctx: DecisionContext) -> MethodResult:
     n, links, cost = pb.n, pb.links, ctx.link_cost
     bound = pb.parameters.diameter_bound
     t0 = time.perf_counter()
-    base_diameter = int(eccentricities(hop_distances(n, links)).max()) if n else 0
+    hops = hop_distances(n, links)
+    base_diameter = int(eccentricities(hops).max()) if n else 0
     if base_diameter > bound:  # deleting links never shortens a path
         return MethodResult(
             deleted=np.zeros(len(links), dtype=bool),
@@ -170,16 +181,16 @@ def mst_diameter(ctx: DecisionContext) -> MethodResult:
         # the swaps ended without meeting the bound: no improving swap, or the cap
         why = f"swaps stalled after {swaps}" if stalled else f"max_swaps ({cap}) reached"
         limit = Limit.NONE if stalled else Limit.ITERATION
-        bfs_keep = _bfs_tree_mask(n, links, pb.central_node)
-        bfs_diam = _tree_diameter(n, links[bfs_keep])
-        if bfs_diam <= bound:
-            keep, diam = bfs_keep, bfs_diam
-            message = f"{why}; fell back to the BFS tree"
+        fallback = _layered_fallback(n, links, cost, hops, bound, pb.central_node)
+        if fallback is not None:
+            keep, diam, root = fallback
+            message = f"{why}; fell back to the cheapest BFS tree within the bound ({root})"
         else:
             # the base graph meets the bound (checked above): keeping it all is a decision
             message = (
-                f"no spanning tree found with diameter <= {bound} ({why} at diameter {diam}, "
-                f"BFS tree {bfs_diam}); nothing deleted, the base graph meets the bound"
+                f"no spanning tree found with diameter <= {bound} ({why} at diameter {diam}; "
+                f"no BFS tree from a node or a link meets it); nothing deleted, the base "
+                f"graph meets the bound"
             )
             keep, diam = np.ones(len(links), dtype=bool), base_diameter
     else:
@@ -240,7 +251,86 @@ def _best_swap(
     return best
 
 
-def _bfs_tree_mask(n: int, links: NDArray[np.int64], current: int) -> NDArray[np.bool_]:
-    """The BFS tree from the graph's central node (minimum depth, so diameter <= 2 radius)."""
-    root = central_node(eccentricities(hop_distances(n, links)), current)
-    return bfs_tree_mask(n, links, root)
+def _layered_fallback(
+    n: int,
+    links: NDArray[np.int64],
+    cost: NDArray[np.float64],
+    hops: NDArray[np.int32],
+    bound: int,
+    central: int,
+) -> tuple[NDArray[np.bool_], int, str] | None:
+    """The cheapest BFS tree within the bound, grown from a node or from a link.
+
+    A BFS tree from node ``r`` has depth ``ecc(r)``, so diameter at most ``2 ecc(r)``; one
+    from link ``(u, v)`` (both ends at depth 0, the link kept) at most ``2 d + 1`` with
+    ``d`` the larger distance of a node to the nearer end. An unweighted graph's spanning
+    tree of least diameter is among these trees, so when some spanning tree meets an odd
+    bound that the central node's tree misses, a link root finds it (a reviewer's 8-node
+    team of diameter 3: the base graph was kept whole while a 3-hop tree existed). Each
+    candidate keeps the cheapest parent link per node (:func:`cheapest_layered_tree`), the
+    candidates are tried in order of cost (ties: the central node, the other nodes, then
+    the links, by index), and the first within the bound is taken. None when no candidate
+    meets it (a 6-cycle has diameter 3, each of its spanning trees 5).
+    """
+    if n <= 1:
+        return None
+    # (depth of every node, the link joining two roots or -1, depth settles it, name)
+    roots: list[tuple[NDArray[np.integer], int, bool, str]] = []
+    for r in [central, *(v for v in range(n) if v != central)]:
+        ecc = int(hops[r].max())
+        if ecc <= bound:  # a tree from r has a path of ecc hops from r
+            roots.append((hops[r], -1, 2 * ecc <= bound, f"node {r}"))
+    near = np.minimum(hops[links[:, 0]], hops[links[:, 1]])
+    far = near.max(axis=1)
+    for k in np.flatnonzero(far <= bound).tolist():
+        pair = (int(links[k, 0]), int(links[k, 1]))
+        roots.append((near[k], k, 2 * int(far[k]) + 1 <= bound, f"link {pair}"))
+    trees, prices = [], []
+    for depth, extra, _, _ in roots:
+        keep = cheapest_layered_tree(links, cost, depth)
+        if extra >= 0:
+            keep[extra] = True
+        trees.append(keep)
+        prices.append(float(cost[keep].sum()))
+    for i in np.argsort(np.array(prices), kind="stable").tolist():
+        depth, extra, settled, name = roots[i]
+        diam = _layered_tree_diameter(n, links, trees[i], depth, extra)
+        if settled or diam <= bound:
+            return trees[i], diam, name
+    return None
+
+
+def _layered_tree_diameter(
+    n: int, links: NDArray[np.int64], keep: NDArray[np.bool_], depth: NDArray[np.integer], join: int
+) -> int:
+    """Diameter of a tree from :func:`cheapest_layered_tree` (plus link ``join`` if >= 0).
+
+    Bottom-up over the layers: a node's height is one more than its highest child's, and
+    the longest path turns at the node where its two highest child branches meet (or
+    crosses the joining link between two roots). Array code, no graph per candidate: the
+    fallback prices up to n + m trees, and building a sparse matrix for each took most of
+    its time.
+    """
+    tree = np.flatnonzero(keep)
+    if join >= 0:
+        tree = tree[tree != join]
+    a, b = links[tree, 0], links[tree, 1]
+    deeper = depth[a] > depth[b]
+    child, parent = np.where(deeper, a, b), np.where(deeper, b, a)
+    top, second = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
+    layer_of = depth[child]
+    for layer in range(int(layer_of.max(initial=0)), 0, -1):
+        at = layer_of == layer
+        c, p = child[at], parent[at]
+        reach = top[c] + 1
+        order = np.lexsort((-reach, p))
+        p, reach = p[order], reach[order]
+        first = np.r_[True, p[1:] != p[:-1]]
+        top[p[first]] = reach[first]
+        runner = np.r_[False, ~first[1:]] & np.r_[True, first[:-1]]  # second of its group
+        second[p[runner]] = reach[runner]
+    diameter = int((top + second).max(initial=0))
+    if join >= 0:
+        u, v = links[join]
+        diameter = max(diameter, int(top[u] + 1 + top[v]))
+    return diameter
