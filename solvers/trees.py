@@ -20,7 +20,7 @@ from .graph import _check_graph
 __all__ = [
     "bfs_tree_mask",
     "breadth_first_tree",
-    "cheapest_layered_tree",
+    "cheapest_layered_trees",
     "link_ids",
     "link_mask",
     "minimum_spanning_tree_mask",
@@ -180,16 +180,17 @@ def bfs_tree_mask(n: int, links: ArrayLike, root: int) -> NDArray[np.bool_]:
     return link_mask(n, links, np.stack([child, pred[child]], axis=1))
 
 
-def cheapest_layered_tree(
-    links: NDArray[np.int64], cost: NDArray[np.float64], depth: NDArray[np.integer]
+def cheapest_layered_trees(
+    links: NDArray[np.int64], cost: NDArray[np.float64], depths: NDArray[np.integer]
 ) -> NDArray[np.bool_]:
-    """Mask over ``links`` of the cheapest tree that keeps every node at its ``depth``.
+    """Masks over ``links`` of the cheapest trees that keep every node at its depth.
 
-    ``depth`` holds each node's hop distance from a root set (one node, or the two ends
-    of a link): every node of depth ``d > 0`` keeps the cheapest of its links to a node
-    of depth ``d - 1`` (ties: the lowest link row), so the kept links are a shortest-path
-    forest from the roots, the cheapest of all of them, since each node's choice is free.
-    Two roots stay apart: the caller adds the link joining them.
+    Row ``r`` of ``depths`` holds each node's hop distance from a root set (one node, or
+    the two ends of a link): every node of depth ``d > 0`` keeps the cheapest of its links
+    to a node of depth ``d - 1`` (ties: the lowest link row), so the kept links are a
+    shortest-path forest from the roots, the cheapest of all of them, since each node's
+    choice is free. Two roots stay apart: the caller adds the link joining them. All rows
+    at once, in blocks of about a million (root, link) pairs.
 
     Parameters
     ----------
@@ -197,31 +198,41 @@ def cheapest_layered_tree(
         Undirected links.
     cost : ndarray of float, shape (m,)
         Link costs.
-    depth : ndarray of int, shape (n,)
-        Hop distances from the roots (0 at the roots), as from
+    depths : ndarray of int, shape (r, n)
+        Hop distances from each root set (0 at its roots), as from
         :func:`solvers.graph.hop_distances`; every node must be reached.
 
     Returns
     -------
-    ndarray of bool, shape (m,)
-        One parent link per node of positive depth.
+    ndarray of bool, shape (r, m)
+        One parent link per node of positive depth, per row.
 
     Examples
     --------
     >>> links = np.array([[0, 1], [0, 2], [1, 3], [2, 3]])
-    >>> depth = np.array([0, 1, 1, 2])
-    >>> cheapest_layered_tree(links, np.array([1.0, 1.0, 5.0, 2.0]), depth).tolist()
-    [True, True, False, True]
+    >>> depths = np.array([[0, 1, 1, 2], [1, 0, 2, 1]])
+    >>> cheapest_layered_trees(links, np.array([1.0, 1.0, 5.0, 2.0]), depths).astype(int)
+    array([[1, 1, 0, 1],
+           [1, 0, 1, 1]])
     """
-    da, db = depth[links[:, 0]], depth[links[:, 1]]
-    parent_link = np.flatnonzero(np.abs(da - db) == 1)
-    child = np.where(da[parent_link] > db[parent_link], links[parent_link, 0],
-                     links[parent_link, 1])  # fmt: skip
-    order = np.lexsort((parent_link, cost[parent_link], child))
-    _, first = np.unique(child[order], return_index=True)
-    mask = np.zeros(len(links), dtype=np.bool_)
-    mask[parent_link[order[first]]] = True
-    return mask
+    depths = np.atleast_2d(depths)
+    rows, n = depths.shape
+    m = len(links)
+    masks = np.zeros((rows, m), dtype=np.bool_)
+    if m == 0 or rows == 0:
+        return masks
+    # links by (cost, row) once: a node's first parent link in this order is its cheapest
+    order = np.lexsort((np.arange(m), cost))
+    ends = links[order]
+    block = max(1, 1_000_000 // m)
+    for lo in range(0, rows, block):
+        d = depths[lo : lo + block].astype(np.int64)
+        da, db = d[:, ends[:, 0]], d[:, ends[:, 1]]
+        r, k = np.nonzero(np.abs(da - db) == 1)  # row-major: within a row, cheapest first
+        child = np.where(da[r, k] > db[r, k], ends[k, 0], ends[k, 1])
+        _, first = np.unique(r * n + child, return_index=True)
+        masks[lo + r[first], order[k[first]]] = True
+    return masks
 
 
 def minimum_spanning_tree_mask(n: int, links: ArrayLike, weights: ArrayLike) -> NDArray[np.bool_]:

@@ -13,6 +13,7 @@ the base graph only when none is within it.
 
 from __future__ import annotations
 
+import itertools
 import time
 
 import numpy as np
@@ -22,7 +23,7 @@ from ..decision import Limit, Status
 from ..graph import eccentricities, hop_distances
 from ..trees import (
     breadth_first_tree,
-    cheapest_layered_tree,
+    cheapest_layered_trees,
     link_ids,
     minimum_spanning_tree_mask,
 )
@@ -267,70 +268,91 @@ def _layered_fallback(
     tree of least diameter is among these trees, so when some spanning tree meets an odd
     bound that the central node's tree misses, a link root finds it (a reviewer's 8-node
     team of diameter 3: the base graph was kept whole while a 3-hop tree existed). Each
-    candidate keeps the cheapest parent link per node (:func:`cheapest_layered_tree`), the
+    candidate keeps the cheapest parent link per node (:func:`cheapest_layered_trees`), the
     candidates are tried in order of cost (ties: the central node, the other nodes, then
     the links, by index), and the first within the bound is taken. None when no candidate
     meets it (a 6-cycle has diameter 3, each of its spanning trees 5).
     """
     if n <= 1:
         return None
-    # (depth of every node, the link joining two roots or -1, depth settles it, name)
-    roots: list[tuple[NDArray[np.integer], int, bool, str]] = []
-    for r in [central, *(v for v in range(n) if v != central)]:
-        ecc = int(hops[r].max())
-        if ecc <= bound:  # a tree from r has a path of ecc hops from r
-            roots.append((hops[r], -1, 2 * ecc <= bound, f"node {r}"))
+    # candidate roots: nodes first (the central node leading), then links
+    nodes = np.array([central, *(v for v in range(n) if v != central)])
     near = np.minimum(hops[links[:, 0]], hops[links[:, 1]])
-    far = near.max(axis=1)
-    for k in np.flatnonzero(far <= bound).tolist():
-        pair = (int(links[k, 0]), int(links[k, 1]))
-        roots.append((near[k], k, 2 * int(far[k]) + 1 <= bound, f"link {pair}"))
-    trees, prices = [], []
-    for depth, extra, _, _ in roots:
-        keep = cheapest_layered_tree(links, cost, depth)
-        if extra >= 0:
-            keep[extra] = True
-        trees.append(keep)
-        prices.append(float(cost[keep].sum()))
-    for i in np.argsort(np.array(prices), kind="stable").tolist():
-        depth, extra, settled, name = roots[i]
-        diam = _layered_tree_diameter(n, links, trees[i], depth, extra)
-        if settled or diam <= bound:
-            return trees[i], diam, name
-    return None
+    node_ecc, link_far = hops[nodes].max(axis=1), near.max(axis=1)
+    # a tree from r has a path of ecc(r) hops from r; from a link, one of `far` hops
+    use_nodes = np.flatnonzero(node_ecc <= bound)
+    use_links = np.flatnonzero(link_far <= bound)
+    depths = np.concatenate([hops[nodes[use_nodes]], near[use_links]])
+    joins = np.concatenate([np.full(len(use_nodes), -1), use_links])
+    settled = np.concatenate(
+        [2 * node_ecc[use_nodes] <= bound, 2 * link_far[use_links] + 1 <= bound]
+    )
+    trees = cheapest_layered_trees(links, cost, depths)
+    rows = np.flatnonzero(joins >= 0)
+    trees[rows, joins[rows]] = True
+    block = max(1, 1_000_000 // max(len(links), 1))  # rows per product: ~8 MB of floats
+    prices = np.concatenate(
+        [trees[lo : lo + block] @ cost for lo in range(0, len(trees), block)] or [np.zeros(0)]
+    )
+    # only a tree no dearer than the cheapest settled one can win: measure just those
+    cheapest_settled = prices[settled].min(initial=np.inf)
+    measure = np.flatnonzero(~settled & (prices <= cheapest_settled))
+    fits = settled.copy()
+    fits[measure] = (
+        _layered_tree_diameters(n, links, trees[measure], depths[measure], joins[measure]) <= bound
+    )
+    if not fits.any():
+        return None
+    chosen = np.flatnonzero(fits)
+    i = int(chosen[np.argmin(prices[chosen])])  # the first of the cheapest, in candidate order
+    join = int(joins[i])
+    diameter = int(_layered_tree_diameters(n, links, trees[i : i + 1], depths[i : i + 1],
+                                           joins[i : i + 1])[0])  # fmt: skip
+    root = f"link {tuple(links[join].tolist())}" if join >= 0 else f"node {nodes[use_nodes[i]]}"
+    return trees[i], diameter, root
 
 
-def _layered_tree_diameter(
-    n: int, links: NDArray[np.int64], keep: NDArray[np.bool_], depth: NDArray[np.integer], join: int
-) -> int:
-    """Diameter of a tree from :func:`cheapest_layered_tree` (plus link ``join`` if >= 0).
+def _layered_tree_diameters(
+    n: int,
+    links: NDArray[np.int64],
+    trees: NDArray[np.bool_],
+    depths: NDArray[np.integer],
+    joins: NDArray[np.int64],
+) -> NDArray[np.int64]:
+    """Diameter of each tree from :func:`cheapest_layered_trees` (plus its link ``joins``).
 
-    Bottom-up over the layers: a node's height is one more than its highest child's, and
-    the longest path turns at the node where its two highest child branches meet (or
-    crosses the joining link between two roots). Array code, no graph per candidate: the
-    fallback prices up to n + m trees, and building a sparse matrix for each took most of
-    its time.
+    Bottom-up over the layers, all trees at once: a node's height is one more than its
+    highest child's, and a longest path turns at the node where its two highest child
+    branches meet, or crosses the link joining two roots. Array code over (tree, node)
+    pairs: a graph search per candidate took most of the fallback's time.
     """
-    tree = np.flatnonzero(keep)
-    if join >= 0:
-        tree = tree[tree != join]
-    a, b = links[tree, 0], links[tree, 1]
-    deeper = depth[a] > depth[b]
+    rows = len(trees)
+    r, k = np.nonzero(trees)
+    keep = k != joins[r]
+    r, k = r[keep], k[keep]
+    a, b = links[k, 0], links[k, 1]
+    da, db = depths[r, a], depths[r, b]
+    deeper = da > db
     child, parent = np.where(deeper, a, b), np.where(deeper, b, a)
-    top, second = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
-    layer_of = depth[child]
-    for layer in range(int(layer_of.max(initial=0)), 0, -1):
-        at = layer_of == layer
-        c, p = child[at], parent[at]
-        reach = top[c] + 1
-        order = np.lexsort((-reach, p))
-        p, reach = p[order], reach[order]
-        first = np.r_[True, p[1:] != p[:-1]]
-        top[p[first]] = reach[first]
-        runner = np.r_[False, ~first[1:]] & np.r_[True, first[:-1]]  # second of its group
-        second[p[runner]] = reach[runner]
-    diameter = int((top + second).max(initial=0))
-    if join >= 0:
-        u, v = links[join]
-        diameter = max(diameter, int(top[u] + 1 + top[v]))
-    return diameter
+    layer = np.maximum(da, db)
+    top = np.zeros((rows, n), dtype=np.int64)  # height of each node in each tree
+    second = np.zeros((rows, n), dtype=np.int64)  # height through its second-highest child
+    by_layer = np.argsort(-layer, kind="stable")  # deepest layer first
+    ends = np.searchsorted(-layer[by_layer], np.arange(-int(layer.max(initial=0)), 0), "right")
+    for start, end in itertools.pairwise([0, *ends.tolist()]):
+        at = by_layer[start:end]
+        reach = top[r[at], child[at]] + 1
+        key = r[at] * n + parent[at]
+        order = np.lexsort((-reach, key))
+        key, reach = key[order], reach[order]
+        first = np.ones(len(key), dtype=np.bool_)
+        first[1:] = key[1:] != key[:-1]
+        runner = np.zeros(len(key), dtype=np.bool_)
+        runner[1:] = ~first[1:] & first[:-1]
+        top.flat[key[first]] = reach[first]
+        second.flat[key[runner]] = reach[runner]
+    diameters = (top + second).max(axis=1, initial=0)
+    joined = np.flatnonzero(joins >= 0)
+    u, v = links[joins[joined], 0], links[joins[joined], 1]
+    diameters[joined] = np.maximum(diameters[joined], top[joined, u] + 1 + top[joined, v])
+    return diameters
