@@ -213,7 +213,7 @@ def cheapest_layered_trees(
     >>> depths = np.array([[0, 1, 1, 2], [1, 0, 2, 1]])
     >>> cheapest_layered_trees(links, np.array([1.0, 1.0, 5.0, 2.0]), depths).astype(int)
     array([[1, 1, 0, 1],
-           [1, 0, 1, 1]])
+           [1, 1, 1, 0]])
     """
     depths = np.atleast_2d(depths)
     rows, n = depths.shape

@@ -290,9 +290,15 @@ def _layered_fallback(
     trees = cheapest_layered_trees(links, cost, depths)
     rows = np.flatnonzero(joins >= 0)
     trees[rows, joins[rows]] = True
-    block = max(1, 1_000_000 // max(len(links), 1))  # rows per product: ~8 MB of floats
+    # numpy's own sums, block by block (~8 MB of floats), not BLAS: the same choice among
+    # near-equal trees on every machine
+    block = max(1, 1_000_000 // max(len(links), 1))
     prices = np.concatenate(
-        [trees[lo : lo + block] @ cost for lo in range(0, len(trees), block)] or [np.zeros(0)]
+        [
+            np.where(trees[lo : lo + block], cost, 0.0).sum(axis=1)
+            for lo in range(0, len(trees), block)
+        ]
+        or [np.zeros(0)]
     )
     # only a tree no dearer than the cheapest settled one can win: measure just those
     cheapest_settled = prices[settled].min(initial=np.inf)
