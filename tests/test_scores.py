@@ -123,3 +123,36 @@ def test_two_points_at_exactly_rho_m_r_are_not_shorter_under_either_reading(
     s = link_scores(regions, np.array([[0, 1]]), 1.0, 0.5, 0.8, 1.0, reading=reading)
     assert s.confidence_score[0] == shorter
     assert s.risk_score[0] == (1.0 if x > 0.5 else 0.0)  # P(d > rho_m R | d <= R)
+
+
+@pytest.mark.parametrize("reading", ["uniform", "interval"])
+@pytest.mark.parametrize("far", [1e7, 1e12, 1e17, 1e100])
+@pytest.mark.parametrize("kind", ["ball", "paper"])
+def test_a_far_robot_leaves_the_other_links_scores_alone(
+    reading: str, far: float, kind: str
+) -> None:
+    # a link's scores depend on its two regions only; one robot far away moved the team's
+    # centroid, and subtracting it rounded away the others' distances (a link of 0.8 R
+    # scored as length 0 with one robot 1e17 R away)
+    regions, pairs = scored_pairs(kind)
+    n, k, dim = regions.centres.shape
+    outlier = np.zeros((1, k, dim))
+    outlier[0, :, 0] = far
+    padded = np.full((1, k), 0.0)
+    with_far = type(regions)(
+        np.concatenate([regions.centres, outlier]),
+        np.concatenate([regions.radii, padded]),
+        np.concatenate([regions.n_balls, [1]]),
+    )
+    to_far = np.array([[0, n], [n, 1]])
+    args = (1.0, 0.6, 0.8, 1.0)
+    alone = link_scores(regions, pairs, *args, reading=reading)
+    both = link_scores(with_far, np.concatenate([pairs, to_far]), *args, reading=reading)
+    # exact for balls; intersections are sampled per frame (the samples differ, not the law)
+    tol = 1e-12 if kind == "ball" else 1e-2
+    for name in ("risk_score", "risk_score_alpha", "confidence_score", "estimated_cost"):
+        np.testing.assert_allclose(
+            getattr(both, name)[: len(pairs)], getattr(alone, name), atol=tol, err_msg=name
+        )
+    assert np.all(both.risk_score[len(pairs) :] == 1.0)  # the far links are beyond R
+    assert np.all(both.confidence_score[len(pairs) :] == 0.0)

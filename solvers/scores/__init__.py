@@ -276,23 +276,15 @@ def link_scores(
     """
     pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
     reach = float(communication_radius)
-    # Scores depend on distances relative to R only: compute them in units of R about the
-    # team's centroid, so that the kernels' tolerances (set for lengths of order one) hold
-    # in any length unit and far from the origin. Costs are in the caller's units below.
-    regions, R = _in_units_of_reach(regions, reach), 1.0
-    if reading == "uniform":
-        F = distance_cdf(regions, pairs, np.array([rho_m * R, alpha * R, R]), method, samples, seed)
-        f_rho, f_alpha, f_R = F[:, 0], F[:, 1], F[:, 2]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            risk = np.where(f_R > 0, 1.0 - f_rho / f_R, 1.0)
-            risk_alpha = np.where(f_R > 0, 1.0 - f_alpha / f_R, 1.0)
-        confidence = _strict_for_points(f_rho, regions, pairs, rho_m * R)
-    elif reading == "interval":
-        d_min, d_max = distance_interval(regions, pairs)
-        greater, less = _interval_scores(d_min, d_max, R, np.array([rho_m, alpha]))
-        risk, risk_alpha, confidence = greater[:, 0], greater[:, 1], less[:, 0]
-    else:
+    if reading not in READINGS:
         raise InvalidProblemError("reading", f"must be one of {READINGS}, got {reading!r}")
+    # Scores depend on distances relative to R only: compute them in units of R about a
+    # local origin, so that the kernels' tolerances (set for lengths of order one) hold in
+    # any length unit and far from the origin. Costs are in the caller's units below.
+    risk, risk_alpha, confidence = (np.empty(len(pairs)) for _ in range(3))
+    for members, local, unit_regions in _frames(regions, pairs, reach):
+        got = _unit_scores(unit_regions, local, rho_m, alpha, reading, method, samples, seed)
+        risk[members], risk_alpha[members], confidence[members] = got
     risk = np.clip(risk, 0.0, 1.0)
     return LinkScores(
         risk_score=risk,
@@ -300,6 +292,29 @@ def link_scores(
         confidence_score=np.clip(confidence, 0.0, 1.0),
         estimated_cost=estimated_link_cost(risk, reach, rho_m, c_max),
     )
+
+
+def _unit_scores(
+    regions: PackedRegions,
+    pairs: IntArray,
+    rho_m: float,
+    alpha: float,
+    reading: str,
+    method: str,
+    samples: int,
+    seed: int,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """(risk, risk at alpha, confidence) of ``pairs`` of regions given in units of R."""
+    if reading == "uniform":
+        F = distance_cdf(regions, pairs, np.array([rho_m, alpha, 1.0]), method, samples, seed)
+        f_rho, f_alpha, f_R = F[:, 0], F[:, 1], F[:, 2]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            risk = np.where(f_R > 0, 1.0 - f_rho / f_R, 1.0)
+            risk_alpha = np.where(f_R > 0, 1.0 - f_alpha / f_R, 1.0)
+        return risk, risk_alpha, _strict_for_points(f_rho, regions, pairs, rho_m)
+    d_min, d_max = distance_interval(regions, pairs)
+    greater, less = _interval_scores(d_min, d_max, 1.0, np.array([rho_m, alpha]))
+    return greater[:, 0], greater[:, 1], less[:, 0]
 
 
 def _strict_for_points(
@@ -320,9 +335,43 @@ def _strict_for_points(
     return out
 
 
-def _in_units_of_reach(regions: PackedRegions, reach: float) -> PackedRegions:
-    """The regions moved to their centroid and scaled by ``1 / reach``."""
-    if regions.centres.size == 0:
-        return regions
+#: Largest distance from its frame's origin, in units of R, at which a region is scored:
+#: coordinates stay within about 1e-10 R of the input's (double precision: 1e6 x 1e-16).
+_FRAME_REACH = 1e6
+
+
+def _frames(
+    regions: PackedRegions, pairs: IntArray, reach: float
+) -> list[tuple[IntArray, IntArray, PackedRegions]]:
+    """The pairs split into frames: (rows of ``pairs``, their local pairs, their regions).
+
+    Each frame's regions are moved to an origin near them and scaled by ``1 / reach``. One
+    frame about the team's centroid when every region lies within :data:`_FRAME_REACH`
+    of it (a connected team of any usual size). Otherwise a far robot would put the
+    centroid far from the others, and subtracting it rounded away their distances (a
+    reviewer's team: one robot 1e17 R away scored a link of 0.8 R as of length 0, with
+    confidence 1): the pairs are then grouped by the cell of size ``_FRAME_REACH`` that
+    holds their first region's first centre, each group about its own origin.
+    """
+    if regions.centres.size == 0 or len(pairs) == 0:
+        return [(np.arange(len(pairs)), pairs, regions)]
     origin = regions.centres.reshape(-1, regions.dim).mean(axis=0)
-    return PackedRegions((regions.centres - origin) / reach, regions.radii / reach, regions.n_balls)
+    first = regions.centres[:, 0] / reach  # (n, dim): a point of (or near) each region
+    if np.abs(first - origin / reach).max() <= _FRAME_REACH:
+        moved = (regions.centres - origin) / reach
+        return [(np.arange(len(pairs)), pairs, _scaled(regions, moved, reach))]
+    cells = np.floor(first[pairs[:, 0]] / _FRAME_REACH)
+    _, group = np.unique(cells, axis=0, return_inverse=True)
+    frames = []
+    for g in range(int(group.max()) + 1):
+        members = np.flatnonzero(group.reshape(-1) == g)
+        used, local = np.unique(pairs[members], return_inverse=True)
+        sub = PackedRegions(regions.centres[used], regions.radii[used], regions.n_balls[used])
+        here = regions.centres[pairs[members, 0], 0].mean(axis=0)
+        moved = (sub.centres - here) / reach
+        frames.append((members, local.reshape(-1, 2), _scaled(sub, moved, reach)))
+    return frames
+
+
+def _scaled(regions: PackedRegions, centres: FloatArray, reach: float) -> PackedRegions:
+    return PackedRegions(centres, regions.radii / reach, regions.n_balls)
