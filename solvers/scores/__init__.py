@@ -16,7 +16,10 @@ a zero-length distance interval (two point regions) uses the indicator of the di
 
 Methods: ``"exact"`` uses the closed forms for pairs of balls and, for pairs involving an
 intersection of balls, a line-smoothed quasi-Monte Carlo estimator over exact uniform samples
-(512 samples per region by default: measured RMSE 8e-4 on the estimator's regions).
+(512 samples per region by default: measured RMSE 8e-4 on the estimator's regions; on an
+intersection of three balls a reviewer measured a standard deviation of 2.3e-3 over 20 seeds,
+worst error 4.8e-3, and about 1e-3 with 4096 samples: raise ``score_samples`` where a
+confidence near the addition threshold ``1 - p`` matters).
 ``"montecarlo"`` is the paper's plain Monte Carlo (``samples`` i.i.d. pairs per link), kept
 as a reference.
 """
