@@ -33,6 +33,7 @@ from fastapi.responses import JSONResponse, Response
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from .json_path import json_path
+from .option_errors import json_position_message, unknown_option_message
 from .pool import PoolError, WorkerCrashed
 
 __all__ = [
@@ -116,6 +117,13 @@ class EdgeError(Exception):
         return cls(422, [field_error(loc, msg, kind)])
 
 
+def _at(document: Any, path: Sequence[str | int]) -> Any:
+    """The value at ``path`` (steps that exist, from :func:`json_path`) in ``document``."""
+    for step in path:
+        document = document[step]
+    return document
+
+
 def install_handlers(app: FastAPI, retry_after: int) -> None:
     """Register the service's exception handlers on ``app``."""
 
@@ -123,16 +131,24 @@ def install_handlers(app: FastAPI, retry_after: int) -> None:
         assert isinstance(exc, EdgeError)
         return JSONResponse({"detail": exc.detail}, exc.status_code, headers=exc.headers)
 
-    async def request_validation(_: Request, exc: Exception) -> JSONResponse:
+    async def request_validation(request: Request, exc: Exception) -> JSONResponse:
         # FastAPI's shape without the echo of the input (bodies may be megabytes).
         assert isinstance(exc, RequestValidationError)
         detail = []
         for e in exc.errors():
-            loc = list(e["loc"])
-            if loc[:1] == ["body"] and exc.body is not None:  # a path into what was sent
-                loc = ["body", *json_path(loc[1:], exc.body, e["type"])]
-            item = field_error(loc, e["msg"], e["type"])
-            if "ctx" in e:
+            loc, msg, kind = list(e["loc"]), e["msg"], e["type"]
+            if kind == "json_invalid" and len(loc) == 2 and isinstance(exc.body, str):
+                # FastAPI puts the offset into loc; say where it is instead
+                msg = json_position_message(e.get("ctx", {}).get("error", ""), exc.body, loc[1])
+                loc = ["body"]
+            elif loc[:1] == ["body"] and exc.body is not None:  # a path into what was sent
+                loc = ["body", *json_path(loc[1:], exc.body, kind)]
+                if kind == "extra_forbidden" and len(loc) >= 3 and loc[-2] == "options":
+                    owner = _at(exc.body, loc[1:-2])
+                    msg = unknown_option_message(str(loc[-1]), owner, request.url.path)
+                    kind = "unknown_option"
+            item = field_error(loc, msg, kind)
+            if "ctx" in e and kind != "unknown_option":
                 item["ctx"] = error_context(e["ctx"])
             detail.append(item)
         return JSONResponse({"detail": detail}, 422)

@@ -116,7 +116,7 @@ CASES: dict[str, tuple[Callable[[dict[str, Any]], None], list[Any], str]] = {
     "unknown option": (
         lambda r: r["options"].update(colour="red"),
         [*BODY, "options", "colour"],
-        "extra",
+        "does not take option 'colour'",
     ),
     "option not for this method": (
         lambda r: r["options"].update(time_limit=1.0),
@@ -239,6 +239,52 @@ def test_malformed_json_is_422(live_server: str) -> None:
     r = httpx.post(f"{live_server}/v1/decisions", content=b'{"problem": ', headers=JSON)
     assert r.status_code == 422
     assert r.json()["detail"][0]["type"] == "json_invalid"
+
+
+def test_malformed_json_says_where(live_server: str) -> None:
+    # a reviewer's finding: the offset FastAPI gives was dropped with the path steps, so a
+    # 7-line body with a trailing comma was only "JSON decode error"
+    text = json.dumps({"problem": PROBLEM, "method": "greedy"}, indent=2)
+    broken = text.replace('"method": "greedy"', '"method": "greedy",', 1)
+    with pytest.raises(json.JSONDecodeError) as python_says:
+        json.loads(broken)
+    r = httpx.post(f"{live_server}/v1/decisions", content=broken.encode(), headers=JSON)
+    assert r.status_code == 422
+    (error,) = r.json()["detail"]
+    assert error["loc"] == ["body"] and error["type"] == "json_invalid"
+    where = f"line {python_says.value.lineno}, column {python_says.value.colno}"
+    assert where in error["msg"] and f"character {python_says.value.pos}" in error["msg"]
+
+
+@pytest.mark.parametrize(
+    ("path", "body", "expected"),
+    [
+        ("/v1/decisions", {"method": "greedy"}, "method 'greedy' does not take option"),
+        ("/v1/decisions/evaluate", {"deleted_links": [], "added_links": []}, "is not an option"),
+        ("/v1/scores", {}, "is not an option"),
+    ],
+)
+def test_a_misspelled_option_is_an_unknown_option_with_the_names(
+    live_server: str, path: str, body: dict[str, Any], expected: str
+) -> None:
+    # it came back as pydantic's "Extra inputs are not permitted" (extra_forbidden), where
+    # a name the method does not take got unknown_option and the accepted names
+    request = {"problem": copy.deepcopy(PROBLEM), **body, "options": {"candidate_ordr": "cost"}}
+    r = post(live_server, path, request)
+    assert r.status_code == 422, r.text
+    (error,) = r.json()["detail"]
+    assert error["loc"] == ["body", "options", "candidate_ordr"]
+    assert error["type"] == "unknown_option" and expected in error["msg"], error
+    assert "candidate_order" in error["msg"] or path == "/v1/scores"
+    assert "seed" in error["msg"]
+
+
+def test_a_misspelled_option_in_a_batch_item_is_an_unknown_option(live_server: str) -> None:
+    bad = {**DECISION_REQUEST, "options": {"seeed": 1}}
+    item = post(live_server, "/v1/decisions/batch", {"items": [bad]}).json()["items"][0]
+    (error,) = item["detail"]
+    assert error["loc"] == ["body", "items", 0, "options", "seeed"]
+    assert error["type"] == "unknown_option" and "does not take option 'seeed'" in error["msg"]
 
 
 def test_a_body_declared_as_not_json_is_415(live_server: str) -> None:

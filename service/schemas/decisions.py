@@ -28,6 +28,7 @@ from pydantic_core import PydanticCustomError, core_schema
 from solvers import METHODS, Limit, Status
 
 from ..json_path import json_path
+from ..option_errors import unknown_option_message
 from .common import LABEL_INT, LABEL_STR, Link, NodeId, StrictModel
 from .examples import (
     BATCH_REQUEST,
@@ -281,6 +282,11 @@ def _keep_errors(value: Any, handler: ValidatorFunctionWrapHandler) -> Any:
         errors = exc.errors(include_url=False)
         for e in errors:  # paths into the item as sent (see service.json_path)
             e["loc"] = tuple(json_path(e["loc"], value, e["type"]))
+            if e["type"] == "extra_forbidden" and e["loc"][-2:-1] == ("options",):
+                # a misspelled option, said as for a whole request
+                e["msg"] = unknown_option_message(str(e["loc"][-1]), value, "/v1/decisions")
+                e["type"] = "unknown_option"
+                e.pop("ctx", None)
         return InvalidItem(errors)
 
 

@@ -120,7 +120,13 @@ class ValidationErrors(ResponseModel):
         }
     )  # fmt: skip
 
-    detail: list[FieldError] = Field(min_length=1, description="Every error found, one per field.")
+    detail: list[FieldError] = Field(
+        min_length=1,
+        description=(
+            "Every schema error found, one per field; a request that meets the schema gets"
+            " the first error of its options, else of the problem's consistency checks."
+        ),
+    )
 
 
 _OPTION: dict[str, Any] = {

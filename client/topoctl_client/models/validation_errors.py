@@ -17,7 +17,8 @@ class ValidationErrors:
     """A 422 answer: every error names the offending field in ``loc``.
 
     Attributes:
-        detail (list[FieldError]): Every error found, one per field.
+        detail (list[FieldError]): Every schema error found, one per field; a request that meets the schema gets the
+            first error of its options, else of the problem's consistency checks.
     """
 
     detail: list[FieldError]

@@ -1,0 +1,48 @@
+"""Pydantic's errors about request options, said the way the core says them.
+
+A misspelled option (``"candidate_ordr"``) is refused by the request schema before the
+edge sees the method, as pydantic's generic ``extra_forbidden`` ("Extra inputs are not
+permitted"); a name the method does not take but the schema knows (``tree`` for greedy)
+got ``unknown_option`` with the names it takes. Both are the same mistake, so both get the
+second form. A body that is not JSON gets the line and column of the fault, which the
+edge's paths into the document leave out.
+
+Examples
+--------
+>>> unknown_option_message("candidate_ordr", {"method": "mst", "options": {}}, "/v1/decisions")
+"method 'mst' does not take option 'candidate_ordr'; it takes: reading, score_method, \
+score_samples, seed, central_node_rule"
+>>> json_position_message("Expecting value", '{\\n  "a": ,\\n}', 9)  # as json.loads says it
+'JSON decode error: Expecting value at line 2, column 8 (character 9)'
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from solvers import METHODS, method_options
+
+__all__ = ["json_position_message", "unknown_option_message"]
+
+
+def unknown_option_message(name: str, container: Any, url_path: str) -> str:
+    """What to say about option ``name`` in the object ``container`` (which holds it under
+    ``options``, and may name a ``method``), sent to ``url_path``."""
+    # imported here: the request schemas use this module for their batch items
+    from .schemas.options import HIDDEN_OPTIONS, Options, ScoringOptions
+
+    method = container.get("method") if isinstance(container, Mapping) else None
+    if isinstance(method, str) and method in METHODS:
+        takes = ", ".join(n for n in method_options(method) if n not in HIDDEN_OPTIONS)
+        return f"method {method!r} does not take option {name!r}; it takes: {takes}"
+    model = ScoringOptions if url_path.rstrip("/").endswith("/scores") else Options
+    return f"{name!r} is not an option; the options are: {', '.join(model.model_fields)}"
+
+
+def json_position_message(error: str, document: str, position: int) -> str:
+    """``error`` at ``position`` of ``document``, with its line and column (from 1)."""
+    before = document[:position]
+    line = before.count("\n") + 1
+    column = position - (before.rfind("\n") + 1) + 1
+    return f"JSON decode error: {error} at line {line}, column {column} (character {position})"
