@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import time
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -80,6 +81,9 @@ def solve(
     was slow, still answers before its hard deadline.
     """
     given = options
+    limit = options.get("time_limit")
+    # finish_by was set when the request was let in: what has gone since is its wait in line
+    waited = 0.0 if finish_by is None or limit is None else limit - (finish_by - time.monotonic())
     try:
         decision = _decide(
             problem_of(problem), method, **options, validate=False, finish_by=finish_by
@@ -87,6 +91,8 @@ def solve(
     except TopoctlError as exc:
         return {"ok": False, "error": error_of(exc)}
     result = decision_of(decision)
+    if "time_limit cut to" in result["message"] and waited > 0.01:
+        result["message"] += f"; the request waited {waited:.3g} s for a solver slot"
     if "time_limit" in given:  # the answer echoes the limit asked for, not the time left
         result["options"]["time_limit"] = given["time_limit"]
     return {"ok": True, "result": result}

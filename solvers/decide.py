@@ -106,13 +106,19 @@ def decide(
     scoring = time.perf_counter() - t_score
     cut = None
     if finish_by is not None and "time_limit" in opts:
-        left = max(min(float(opts["time_limit"]), finish_by - time.monotonic()), _LEAST_TIME)
-        if left < 0.95 * float(opts["time_limit"]):  # not the usual few milliseconds
-            cut = left
+        asked = float(opts["time_limit"])
+        remaining = finish_by - time.monotonic()
+        left = max(min(asked, remaining), _LEAST_TIME)
+        if left < 0.95 * asked:  # not the usual few milliseconds
+            before = max(asked - remaining - scoring, 0.0)  # from finish_by's start to the call
+            cut = (left, before)
         ctx = replace(ctx, options={**ctx.options, "time_limit": left})
     result = METHODS[method].fn(ctx)
     if cut is not None:  # the record shows the limit asked for: say what the method got
-        note = f"time_limit cut to {cut:.3g} s by finish_by (scoring took {scoring:.3g} s)"
+        note = (
+            f"time_limit cut to {cut[0]:.3g} s, what finish_by left of it ({cut[1]:.3g} s"
+            f" had passed before the call, scoring took {scoring:.3g} s)"
+        )
         result.message = f"{result.message}; {note}" if result.message else note
     return _finish(problem, ctx, result, method, opts, scoring, t_start)
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from dataclasses import replace
 from pathlib import Path
 
@@ -207,7 +208,10 @@ def test_the_answer_says_when_finish_by_cut_the_time_limit() -> None:
 
     problem, _ = random_problem(20, seed=0)
     cut = decide(problem, "milp", time_limit=30.0, finish_by=time.monotonic())
-    assert "time_limit cut to 0.001 s by finish_by" in cut.message
+    assert "time_limit cut to 0.001 s, what finish_by left of it" in cut.message
+    # 30 s of the limit were spent before the call: the message says where the time went
+    spent = re.search(r"\(([\d.]+) s had passed before the call, scoring took", cut.message)
+    assert spent is not None and 29.0 < float(spent.group(1)) <= 30.0, cut.message
     roomy = decide(problem, "milp", time_limit=30.0, finish_by=time.monotonic() + 60.0)
     assert "finish_by" not in roomy.message
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import socket
 import time
 from collections.abc import Iterator
@@ -50,6 +51,12 @@ def test_a_queued_request_gets_the_time_left_not_a_deadline_kill(one_slot_server
         assert "hard deadline" not in a["message"], a["message"]
         assert a["status"] in ("FEASIBLE", "OPTIMAL")
         assert a["deleted_links"]
+    # the one that waited says so: its limit was cut by its wait in line, not by scoring
+    waits = [re.search(r"the request waited ([\d.]+) s for a solver slot", a["message"])
+             for a in answers]  # fmt: skip
+    assert sum(w is not None for w in waits) == 1, [a["message"] for a in answers]
+    waited = next(float(w.group(1)) for w in waits if w is not None)
+    assert 0.5 * TIME_LIMIT < waited < 3 * TIME_LIMIT
 
 
 def _ready(url: str) -> dict[str, int]:
