@@ -173,7 +173,18 @@ def test_cli_reports_bad_input_clearly(tmp_path: Path) -> None:
     path.write_text(json.dumps(data))
     res = run_cli("decide", str(path))
     assert res.returncode == 2
-    assert "self-loop" in res.stderr and "links[" in res.stderr
+    assert "self-loop" in res.stderr and f"{path}: links[" in res.stderr  # names the file
+
+
+def test_cli_decide_on_a_request_body_says_what_it_is(tmp_path: Path) -> None:
+    # a body saved from /docs: it said "nodes: missing field", naming neither the file nor
+    # what was wrong with it
+    path = tmp_path / "request.json"
+    body = {"problem": problem_to_dict(example_problem()), "method": "greedy"}
+    path.write_text(json.dumps(body))
+    res = run_cli("decide", str(path))
+    assert res.returncode == 2 and "Traceback" not in res.stderr
+    assert f"{path}: this is a request body" in res.stderr and "--option" in res.stderr
 
 
 @pytest.mark.parametrize(

@@ -32,11 +32,12 @@ from typing import Any
 
 from solvers import METHODS, Decision, Parameters, decide
 from solvers.decide import resolve_options
-from solvers.errors import TopoctlError
+from solvers.errors import InvalidProblemError, TopoctlError
 from solvers.examples import example_problem
 from solvers.interchange import decision_to_dict, problem_from_dict, problem_to_dict
 from topoctl import compare_command, service_commands, study
-from topoctl.arguments import name_value
+from topoctl.arguments import UsageError, name_value
+from topoctl.compare import InvalidInstanceError
 from topoctl.json_input import read_json
 
 __all__ = ["main"]
@@ -112,7 +113,8 @@ def build_parser() -> argparse.ArgumentParser:
             action="append",
             type=name_value,
             metavar="NAME=VALUE",
-            help="a method option, e.g. candidate_order=paper (repeatable)",
+            help="a method option, e.g. candidate_order=paper or tree=true (repeatable);"
+            " VALUE is read as JSON (true, 2.5, null), else as text",
         )
         p.add_argument("--json", action="store_true", help="print the decision as JSON")
     sub.add_parser("example", help="print the built-in example problem as JSON")
@@ -167,4 +169,21 @@ def _run(args: argparse.Namespace) -> int:
         return service_commands.run(args)
     if args.command == "demo":
         return _decide_and_print(example_problem(), args)
-    return _decide_and_print(problem_from_dict(read_json(args.file)[0]), args)
+    return _decide_and_print(_problem_file(args.file), args)
+
+
+def _problem_file(path: str) -> Any:
+    """The problem in the JSON file ``path``; errors name the file."""
+    data = read_json(path)[0]
+    if isinstance(data, dict) and "problem" in data and "nodes" not in data:
+        # the body of a POST /v1/decisions (saved from /docs, say), not a problem
+        raise UsageError(
+            f"{path}: this is a request body (its 'problem' holds the problem); give the"
+            " problem alone, and its method and options as --method and --option"
+        )
+    try:
+        problem = problem_from_dict(data)
+        problem.validate()
+        return problem
+    except InvalidProblemError as exc:
+        raise InvalidInstanceError(path, exc.field, exc.message) from None
