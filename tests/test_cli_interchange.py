@@ -264,3 +264,38 @@ def test_cli_started_with_stdout_closed_is_no_error() -> None:
     )
     assert done.returncode == 0, done.stderr
     assert "Traceback" not in done.stderr
+
+
+@pytest.mark.parametrize("cached", [False, True])
+def test_a_first_run_on_a_terminal_says_it_compiles(tmp_path: Path, cached: bool) -> None:
+    # a reviewer's first `topoctl demo` sat silent for 31 s while numba compiled
+    import os
+    import pty
+    import subprocess
+    import sys
+
+    if cached:
+        (tmp_path / "_decremental_kernels.delete_link-1.py311.nbi").write_bytes(b"")
+    code = (
+        "from pathlib import Path; from topoctl.cli import first_run_notice;"
+        f" first_run_notice(Path({str(tmp_path)!r}))"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    outputs = []
+    for on_terminal in (True, False):
+        leader, follower = pty.openpty()
+        stderr = follower if on_terminal else subprocess.PIPE
+        proc = subprocess.run([sys.executable, "-c", code], stderr=stderr, env=env, timeout=60)
+        os.close(follower)
+        if on_terminal:
+            try:
+                text = os.read(leader, 4096).decode()
+            except OSError:  # nothing was written: Linux reports EIO once the child is gone
+                text = ""
+        else:
+            text = proc.stderr.decode()
+        os.close(leader)
+        assert proc.returncode == 0
+        outputs.append(text)
+    assert ("compiling the numerical kernels" in outputs[0]) == (not cached)
+    assert outputs[1] == ""  # never into a pipe or a file

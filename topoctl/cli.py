@@ -28,6 +28,7 @@ import os
 import select
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 from solvers import METHODS, Decision, Parameters, decide
@@ -83,10 +84,31 @@ def _format(decision: Decision, par: Parameters) -> str:
     return "\n".join(rows)
 
 
+def first_run_notice(cache: Path | None = None) -> None:
+    """Say on a terminal that the first run compiles the kernels (half a minute, silent).
+
+    ``cache`` is numba's cache folder of the decision core (its ``__pycache__``).
+    """
+    if not sys.stderr.isatty() or os.environ.get("NUMBA_CACHE_DIR"):
+        return
+    if cache is None:
+        import solvers
+
+        cache = Path(solvers.__file__).parent / "__pycache__"
+    if not any(cache.glob("_decremental_kernels.*.nbi")):  # numba's cache index files
+        print(
+            "topoctl: compiling the numerical kernels on first use (about half a minute;"
+            " cached for later runs)...",
+            file=sys.stderr,
+            flush=True,
+        )
+
+
 def _decide_and_print(problem: Any, args: argparse.Namespace) -> int:
     options = dict(args.option or [])
     # names are checked before decide(), whose own keywords (finish_by) are no options
     resolve_options(args.method, options)
+    first_run_notice()
     decision = decide(problem, args.method, **options)
     if args.json:
         print(json.dumps(decision_to_dict(decision), indent=2, default=str, allow_nan=False))
