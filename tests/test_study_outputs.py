@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 from pathlib import Path
 
 import pytest
@@ -107,9 +108,19 @@ def test_decisions_without_an_answer_show_in_the_records_and_the_table() -> None
                        "numerical_error", "skipped"))  # fmt: skip
         assert counted == record["decisions"] > 0
         assert record["infeasible_decisions"] == record["decisions"]
-    assert "Decisions without a valid answer: A at N = 8, tau_D = 8, run 0: INFEASIBLE" in (
-        outcome.table
-    )
+    total = outcome.records[0]["decisions"]
+    line = f"Decisions without a valid answer: A at N = 8, tau_D = 8: INFEASIBLE {total} of {total}"
+    assert line in outcome.table
+
+
+def test_decisions_without_an_answer_are_one_entry_per_setting() -> None:
+    # summed over the runs: a 1000-run table 1 printed one entry per run of B (a 50 kB line)
+    outcome = run_study("table1", runs=3, sizes=[8], steps=100, methods=["B"],
+                        workers=1, progress=False, overrides={"budget": 0.05})  # fmt: skip
+    lines = [ln for ln in outcome.table.splitlines() if ln.startswith("Decisions without")]
+    assert len(lines) == 1 and lines[0].count(" at N = ") == 1, lines
+    decisions = sum(r["decisions"] for r in outcome.records)
+    assert re.search(rf"of {decisions} \(in [123] of 3 runs\); B ignores the diameter", lines[0])
 
 
 def test_a_bound_no_start_meets_is_blamed_on_the_bound(

@@ -321,22 +321,36 @@ def markdown_table(
 
 
 def _unsolved_lines(records: Sequence[Mapping[str, Any]]) -> list[str]:
-    """Which methods had decisions without an answer (INFEASIBLE, NO_SOLUTION_FOUND, ...).
+    """Which methods had decisions without an answer (INFEASIBLE, NO_SOLUTION_FOUND, ...),
+    summed over the runs of each (method, N, tau_D).
 
-    >>> _unsolved_lines([{"method": "C", "n": 8, "tau_D": 4, "decisions": 5,
-    ...                   "infeasible_decisions": 5, "skipped_decisions": 0}])
-    ['', 'Decisions without a valid answer: C at N = 8, tau_D = 4: INFEASIBLE 5 of 5']
+    >>> _unsolved_lines([{"method": "C", "n": 8, "tau_D": 4, "decisions": 5, "run": 0,
+    ...                   "infeasible_decisions": 5, "skipped_decisions": 0},
+    ...                  {"method": "C", "n": 8, "tau_D": 4, "decisions": 5, "run": 1}])[1]
+    'Decisions without a valid answer: C at N = 8, tau_D = 4: INFEASIBLE 5 of 10 (in 1 of 2 runs)'
     """
     counted = ("infeasible", "no_solution_found", "numerical_error", "skipped")
-    notes = []
+    groups: dict[tuple[Any, Any, Any], dict[str, int]] = {}
     for r in records:
-        parts = [f"{name.upper()} {r[f'{name}_decisions']}" for name in counted
-                 if r.get(f"{name}_decisions")]  # fmt: skip
+        g = groups.setdefault((r["method"], r["n"], r["tau_D"]), {"decisions": 0, "runs": 0})
+        g["decisions"] += int(r["decisions"])
+        g["runs"] += 1
+        hit = False
+        for name in counted:
+            if r.get(f"{name}_decisions"):
+                g[name] = g.get(name, 0) + int(r[f"{name}_decisions"])
+                hit = True
+        g["hit"] = g.get("hit", 0) + hit
+    notes = []
+    for (method, n, tau), g in groups.items():
+        parts = [f"{name.upper()} {g[name]}" for name in counted if g.get(name)]
         if parts:
-            where = f"{r['method']} at N = {r['n']}, tau_D = {r['tau_D']}"
-            if "run" in r:
-                where += f", run {r['run']}"
-            notes.append(f"{where}: {', '.join(parts)} of {r['decisions']}")
+            runs = f" (in {g['hit']} of {g['runs']} runs)" if g["runs"] > 1 else ""
+            why = "; B ignores the diameter bound by design" if method == "B" else ""
+            notes.append(
+                f"{method} at N = {n}, tau_D = {tau}: {', '.join(parts)} of {g['decisions']}"
+                f"{runs}{why}"
+            )
     return ["", "Decisions without a valid answer: " + "; ".join(notes)] if notes else []
 
 
