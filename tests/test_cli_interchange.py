@@ -210,10 +210,16 @@ def test_cli_unreadable_files_name_the_file(tmp_path: Path) -> None:
     binary, broken = tmp_path / "bin.json", tmp_path / "broken.json"
     binary.write_bytes(b"\xff\xfe{}")
     broken.write_text("{bad")
-    for path, fragment in ((binary, "not UTF-8 text"), (broken, "not valid JSON")):
+    missing, folder = tmp_path / "missing.json", tmp_path
+    for path, fragment in (
+        (binary, "not UTF-8 text"),
+        (broken, "not valid JSON"),
+        (missing, "no such file or directory"),  # was "[Errno 2] No such file ..."
+        (folder, "is a directory"),
+    ):
         res = run_cli("decide", str(path))
         assert res.returncode == 2 and "Traceback" not in res.stderr
-        assert f"{path}: {fragment}" in res.stderr
+        assert f"{path}: {fragment}" in res.stderr and "Errno" not in res.stderr
 
 
 def test_cli_example_is_strict_json_and_null_budget_reads_back(tmp_path: Path) -> None:

@@ -161,7 +161,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
     except (TopoctlError, OSError) as exc:
-        print(f"topoctl: error: {exc}", file=sys.stderr)
+        print(f"topoctl: error: {_said(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:  # Ctrl-C in a long study or comparison: no traceback
         print("topoctl: interrupted", file=sys.stderr)
@@ -177,6 +177,14 @@ def _stdout_broken() -> bool:
         return any(event & select.POLLERR for _, event in poll.poll(0))
     except (AttributeError, OSError, ValueError):  # no poll here, or stdout has no descriptor
         return True  # the usual source: do as before the check
+
+
+def _said(exc: BaseException) -> str:
+    """An error in one line; a file the system refused as ``name: reason`` (not
+    ``[Errno 2] No such file or directory: 'name'``)."""
+    if isinstance(exc, OSError) and exc.strerror and exc.filename is not None:
+        return f"{exc.filename}: {exc.strerror[:1].lower()}{exc.strerror[1:]}"
+    return str(exc)
 
 
 def _run(args: argparse.Namespace) -> int:
