@@ -206,6 +206,16 @@ def test_cli_bad_arguments_are_one_line_naming_the_flag(
     assert fragment in res.stderr and "Traceback" not in res.stderr
 
 
+@pytest.mark.parametrize("command", ["decide", "compare", "study"])
+def test_cli_an_unknown_flag_shows_the_commands_usage(command: str) -> None:
+    # it printed the top level's usage ("topoctl [-h] {demo,decide,...}")
+    args = {"decide": ["decide", "x.json"], "compare": ["compare"], "study": ["study", "table1"]}
+    res = run_cli(*args[command], "--jsn")
+    assert res.returncode == 2
+    assert f"topoctl {command}: error: unrecognized arguments: --jsn" in res.stderr
+    assert f"usage: topoctl {command}" in res.stderr
+
+
 def test_cli_unreadable_files_name_the_file(tmp_path: Path) -> None:
     binary, broken = tmp_path / "bin.json", tmp_path / "broken.json"
     binary.write_bytes(b"\xff\xfe{}")
