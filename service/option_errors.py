@@ -21,6 +21,8 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+from pydantic import BaseModel
+
 from solvers import METHODS, method_options
 
 __all__ = ["json_position_message", "unknown_option_message"]
@@ -31,12 +33,18 @@ def unknown_option_message(name: str, container: Any, url_path: str) -> str:
     ``options``, and may name a ``method``), sent to ``url_path``."""
     # imported here: the request schemas use this module for their batch items
     from .schemas.options import HIDDEN_OPTIONS, Options, ScoringOptions
+    from .schemas.scores import LinkScoreOptions
 
     method = container.get("method") if isinstance(container, Mapping) else None
     if isinstance(method, str) and method in METHODS:
         takes = ", ".join(n for n in method_options(method) if n not in HIDDEN_OPTIONS)
         return f"method {method!r} does not take option {name!r}; it takes: {takes}"
-    model = ScoringOptions if url_path.rstrip("/").endswith("/scores") else Options
+    path = url_path.rstrip("/")
+    model: type[BaseModel] = Options
+    if path.endswith("/scores"):
+        model = LinkScoreOptions  # the scores alone: no central node rule
+    elif path.endswith("/evaluate"):
+        model = ScoringOptions  # evaluate without a method takes the scoring options
     return f"{name!r} is not an option; the options are: {', '.join(model.model_fields)}"
 
 

@@ -275,8 +275,19 @@ def test_a_misspelled_option_is_an_unknown_option_with_the_names(
     (error,) = r.json()["detail"]
     assert error["loc"] == ["body", "options", "candidate_ordr"]
     assert error["type"] == "unknown_option" and expected in error["msg"], error
-    assert "candidate_order" in error["msg"] or path == "/v1/scores"
+    # a decision's options for a decision; the scoring ones for evaluate without a method
+    assert ("candidate_order" in error["msg"]) == (path == "/v1/decisions")
     assert "seed" in error["msg"]
+
+
+def test_an_option_the_scores_do_not_take_is_not_listed_as_taken(live_server: str) -> None:
+    # a reviewer's finding: "'central_node_rule' is not an option; the options are: ...,
+    # central_node_rule" (the decisions' scoring options, not those of /v1/scores)
+    request = {"problem": copy.deepcopy(PROBLEM), "options": {"central_node_rule": "fixed"}}
+    (error,) = post(live_server, "/v1/scores", request).json()["detail"]
+    assert error["type"] == "unknown_option"
+    taken = error["msg"].split("the options are: ")[1].split(", ")
+    assert "central_node_rule" not in taken and "seed" in taken
 
 
 def test_a_misspelled_option_in_a_batch_item_is_an_unknown_option(live_server: str) -> None:
