@@ -27,7 +27,8 @@ DOCUMENT = ROOT / "docs" / "options.md"
 _HEAD = """# Options and settings
 
 Generated from the code by `python scripts/options_doc.py` (the tests check it is current).
-`decide(problem, method, **options)` and `evaluate(...)` take these options; over HTTP they
+`decide(problem, method, **options)` takes these options; `evaluate(...)` the common ones
+but `validate` (it always validates), or a decision's own with its `method`; over HTTP they
 are the `options` object of a request, and `GET /v1/methods` lists them with the same
 defaults. An unknown option, a value of the wrong type or outside its range is an
 `UnknownOptionError` naming the option (a 422 naming `options.<name>` over HTTP).
@@ -50,7 +51,7 @@ def _number(x: float) -> str:
     return f"{x:g}"
 
 
-def _accepted(spec: OptionSpec, http: dict[str, Any] | None) -> str:
+def _accepted(name: str, spec: OptionSpec, http: dict[str, Any] | None) -> str:
     if spec.choices is not None:
         return ", ".join(_value(c) for c in spec.choices)
     kinds = spec.kind if isinstance(spec.kind, tuple) else (spec.kind,)
@@ -65,6 +66,8 @@ def _accepted(spec: OptionSpec, http: dict[str, Any] | None) -> str:
     http_max = None if http is None else http.get("maximum")
     if http_max is not None and http_max != spec.maximum:
         text += f" (over HTTP <= {_number(http_max)})"
+    if name == "time_limit":  # capped by the server, not refused
+        text += " (over HTTP capped at `TOPOCTL_MAX_TIME_LIMIT`, the answer says so)"
     return text
 
 
@@ -84,7 +87,7 @@ def _table(specs: dict[str, OptionSpec], http: dict[str, dict[str, Any]]) -> lis
         doc = " ".join(spec.doc.split()).replace("|", "\\|")
         if name in HIDDEN_OPTIONS:
             doc += " Python API only: the service always validates (a 422 over HTTP)."
-        accepted = _accepted(spec, http.get(name))
+        accepted = _accepted(name, spec, http.get(name))
         rows.append(f"| `{name}` | {_value(spec.default)} | {accepted} | {doc} |")
     return rows
 
