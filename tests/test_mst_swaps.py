@@ -345,3 +345,25 @@ def test_tiny_costs_prove_nothing_false() -> None:
         assert tree.cost_after_deletion == 0.0
         assert decide(problem, "greedy").status is not Status.INFEASIBLE
         assert decide(problem, "milp").status is Status.OPTIMAL
+
+
+@pytest.mark.parametrize("bound", [1, 2])
+def test_fallback_memory_stays_bounded_on_a_dense_team(bound: int) -> None:
+    # every pair linked: (n + m) candidate trees over m links held at once took 3 GB at
+    # n = 250 (a reviewer's case); in blocks the fallback's own arrays stay near 1e6 entries
+    import tracemalloc
+
+    n = 160
+    links = np.array(list(itertools.combinations(range(n), 2)), dtype=np.int64)
+    cost = np.random.default_rng(0).random(len(links))
+    hops = hop_distances(n, links)
+    tracemalloc.start()
+    try:
+        got = _layered_fallback(n, links, cost, hops, bound, 0)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert (got is None) == (bound == 1)  # a complete graph's trees have diameter >= 2
+    if got is not None:
+        assert got[1] == 2 and got[0].sum() == n - 1  # a star
+    assert peak < 100e6, peak  # the whole-array version needed about 1 GB here

@@ -275,47 +275,72 @@ def _layered_fallback(
     """
     if n <= 1:
         return None
-    # candidate roots: nodes first (the central node leading), then links
+    # candidate roots: nodes first (the central node leading), then links; a candidate is
+    # its roots' row of depths and the link joining two roots (-1 for a node)
     nodes = np.array([central, *(v for v in range(n) if v != central)])
-    near = np.minimum(hops[links[:, 0]], hops[links[:, 1]])
-    node_ecc, link_far = hops[nodes].max(axis=1), near.max(axis=1)
+    node_ecc = hops[nodes].max(axis=1)
+    link_far = np.concatenate(
+        [_link_depths(hops, links, ks).max(axis=1) for ks in _blocks(len(links), n)]
+        or [np.zeros(0, dtype=hops.dtype)]
+    )
     # a tree from r has a path of ecc(r) hops from r; from a link, one of `far` hops
     use_nodes = np.flatnonzero(node_ecc <= bound)
     use_links = np.flatnonzero(link_far <= bound)
-    depths = np.concatenate([hops[nodes[use_nodes]], near[use_links]])
     joins = np.concatenate([np.full(len(use_nodes), -1), use_links])
     settled = np.concatenate(
         [2 * node_ecc[use_nodes] <= bound, 2 * link_far[use_links] + 1 <= bound]
     )
-    trees = cheapest_layered_trees(links, cost, depths)
-    rows = np.flatnonzero(joins >= 0)
-    trees[rows, joins[rows]] = True
-    # numpy's own sums, block by block (~8 MB of floats), not BLAS: the same choice among
-    # near-equal trees on every machine
-    block = max(1, 1_000_000 // max(len(links), 1))
-    prices = np.concatenate(
-        [
-            np.where(trees[lo : lo + block], cost, 0.0).sum(axis=1)
-            for lo in range(0, len(trees), block)
-        ]
-        or [np.zeros(0)]
-    )
+    if not settled.any():  # no spanning tree meets the bound (the least diameter is settled)
+        return None
+
+    def depths_of(rows: NDArray[np.int64]) -> NDArray[np.integer]:
+        is_node = rows < len(use_nodes)
+        out = np.empty((len(rows), n), dtype=hops.dtype)
+        out[is_node] = hops[nodes[use_nodes[rows[is_node]]]]
+        out[~is_node] = _link_depths(hops, links, joins[rows[~is_node]])
+        return out
+
+    def trees_of(rows: NDArray[np.int64]) -> tuple[NDArray[np.bool_], NDArray[np.integer]]:
+        depths = depths_of(rows)
+        trees = cheapest_layered_trees(links, cost, depths)
+        linked = np.flatnonzero(joins[rows] >= 0)
+        trees[linked, joins[rows[linked]]] = True
+        return trees, depths
+
+    # Blocks of candidates keep the memory near 1e6 (candidate, link or node) entries: all
+    # (n + m) trees at once took 3 GB at n = 250 with every pair linked. numpy's own sums,
+    # not BLAS: the same choice among near-equal trees on every machine.
+    prices = np.empty(len(joins))
+    for rows in _blocks(len(joins), max(len(links), n)):
+        prices[rows] = np.where(trees_of(rows)[0], cost, 0.0).sum(axis=1)
     # only a tree no dearer than the cheapest settled one can win: measure just those
-    cheapest_settled = prices[settled].min(initial=np.inf)
+    cheapest_settled = prices[settled].min()
     measure = np.flatnonzero(~settled & (prices <= cheapest_settled))
     fits = settled.copy()
-    fits[measure] = (
-        _layered_tree_diameters(n, links, trees[measure], depths[measure], joins[measure]) <= bound
-    )
-    if not fits.any():
-        return None
+    for part in _blocks(len(measure), max(len(links), n)):
+        rows = measure[part]
+        trees, depths = trees_of(rows)
+        fits[rows] = _layered_tree_diameters(n, links, trees, depths, joins[rows]) <= bound
     chosen = np.flatnonzero(fits)
     i = int(chosen[np.argmin(prices[chosen])])  # the first of the cheapest, in candidate order
+    trees, depths = trees_of(np.array([i]))
+    diameter = int(_layered_tree_diameters(n, links, trees, depths, joins[i : i + 1])[0])
     join = int(joins[i])
-    diameter = int(_layered_tree_diameters(n, links, trees[i : i + 1], depths[i : i + 1],
-                                           joins[i : i + 1])[0])  # fmt: skip
     root = f"link {tuple(links[join].tolist())}" if join >= 0 else f"node {nodes[use_nodes[i]]}"
-    return trees[i], diameter, root
+    return trees[0], diameter, root
+
+
+def _blocks(count: int, width: int, entries: int = 1_000_000) -> list[NDArray[np.int64]]:
+    """``range(count)`` in consecutive blocks of about ``entries / width`` indices."""
+    step = max(1, entries // max(width, 1))
+    return [np.arange(lo, min(lo + step, count)) for lo in range(0, count, step)]
+
+
+def _link_depths(
+    hops: NDArray[np.int32], links: NDArray[np.int64], rows: NDArray[np.int64]
+) -> NDArray[np.int32]:
+    """Each node's hop distance to the nearer end of each of the links ``rows``."""
+    return np.minimum(hops[links[rows, 0]], hops[links[rows, 1]])
 
 
 def _layered_tree_diameters(
