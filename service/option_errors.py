@@ -36,12 +36,13 @@ def unknown_option_message(name: str, container: Any, url_path: str) -> str:
     from .schemas.scores import LinkScoreOptions
 
     method = container.get("method") if isinstance(container, Mapping) else None
-    if isinstance(method, str) and method in METHODS:
+    scores = url_path.rstrip("/").endswith("/scores")  # takes no method: a stray one is not read
+    if isinstance(method, str) and method in METHODS and not scores:
         takes = ", ".join(n for n in method_options(method) if n not in HIDDEN_OPTIONS)
         return f"method {method!r} does not take option {name!r}; it takes: {takes}"
     path = url_path.rstrip("/")
     model: type[BaseModel] = Options
-    if path.endswith("/scores"):
+    if scores:
         model = LinkScoreOptions  # the scores alone: no central node rule
     elif path.endswith("/evaluate"):
         model = ScoringOptions  # evaluate without a method takes the scoring options

@@ -126,7 +126,7 @@ def prepare_decision(
         asked = given.get("time_limit", settings.default_time_limit)
         limit = min(asked, settings.max_time_limit)
         if asked > limit:
-            note = f"time_limit {asked:g} s capped to {limit:g} s, this server's largest"
+            note = f"time_limit {asked:.15g} s capped to {limit:.15g} s, this server's largest"
         options["time_limit"] = float(limit)
         deadline = limit + settings.deadline_margin
     else:

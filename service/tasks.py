@@ -92,7 +92,10 @@ def solve(
         return {"ok": False, "error": error_of(exc)}
     result = decision_of(decision)
     if "time_limit cut to" in result["message"] and waited > 0.01:
-        result["message"] += f"; the request waited {waited:.3g} s for a solver slot"
+        # the time before the call was the request's wait in line: say so
+        result["message"] = result["message"].replace(
+            " had passed before the call,", " were spent waiting for a solver slot,", 1
+        )
     if "time_limit" in given:  # the answer echoes the limit asked for, not the time left
         result["options"]["time_limit"] = given["time_limit"]
     return {"ok": True, "result": result}

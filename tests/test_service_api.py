@@ -180,7 +180,7 @@ def test_time_limit_is_capped_by_the_server(live_server: str) -> None:
     assert r.status_code == 200, r.text
     assert r.json()["options"]["time_limit"] == 120.0  # max_time_limit
     # and the answer says so (the echoed options were the only sign of it)
-    assert "time_limit 1e+06 s capped to 120 s" in r.json()["message"]
+    assert "time_limit 1000000 s capped to 120 s" in r.json()["message"]
     within = {"problem": PROBLEM, "method": "milp", "options": {"time_limit": 120.0}}
     assert "capped" not in post(live_server, "/v1/decisions", within).json()["message"]
 

@@ -52,7 +52,7 @@ def test_a_queued_request_gets_the_time_left_not_a_deadline_kill(one_slot_server
         assert a["status"] in ("FEASIBLE", "OPTIMAL")
         assert a["deleted_links"]
     # the one that waited says so: its limit was cut by its wait in line, not by scoring
-    waits = [re.search(r"the request waited ([\d.]+) s for a solver slot", a["message"])
+    waits = [re.search(r"\(([\d.]+) s were spent waiting for a solver slot", a["message"])
              for a in answers]  # fmt: skip
     assert sum(w is not None for w in waits) == 1, [a["message"] for a in answers]
     waited = next(float(w.group(1)) for w in waits if w is not None)

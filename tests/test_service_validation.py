@@ -283,11 +283,13 @@ def test_a_misspelled_option_is_an_unknown_option_with_the_names(
 def test_an_option_the_scores_do_not_take_is_not_listed_as_taken(live_server: str) -> None:
     # a reviewer's finding: "'central_node_rule' is not an option; the options are: ...,
     # central_node_rule" (the decisions' scoring options, not those of /v1/scores)
-    request = {"problem": copy.deepcopy(PROBLEM), "options": {"central_node_rule": "fixed"}}
-    (error,) = post(live_server, "/v1/scores", request).json()["detail"]
-    assert error["type"] == "unknown_option"
-    taken = error["msg"].split("the options are: ")[1].split(", ")
-    assert "central_node_rule" not in taken and "seed" in taken
+    for extra in ({}, {"method": "greedy"}):  # a stray method is refused, not read
+        request = {"problem": copy.deepcopy(PROBLEM), "options": {"central_node_rule": "fixed"}}
+        detail = post(live_server, "/v1/scores", {**request, **extra}).json()["detail"]
+        error = next(e for e in detail if e["loc"][-1] == "central_node_rule")
+        assert error["type"] == "unknown_option"
+        taken = error["msg"].split("the options are: ")[1].split(", ")
+        assert "central_node_rule" not in taken and "seed" in taken
 
 
 def test_a_misspelled_option_in_a_batch_item_is_an_unknown_option(live_server: str) -> None:

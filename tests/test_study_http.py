@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import http.server
+import re
 import threading
 from collections.abc import Iterator
 
@@ -42,6 +43,11 @@ def html_404() -> Iterator[str]:
     yield from _foreign_server(404, _PAGE, "text/html")
 
 
+@pytest.fixture(params=[500, 503, 422])
+def plain_error(request: pytest.FixtureRequest) -> Iterator[str]:
+    yield from _foreign_server(request.param, b"Internal Server Error", "text/plain")
+
+
 @pytest.fixture
 def html_200() -> Iterator[str]:
     yield from _foreign_server(200, b"<html>fine</html>", "text/html")
@@ -63,6 +69,14 @@ def test_a_foreign_error_page_is_one_line(html_404: str) -> None:
     assert "\n" not in message
     assert message.startswith(f"--via {html_404}: HTTP 404: ")
     assert "Not Found" in message and "<" not in message and "is `topoctl serve`" in message
+
+
+def test_a_plain_text_error_keeps_its_status(plain_error: str) -> None:
+    # a reviewer's finding: the generated client parsed the documented statuses' bodies,
+    # so a proxy's plain-text 500 read as "not a topoctl decision" and lost its status
+    message = _message(plain_error)
+    assert "\n" not in message
+    assert re.match(rf"--via {re.escape(plain_error)}: HTTP (500|503|422): Internal", message)
 
 
 @pytest.mark.parametrize("server", ["html_200", "other_json_200"])

@@ -120,7 +120,7 @@ def test_decisions_without_an_answer_are_one_entry_per_setting() -> None:
     lines = [ln for ln in outcome.table.splitlines() if ln.startswith("Decisions without")]
     assert len(lines) == 1 and lines[0].count(" at N = ") == 1, lines
     decisions = sum(r["decisions"] for r in outcome.records)
-    assert re.search(rf"of {decisions} \(in [123] of 3 runs\); B ignores the diameter", lines[0])
+    assert re.search(rf"of {decisions} \(in [123] of 3 runs\) \(B ignores the diameter", lines[0])
 
 
 def test_a_bound_no_start_meets_is_blamed_on_the_bound(

@@ -95,6 +95,8 @@ def first_run_notice(cache: Path | None = None) -> None:
         import solvers
 
         cache = Path(solvers.__file__).parent / "__pycache__"
+    if not os.access(cache if cache.exists() else cache.parent, os.W_OK):
+        return  # numba then caches under the user's home: we cannot tell, so say nothing
     if not any(cache.glob("_decremental_kernels.*.nbi")):  # numba's cache index files
         print(
             "topoctl: compiling the numerical kernels on first use (about half a minute;"
@@ -209,10 +211,10 @@ def _run(args: argparse.Namespace) -> int:
 def _problem_file(path: str) -> Any:
     """The problem in the JSON file ``path``; errors name the file."""
     data = read_json(path)[0]
-    if isinstance(data, dict) and "problem" in data and "nodes" not in data:
+    if isinstance(data, dict) and ("problem" in data or "items" in data) and "nodes" not in data:
         # the body of a POST /v1/decisions (saved from /docs, say), not a problem
         raise UsageError(
-            f"{path}: this is a request body (its 'problem' holds the problem); give the"
+            f"{path}: this is a request body (a problem is in its 'problem'); give one"
             " problem alone, and its method and options as --method and --option"
         )
     try:

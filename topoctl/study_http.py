@@ -151,16 +151,20 @@ def http_decider(url: str, timeout: float = 120.0) -> Decider:
 
     def decider(problem: Problem, method: str, options: Mapping[str, Any]) -> dict[str, Any]:
         request = request_type.from_dict(_json_body(problem, method, options))
+        # sync_detailed's steps, apart: it parses every documented status's body, so a
+        # proxy's plain-text 500 failed as unreadable JSON and hid the status
         try:
-            answer = api.sync_detailed(client=client, body=request)
+            raw = client.get_httpx_client().request(**api._get_kwargs(body=request))
         except httpx.HTTPError as exc:  # could not connect, timed out, ...
             raise ServiceError(f"--via {base}: {type(exc).__name__}: {exc}") from exc
-        except (ValueError, KeyError, TypeError) as exc:  # a 200 the client cannot read
+        if raw.status_code != 200:
+            reason = refusal_reason(raw.content)
+            raise ServiceError(f"--via {base}: HTTP {raw.status_code}: {reason}")
+        try:
+            answer = api._parse_response(client=client, response=raw)
+            return from_service_decision(answer.to_dict())
+        except (ValueError, KeyError, TypeError, AttributeError) as exc:  # a foreign 200
             raise ServiceError(f"--via {base}: {_NOT_TOPOCTL} ({exc!r})") from exc
-        if answer.status_code != 200:
-            reason = refusal_reason(answer.content)
-            raise ServiceError(f"--via {base}: HTTP {int(answer.status_code)}: {reason}")
-        return from_service_decision(answer.parsed.to_dict())
 
     return decider
 
@@ -190,7 +194,8 @@ def refusal_reason(content: bytes, limit: int = 300) -> str:
         return _one_line(detail, limit)
     if isinstance(detail, list) and detail and isinstance(detail[0], dict):
         first = detail[0]
-        where = ".".join(str(part) for part in first.get("loc", ()))
+        loc = first.get("loc", ())
+        where = ".".join(str(part) for part in (loc if isinstance(loc, list) else [loc]))
         more = f" (and {len(detail) - 1} more)" if len(detail) > 1 else ""
         return _one_line(f"{where}: {first.get('msg', '')}{more}", limit)
     words = _one_line(re.sub(r"<[^>]*>", " ", text), limit) or "an empty answer"

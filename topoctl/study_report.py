@@ -346,7 +346,7 @@ def _unsolved_lines(records: Sequence[Mapping[str, Any]]) -> list[str]:
         parts = [f"{name.upper()} {g[name]}" for name in counted if g.get(name)]
         if parts:
             runs = f" (in {g['hit']} of {g['runs']} runs)" if g["runs"] > 1 else ""
-            why = "; B ignores the diameter bound by design" if method == "B" else ""
+            why = " (B ignores the diameter bound by design)" if method == "B" else ""
             notes.append(
                 f"{method} at N = {n}, tau_D = {tau}: {', '.join(parts)} of {g['decisions']}"
                 f"{runs}{why}"
