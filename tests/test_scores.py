@@ -131,9 +131,10 @@ def test_two_points_at_exactly_rho_m_r_are_not_shorter_under_either_reading(
 def test_a_far_robot_leaves_the_other_links_scores_alone(
     reading: str, far: float, kind: str
 ) -> None:
-    # a link's scores depend on its two regions only; one robot far away moved the team's
-    # centroid, and subtracting it rounded away the others' distances (a link of 0.8 R
-    # scored as length 0 with one robot 1e17 R away)
+    # one robot far away moved the team's centroid, and subtracting it rounded away the
+    # others' distances (a link of 0.8 R scored as length 0 with one robot 1e17 R away).
+    # Closed-form (ball) and interval scores depend on a link's two regions only; sampled
+    # ones keep their law, not their samples (which depend on the regions scored together)
     regions, pairs = scored_pairs(kind)
     n, k, dim = regions.centres.shape
     outlier = np.zeros((1, k, dim))
