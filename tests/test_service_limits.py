@@ -192,7 +192,16 @@ def test_full_pool_is_503_with_retry_after(tight_server: str) -> None:
         item = batch.json()["items"][0]
         assert (item["kind"], item["status_code"], item["decision"]) == ("error", 503, None)
         assert "no solver slot" in item["detail"]
+        assert batch.headers["retry-after"] == "2"  # as the lone request's 503 says
     assert answers[0].status_code == 200
+    end = time.monotonic() + 30.0
+    while True:  # once the slot is free again, a served batch carries no Retry-After
+        calm = post(tight_server, "/v1/decisions/batch", {"items": [DECISION_REQUEST]})
+        if calm.json()["items"][0]["status_code"] != 503 or time.monotonic() > end:
+            break
+        time.sleep(0.2)
+    assert calm.json()["items"][0]["status_code"] == 200
+    assert "retry-after" not in calm.headers
     assert answers[0].json()["status"] in ("OPTIMAL", "FEASIBLE", "NO_SOLUTION_FOUND")
 
 

@@ -166,11 +166,26 @@ async def _batch_item(
     "/decisions/batch",
     response_model=DecisionBatchResponse,
     # a full pool is each item's 503 (in its status_code), never the whole batch's
-    responses={code: answer for code, answer in ERRORS.items() if code != 503},
+    responses={
+        200: {
+            "headers": {
+                "Retry-After": {
+                    "description": "Present when an item was refused with 503: seconds to"
+                    " wait before sending those items again.",
+                    "schema": {"type": "integer", "format": "int64", "minimum": 0},
+                }
+            }
+        },
+        **{code: answer for code, answer in ERRORS.items() if code != 503},
+    },
     summary="Decide many problems in one call, each answered with its own status",
 )
 async def create_decision_batch(
-    body: DecisionBatchRequest, request: Request, settings: SettingsDep, pool: PoolDep
+    body: DecisionBatchRequest,
+    request: Request,
+    response: Response,
+    settings: SettingsDep,
+    pool: PoolDep,
 ) -> Any:
     """Validate and solve every item on its own; a bad item does not sink the others.
 
@@ -183,6 +198,7 @@ async def create_decision_batch(
     up, and its ``timings.wall`` counts from the batch's arrival. A batch therefore takes up
     to ceil(items / pool_size) times the longest item deadline. More than ``max_batch``
     items is a 413 for the whole request; a client that disconnects abandons every item.
+    When an item was refused with 503 (no solver slot), the answer carries ``Retry-After``.
     """
     if len(body.items) > settings.max_batch:
         raise EdgeError(
@@ -198,7 +214,11 @@ async def create_decision_batch(
         *(_batch_item(k, p, pool, gate, arrival) for k, p in enumerate(prepared))
     )
     items = await unless_disconnected(request, every_item)
-    return Response(status_code=_CLIENT_GONE) if items is None else {"items": items}
+    if items is None:
+        return Response(status_code=_CLIENT_GONE)
+    if any(item["status_code"] == 503 for item in items):  # as a lone request's 503 says
+        response.headers["Retry-After"] = str(settings.retry_after)
+    return {"items": items}
 
 
 @router.post(

@@ -94,6 +94,7 @@ def sync_detailed(
     up, and its ``timings.wall`` counts from the batch's arrival. A batch therefore takes up
     to ceil(items / pool_size) times the longest item deadline. More than ``max_batch``
     items is a 413 for the whole request; a client that disconnects abandons every item.
+    When an item was refused with 503 (no solver slot), the answer carries ``Retry-After``.
 
     Args:
         body (DecisionBatchRequest): Many decision requests; each item is validated and answered
@@ -136,6 +137,7 @@ def sync(
     up, and its ``timings.wall`` counts from the batch's arrival. A batch therefore takes up
     to ceil(items / pool_size) times the longest item deadline. More than ``max_batch``
     items is a 413 for the whole request; a client that disconnects abandons every item.
+    When an item was refused with 503 (no solver slot), the answer carries ``Retry-After``.
 
     Args:
         body (DecisionBatchRequest): Many decision requests; each item is validated and answered
@@ -173,6 +175,7 @@ async def asyncio_detailed(
     up, and its ``timings.wall`` counts from the batch's arrival. A batch therefore takes up
     to ceil(items / pool_size) times the longest item deadline. More than ``max_batch``
     items is a 413 for the whole request; a client that disconnects abandons every item.
+    When an item was refused with 503 (no solver slot), the answer carries ``Retry-After``.
 
     Args:
         body (DecisionBatchRequest): Many decision requests; each item is validated and answered
@@ -213,6 +216,7 @@ async def asyncio(
     up, and its ``timings.wall`` counts from the batch's arrival. A batch therefore takes up
     to ceil(items / pool_size) times the longest item deadline. More than ``max_batch``
     items is a 413 for the whole request; a client that disconnects abandons every item.
+    When an item was refused with 503 (no solver slot), the answer carries ``Retry-After``.
 
     Args:
         body (DecisionBatchRequest): Many decision requests; each item is validated and answered
