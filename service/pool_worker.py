@@ -146,6 +146,11 @@ def worker_main(conn: Connection, parent_pid: int, warmup: Callable[[], object] 
         Run once before the first request (its failure is reported and ends the worker).
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # Out of the server's process group: a stop sent to the group (a shell's or a service
+    # manager's SIGTERM) reaches the server, which stops its workers itself; it killed them
+    # first, and the pool logged each as died and started replacing it during shutdown.
+    # The worker still ends with the server (below).
+    os.setpgrp()
     _exit_with_parent(parent_pid)
     try:
         if warmup is not None:

@@ -87,6 +87,36 @@ def test_serve_answers_a_decision_and_stops_cleanly() -> None:
     assert "Application shutdown complete" in stderr and "Finished server process" in stderr
 
 
+def test_a_stop_sent_to_the_process_group_is_a_clean_shutdown() -> None:
+    # a shell's `kill -- -PGID` (or a service manager's stop) reached the workers first: the
+    # pool logged each as died and tried to replace it while the server shut down
+    port = free_port()
+    url = f"http://127.0.0.1:{port}"
+    proc = subprocess.Popen(
+        _topoctl("serve", "--host", "127.0.0.1", "--port", str(port)),
+        cwd=ROOT,
+        env={**os.environ, "TOPOCTL_POOL_SIZE": "2"},
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,  # its own process group, as under a shell's job control
+    )
+    try:
+        _wait_live(proc, url)
+        end = time.monotonic() + STARTUP
+        while httpx.get(f"{url}/v1/health/ready", timeout=5.0).status_code != 200:
+            assert time.monotonic() < end, "the pool did not warm up"
+            time.sleep(0.1)
+        os.killpg(proc.pid, signal.SIGTERM)
+        _, stderr = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    assert "Application shutdown complete" in stderr, stderr
+    assert "died" not in stderr and "replacing" not in stderr, stderr
+
+
 def test_serve_on_a_taken_port_exits_3() -> None:
     with socket.socket() as sock:
         sock.bind(("127.0.0.1", 0))
