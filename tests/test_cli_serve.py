@@ -10,6 +10,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import httpx
 import pytest
@@ -28,6 +29,15 @@ def _topoctl(*args: str) -> list[str]:
     return [sys.executable, "-m", "topoctl", *args]
 
 
+def _serve(env: dict[str, str], **popen: Any) -> tuple[int, subprocess.Popen[str]]:
+    """``topoctl serve`` on a free loopback port, its output captured."""
+    port = free_port()
+    command = _topoctl("serve", "--host", "127.0.0.1", "--port", str(port))
+    out, err = subprocess.PIPE, subprocess.PIPE
+    proc = subprocess.Popen(command, cwd=ROOT, env=env, stdout=out, stderr=err, text=True, **popen)
+    return port, proc
+
+
 def _wait_live(proc: subprocess.Popen[str], url: str) -> None:
     deadline = time.monotonic() + STARTUP
     while True:
@@ -44,16 +54,8 @@ def _wait_live(proc: subprocess.Popen[str], url: str) -> None:
 
 
 def test_serve_answers_a_decision_and_stops_cleanly() -> None:
-    port = free_port()
+    port, proc = _serve(ENV)
     url = f"http://127.0.0.1:{port}"
-    proc = subprocess.Popen(
-        _topoctl("serve", "--host", "127.0.0.1", "--port", str(port)),
-        cwd=ROOT,
-        env=ENV,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
     try:
         _wait_live(proc, url)
         problem = example_problem()
@@ -90,17 +92,9 @@ def test_serve_answers_a_decision_and_stops_cleanly() -> None:
 def test_a_stop_sent_to_the_process_group_is_a_clean_shutdown() -> None:
     # a shell's `kill -- -PGID` (or a service manager's stop) reached the workers first: the
     # pool logged each as died and tried to replace it while the server shut down
-    port = free_port()
+    # its own process group, as under a shell's job control
+    port, proc = _serve({**os.environ, "TOPOCTL_POOL_SIZE": "2"}, start_new_session=True)
     url = f"http://127.0.0.1:{port}"
-    proc = subprocess.Popen(
-        _topoctl("serve", "--host", "127.0.0.1", "--port", str(port)),
-        cwd=ROOT,
-        env={**os.environ, "TOPOCTL_POOL_SIZE": "2"},
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,  # its own process group, as under a shell's job control
-    )
     try:
         _wait_live(proc, url)
         end = time.monotonic() + STARTUP
