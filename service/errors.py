@@ -33,7 +33,7 @@ from fastapi.responses import JSONResponse, Response
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from .json_path import json_path
-from .option_errors import json_position_message, unknown_option_message
+from .option_errors import json_position_message, unknown_option_message, unreadable_body_message
 from .pool import PoolError, WorkerCrashed
 
 __all__ = [
@@ -156,10 +156,10 @@ def install_handlers(app: FastAPI, retry_after: int) -> None:
     async def http_error(request: Request, exc: Exception) -> Response:
         assert isinstance(exc, StarletteHTTPException)
         if exc.status_code == 400:
-            # FastAPI's answer to a body it cannot decode (not UTF-8): bad input, so 422.
-            return JSONResponse(
-                {"detail": [field_error(["body"], str(exc.detail), "json_invalid")]}, 422
-            )
+            # FastAPI's answer to a body it cannot decode (not UTF-8, nested too deeply), with
+            # the decoder's error as its cause: bad input, so 422, saying what is wrong.
+            msg = unreadable_body_message(exc.__cause__)
+            return JSONResponse({"detail": [field_error(["body"], msg, "json_invalid")]}, 422)
         return await http_exception_handler(request, exc)
 
     async def pool_error(_: Request, exc: Exception) -> JSONResponse:

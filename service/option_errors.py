@@ -5,7 +5,9 @@ edge sees the method, as pydantic's generic ``extra_forbidden`` ("Extra inputs a
 permitted"); a name the method does not take but the schema knows (``tree`` for greedy)
 got ``unknown_option`` with the names it takes. Both are the same mistake, so both get the
 second form. A body that is not JSON gets the line and column of the fault, which the
-edge's paths into the document leave out.
+edge's paths into the document leave out; one that cannot even be decoded (not UTF-8, or
+nested past Python's recursion limit) gets what went wrong instead of FastAPI's "There was
+an error parsing the body".
 
 Examples
 --------
@@ -14,6 +16,9 @@ Examples
 score_samples, seed, central_node_rule"
 >>> json_position_message("Expecting value", '{\\n  "a": ,\\n}', 9)  # as json.loads says it
 'JSON decode error: Expecting value at line 2, column 8 (character 9)'
+>>> bad = UnicodeDecodeError("utf-8", b'{"a": "\\xff"}', 7, 8, "invalid start byte")
+>>> unreadable_body_message(bad)
+'the body is not UTF-8 text: byte 0xff at offset 7 (invalid start byte)'
 """
 
 from __future__ import annotations
@@ -25,7 +30,7 @@ from pydantic import BaseModel
 
 from solvers import METHODS, method_options
 
-__all__ = ["json_position_message", "unknown_option_message"]
+__all__ = ["json_position_message", "unknown_option_message", "unreadable_body_message"]
 
 
 def unknown_option_message(name: str, container: Any, url_path: str) -> str:
@@ -55,3 +60,19 @@ def json_position_message(error: str, document: str, position: int) -> str:
     line = before.count("\n") + 1
     column = position - (before.rfind("\n") + 1) + 1
     return f"JSON decode error: {error} at line {line}, column {column} (character {position})"
+
+
+def unreadable_body_message(cause: BaseException | None) -> str:
+    """What to say about a body that ``json.loads`` could not even decode, from its error."""
+    if isinstance(cause, UnicodeDecodeError):
+        byte = cause.object[cause.start : cause.start + 1]
+        shown = f"byte 0x{byte[0]:02x}" if byte else "the end"
+        return f"the body is not UTF-8 text: {shown} at offset {cause.start} ({cause.reason})"
+    if isinstance(cause, RecursionError):
+        # json.loads recurses once per level; a problem needs a handful of them
+        return (
+            "the JSON is nested too deeply to read (past Python's recursion limit of about"
+            " 1000 levels, far more than any request needs)"
+        )
+    what = type(cause).__name__ if cause is not None else "unknown error"
+    return f"the body cannot be read as JSON ({what})"

@@ -64,6 +64,17 @@ def test_a_body_that_is_not_utf8_is_a_422(live_server: str) -> None:
     assert r.status_code == 422, r.text
     (error,) = r.json()["detail"]
     assert error["loc"] == ["body"] and error["type"] == "json_invalid"
+    # says what is wrong and where, not FastAPI's "There was an error parsing the body"
+    assert "not UTF-8" in error["msg"] and "0xff at offset 13" in error["msg"], error
+
+
+def test_a_body_nested_past_the_recursion_limit_is_a_422_that_says_so(live_server: str) -> None:
+    deep = b"[" * 100_000 + b"]" * 100_000
+    r = httpx.post(f"{live_server}/v1/decisions", content=deep, headers=JSON)
+    assert r.status_code == 422, r.text
+    (error,) = r.json()["detail"]
+    assert error["loc"] == ["body"] and error["type"] == "json_invalid"
+    assert "nested too deeply" in error["msg"], error
 
 
 @pytest.mark.parametrize("kind", ["Application/JSON", "application/problem+json"])
