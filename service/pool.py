@@ -276,28 +276,21 @@ class SolverPool:
             raise PoolError("the solver pool is not running")
         end = self._loop.time() + deadline
         job = Job(pickle.dumps((fn, args), pickle.HIGHEST_PROTOCOL), self._loop.create_future())
-        if self._free:
-            self._send(self._free.popleft(), job)
-        elif len(self._queue) >= self._max_queue:
-            if not self._warm:  # the slots are not busy: they are not up yet
-                ready = len(self._workers)
-                raise PoolBusy(
-                    f"the solver pool is starting ({ready} of {self._size} workers warm)"
-                )
-            if self.replacing:  # a slot is down, not busy: say so (it is back in ~0.3 s)
-                raise PoolBusy(
-                    f"{self.busy} of {self._size} solver slots are busy and {self.replacing}"
-                    f" being replaced; {self.waiting} calls wait"
-                )
-            raise PoolBusy(f"all {self._size} solver slots are busy and {self.waiting} calls wait")
-        else:
+        sent = False
+        while self._free and not sent:
+            sent = self._send(self._free.popleft(), job)
+        if not sent:
+            if len(self._queue) >= self._max_queue:
+                raise self._busy()
             self._queue.append(job)
         try:
             async with asyncio.timeout_at(end):
                 kind, payload, remote_tb = await job.future
         except TimeoutError:
+            ran = job.worker is not None
             self._abandon(job, "its deadline passed")
-            raise DeadlineExceeded(f"no result within the deadline of {deadline:g} s") from None
+            message = f"no result within the deadline of {deadline:g} s"
+            raise DeadlineExceeded(message, ran) from None
         except asyncio.CancelledError:
             self._abandon(job, "its caller was cancelled")
             raise
@@ -307,12 +300,32 @@ class SolverPool:
             payload.__cause__ = RemoteTraceback(remote_tb)
         raise payload
 
-    def _send(self, worker: Worker, job: Job) -> None:
+    def _busy(self) -> PoolBusy:
+        """Why a call finds no slot and no room in line."""
+        if not self._warm:  # the slots are not busy: they are not up yet
+            ready = len(self._workers)
+            return PoolBusy(f"the solver pool is starting ({ready} of {self._size} workers warm)")
+        if self.replacing:  # a slot is down, not busy: say so (it is back in ~0.3 s)
+            return PoolBusy(
+                f"{self.busy} of {self._size} solver slots are busy and {self.replacing}"
+                f" being replaced; {self.waiting} calls wait"
+            )
+        return PoolBusy(f"all {self._size} solver slots are busy and {self.waiting} calls wait")
+
+    def _send(self, worker: Worker, job: Job) -> bool:
+        """Give ``job`` to the idle ``worker``; False (the job untouched) if it has died."""
+        # An idle worker's pipe is readable only at its EOF: it died since its last reply,
+        # and the event loop has not yet run the callback that says so. Without this look
+        # the call went to the dead worker and came back as a crash of its own.
+        if worker.conn.poll():
+            self._lost(worker)
+            return False
         job.worker, worker.job = worker, job
         try:
             worker.conn.send_bytes(job.payload)
-        except OSError:  # the worker is gone and its EOF not yet seen
+        except OSError:  # it died just now
             self._lost(worker)
+        return True
 
     def _abandon(self, job: Job, why: str) -> None:
         """Give up ``job``: drop it from the line, or kill the worker still running it."""
@@ -347,7 +360,8 @@ class SolverPool:
         while self._queue and not worker.gone:
             job = self._queue.popleft()
             if not job.future.done():
-                self._send(worker, job)
+                if not self._send(worker, job):
+                    self._queue.appendleft(job)  # its turn stays; the worker is replaced
                 return
         if not worker.gone:
             self._free.append(worker)

@@ -63,7 +63,12 @@ class PoolBusy(PoolError):
 
 
 class DeadlineExceeded(PoolError):
-    """No result within the hard deadline; the worker running the call was replaced."""
+    """No result within the hard deadline: the call left the line, or, when ``ran``, the
+    worker running it was replaced."""
+
+    def __init__(self, message: str, ran: bool = True) -> None:
+        super().__init__(message)
+        self.ran = ran
 
 
 class WorkerCrashed(PoolError):

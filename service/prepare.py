@@ -214,22 +214,33 @@ def unchanged_decision(
     }
 
 
-def deadline_decision(prepared: PreparedDecision, wall: float) -> dict[str, Any]:
-    """The answer when the hard deadline passed: NO_SOLUTION_FOUND with limit TIME."""
+def deadline_decision(
+    prepared: PreparedDecision, wall: float, where: str = "running"
+) -> dict[str, Any]:
+    """The answer when the hard deadline passed: NO_SOLUTION_FOUND with limit TIME.
+
+    ``where`` the time went: "running" (a solver had the call; it was stopped and its
+    worker replaced), "waiting" (the call waited in line for a solver slot) or "arriving"
+    (reading and checking the request took it all before it could wait for a slot).
+    """
+    how = {
+        "running": "before the solver answered (it was stopped and its worker replaced)",
+        "waiting": "while the request waited for a solver slot (nothing was solved)",
+        "arriving": "while the request was read and checked, before it reached a solver",
+    }[where]
     message = (
-        f"the hard deadline of {prepared.deadline:g} s passed before the solver answered "
-        "(a solver still running is stopped and replaced); the topology is left unchanged"
+        f"the hard deadline of {prepared.deadline:g} s passed {how}; the topology is left unchanged"
     )
     return unchanged_decision(prepared, wall, "NO_SOLUTION_FOUND", "TIME", message)
 
 
 def crashed_decision(prepared: PreparedDecision, wall: float, why: str) -> dict[str, Any]:
-    """The answer when the solver worker died mid-solve: NUMERICAL_ERROR, limit NONE.
+    """The answer when the solver worker died with the call: NUMERICAL_ERROR, limit NONE.
 
     ``why`` is the pool's account of the crash (the worker's pid and exit code).
     """
     message = (
-        f"the solver failed: its worker process died during the solve ({why}) and was "
+        f"the solver failed: its worker process died before it answered ({why}) and was "
         "replaced; the topology is left unchanged"
     )
     return unchanged_decision(prepared, wall, "NUMERICAL_ERROR", "NONE", message)

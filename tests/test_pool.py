@@ -181,6 +181,34 @@ def test_crash_raises_and_the_worker_is_replaced(lp: LoopPool) -> None:
     assert idle not in lp.whole(without=idle)
 
 
+def test_a_call_after_an_idle_worker_died_unnoticed_goes_to_a_live_worker() -> None:
+    # The worker dies while idle and the event loop, busy elsewhere, has not yet run the
+    # callback that reads its EOF: the next call used to be written to the dead pipe and
+    # come back as a crash of its own (a reviewer's request 10 ms after a kill).
+    async def go() -> tuple[int, int]:
+        pool = SolverPool(1, max_queue=1, warmup=None)
+        await pool.start()
+        try:
+            (dead,) = pool.pids
+            os.kill(dead, signal.SIGKILL)
+            end = time.monotonic() + 10.0
+            # blocking the loop (the EOF waits unread) until the fork server has reaped it:
+            # by then every thread has exited and its end of the pipe is closed
+            while Path(f"/proc/{dead}").exists() and time.monotonic() < end:
+                time.sleep(0.01)
+            served = await pool.run(pool_tasks.pid, deadline=20.0)
+            return dead, served
+        finally:
+            await pool.stop()
+
+    loop = asyncio.new_event_loop()
+    try:
+        dead, served = loop.run_until_complete(go())
+    finally:
+        loop.close()
+    assert served != dead  # the replacement took it
+
+
 def test_a_slot_being_replaced_is_named_as_such_when_a_call_is_refused() -> None:
     # it was refused as "all 1 solver slots are busy" while no call ran
     async def go() -> str:
