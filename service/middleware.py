@@ -5,6 +5,9 @@ read. Otherwise the body is read here, counting the bytes of every chunk (so chu
 uploads without a ``Content-Length`` are caught too), and replayed to the application once
 complete.
 Reading the whole body first costs nothing extra: the endpoints parse the whole body anyway.
+The moment the last byte arrived is kept as ``request.state.received`` (a
+:func:`time.monotonic` reading): the hard deadlines count from it, so the time spent parsing
+and validating a large body, or waiting for the event loop, is part of them.
 
 :class:`InternalErrors`: an exception no handler took becomes a JSON 500 and is logged, and
 is *not* raised on. Starlette's own last-resort handler answers and then re-raises, and
@@ -22,6 +25,7 @@ from __future__ import annotations
 import asyncio
 import json
 import logging
+import time
 from typing import Any
 
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
@@ -99,6 +103,7 @@ class BodyLimit:
                 return
             if not message.get("more_body", False):
                 break
+        scope.setdefault("state", {})["received"] = time.monotonic()
         if len(messages) > 1 and all(m["type"] == "http.request" for m in messages):
             body = b"".join(m.get("body", b"") for m in messages)
             messages = [{"type": "http.request", "body": body, "more_body": False}]

@@ -106,6 +106,36 @@ def test_a_client_that_disconnects_gives_up_its_slot_and_its_place(one_slot_serv
     assert r.status_code == 200 and r.json()["status"] in ("FEASIBLE", "OPTIMAL")
 
 
+@pytest.mark.parametrize("path", ["/v1/scores", "/v1/decisions/evaluate"])
+def test_a_client_that_disconnects_off_the_decision_path_gives_up_its_slot(
+    one_slot_server: str, path: str
+) -> None:
+    # Monte Carlo scoring of 600 robots, 65536 samples a link (the service's most): 20 s here.
+    # Only the decisions were abandoned on a disconnect: a reviewer's scoring held the only
+    # slot for 11 s after its client left, and the decisions behind it missed their deadlines.
+    problem = problem_to_dict(random_problem(600, seed=3)[0])
+    options = {"score_method": "montecarlo", "score_samples": 65536}
+    body = json.dumps({"problem": problem, "options": options})
+    parts = urlsplit(one_slot_server)
+    head = (
+        f"POST {path} HTTP/1.1\r\nHost: {parts.netloc}\r\n"
+        f"Content-Type: application/json\r\nContent-Length: {len(body)}\r\n\r\n"
+    )
+    sock = socket.create_connection((parts.hostname, parts.port), timeout=10.0)
+    try:
+        sock.sendall(head.encode() + body.encode())
+        assert _wait_for(one_slot_server, {"busy": 1, "waiting": 0}, timeout=15.0)
+    finally:
+        sock.close()
+    left = time.monotonic()
+    assert _wait_for(one_slot_server, {"busy": 0, "waiting": 0}, timeout=10.0)
+    assert time.monotonic() - left < 5.0
+    end = time.monotonic() + 15.0  # its worker was replaced: let the next test find it warm
+    while httpx.get(f"{one_slot_server}/v1/health/ready").json()["replacing"]:
+        assert time.monotonic() < end
+        time.sleep(0.05)
+
+
 def test_batch_items_start_their_clocks_when_taken_up_and_report_the_wait(
     one_slot_server: str,
 ) -> None:
@@ -135,3 +165,41 @@ def test_batch_items_start_their_clocks_when_taken_up_and_report_the_wait(
         assert d["timings"]["wall"] >= d["timings"]["total"]
     walls = [d["timings"]["wall"] for d in decisions]
     assert walls == sorted(walls) and walls[2] >= 2.0
+
+
+@pytest.fixture(scope="module")
+def no_margin_server() -> Iterator[str]:
+    # one solver and no deadline margin: a decision's hard deadline is its time limit
+    env = {"TOPOCTL_POOL_SIZE": "1", "TOPOCTL_MAX_QUEUE": "4", "TOPOCTL_DEADLINE_MARGIN": "0"}
+    with running_server(env) as url:
+        yield url
+
+
+def test_the_hard_deadline_counts_from_the_arrival_of_the_body(no_margin_server: str) -> None:
+    # Reading and checking 1000 robots takes far more than the 1 ms this request allows. The
+    # deadline used to start only once the request was checked, so the answer blamed the
+    # solver, and under load (a reviewer's 12 such requests at once) it came 1.5 s late.
+    problem = problem_to_dict(random_problem(1000, seed=0)[0])
+    request = {"problem": problem, "method": "milp", "options": {"time_limit": 0.001}}
+    r = httpx.post(f"{no_margin_server}/v1/decisions", json=request, timeout=30.0)
+    assert r.status_code == 200, r.text
+    answer = r.json()
+    assert (answer["status"], answer["limit"]) == ("NO_SOLUTION_FOUND", "TIME")
+    assert "while the request was read and checked" in answer["message"], answer["message"]
+    assert answer["timings"]["wall"] > 0.001 and answer["deleted_links"] == []
+
+
+def test_a_deadline_that_passes_in_line_says_the_request_waited(no_margin_server: str) -> None:
+    par = Parameters(diameter_bound=8, cost_threshold=0.02)
+    problem = problem_to_dict(random_problem(50, seed=0, diameter_slack=None, parameters=par)[0])
+    slow = {"problem": problem, "method": "milp", "options": {"time_limit": 3.0}}
+    quick = {"problem": problem, "method": "milp", "options": {"time_limit": 0.3}}
+    with ThreadPoolExecutor(1) as pool:
+        first = pool.submit(httpx.post, f"{no_margin_server}/v1/decisions", json=slow, timeout=30)
+        assert _wait_for(no_margin_server, {"busy": 1, "waiting": 0}, timeout=15.0)
+        r = httpx.post(f"{no_margin_server}/v1/decisions", json=quick, timeout=30.0)
+        assert first.result().status_code == 200
+    answer = r.json()
+    assert (answer["status"], answer["limit"]) == ("NO_SOLUTION_FOUND", "TIME")
+    # it never reached a solver: the answer used to say one was stopped
+    assert "while the request waited for a solver slot" in answer["message"], answer["message"]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import logging
+import time
 from collections.abc import Awaitable, Callable
 from typing import Any, TypeVar
 
@@ -14,13 +15,24 @@ from ..errors import EdgeError, Loc, field_loc
 from ..pool import DeadlineExceeded, SolverPool
 from ..schemas import ErrorMessage, Problem, ValidationErrors
 
-__all__ = ["ERRORS", "WORKER_ERRORS", "run_or_504", "unless_disconnected", "worker_error"]
+__all__ = [
+    "CLIENT_GONE",
+    "ERRORS",
+    "WORKER_ERRORS",
+    "received_at",
+    "run_or_504",
+    "unless_disconnected",
+    "worker_error",
+]
 
 T = TypeVar("T")
 logger = logging.getLogger(__name__)
 
 #: Seconds between two looks at whether the client is still connected.
 _DISCONNECT_POLL = 0.1
+
+#: The status code the access log shows for an answer nobody waited for (nginx's convention).
+CLIENT_GONE = 499
 
 _RETRY_AFTER = {
     "Retry-After": {
@@ -69,17 +81,37 @@ def worker_error(error: dict[str, Any], loc: Loc = ("body",)) -> EdgeError:
     return EdgeError.invalid([*loc, *parts], error["message"], error["kind"])
 
 
-async def run_or_504(
-    pool: SolverPool, what: str, deadline: float, fn: Callable[..., Any], *args: Any
-) -> dict[str, Any]:
-    """Run ``fn(*args)`` in the pool; overrunning the hard deadline is a 504 naming ``what``.
+def received_at(request: Request) -> float:
+    """When the request's body had arrived whole (:func:`time.monotonic`), as the body-limit
+    middleware noted it; now for a request that did not pass through it."""
+    received = getattr(request.state, "received", None)
+    return float(received) if received is not None else time.monotonic()
 
-    For the endpoints whose answer has no status field to carry a time limit.
+
+async def run_or_504(
+    request: Request,
+    pool: SolverPool,
+    what: str,
+    deadline: float,
+    fn: Callable[..., Any],
+    *args: Any,
+) -> Any:
+    """Run ``fn(*args)`` in the pool within ``deadline`` seconds of the request's arrival.
+
+    For the endpoints whose answer has no status field to carry a time limit: overrunning
+    the hard deadline is a 504 naming ``what``. A client that disconnects abandons the call
+    (as for a decision: it leaves the line, or its worker is replaced) and gets a 499.
     """
+    left = deadline - (time.monotonic() - received_at(request))
+    overran = EdgeError(504, f"the {what} overran the hard deadline of {deadline:g} s")
+    if left <= 0:  # parsing and checking the body took it all
+        raise overran
     try:
-        out: dict[str, Any] = await pool.run(fn, *args, deadline=deadline)
+        out = await unless_disconnected(request, pool.run(fn, *args, deadline=left))
     except DeadlineExceeded:
-        raise EdgeError(504, f"the {what} overran the hard deadline of {deadline:g} s") from None
+        raise overran from None
+    if out is None:
+        raise EdgeError(CLIENT_GONE, f"the client disconnected; its {what} was abandoned")
     return out
 
 

@@ -34,7 +34,15 @@ from ..schemas import (
     Evaluation,
 )
 from ..schemas.decisions import InvalidItem
-from .common import ERRORS, WORKER_ERRORS, run_or_504, unless_disconnected, worker_error
+from .common import (
+    CLIENT_GONE,
+    ERRORS,
+    WORKER_ERRORS,
+    received_at,
+    run_or_504,
+    unless_disconnected,
+    worker_error,
+)
 
 __all__ = ["router"]
 
@@ -46,18 +54,22 @@ async def _decide(
     prepared: PreparedDecision,
     pool: SolverPool,
     loc: tuple[str | int, ...],
-    arrival: float | None = None,
+    received: float,
+    taken_up: float | None = None,
 ) -> Any:
-    """Solve one prepared decision; its clocks start now, ``wall`` from ``arrival``.
+    """Solve one prepared decision; ``wall`` counts from ``received``.
 
-    ``arrival`` (a ``time.perf_counter()`` reading) is the batch's: a batch item waits for
-    one of the batch's slots before its own time limit starts, and its wall time says so.
+    ``received`` (a :func:`time.monotonic` reading) is when the request's body had arrived;
+    the time limit and the hard deadline count from it too, unless ``taken_up`` says when a
+    batch item's turn came (a batch solves a few items at a time, each with its own clocks).
     """
-    start = time.perf_counter()
-    since = start if arrival is None else arrival
+    start = received if taken_up is None else taken_up
     # the solver must be done by start + time_limit, however long the call waits in line
     limit = prepared.options.get("time_limit")
-    finish_by = None if limit is None else time.monotonic() + float(limit)
+    finish_by = None if limit is None else start + float(limit)
+    left = prepared.deadline - (time.monotonic() - start)
+    if left <= 0:
+        return deadline_decision(prepared, time.monotonic() - received, "arriving")
     try:
         out = await pool.run(
             tasks.solve,
@@ -65,22 +77,19 @@ async def _decide(
             prepared.method,
             prepared.options,
             finish_by,
-            deadline=prepared.deadline,
+            deadline=left,
         )
-    except DeadlineExceeded:
-        return deadline_decision(prepared, time.perf_counter() - since)
+    except DeadlineExceeded as exc:
+        where = "running" if exc.ran else "waiting"
+        return deadline_decision(prepared, time.monotonic() - received, where)
     except WorkerCrashed as exc:
         # A solver failure is a status of the answer, not a server error (the pool has
         # already started a replacement worker).
         logger.error("solver worker crashed during a %s decision: %s", prepared.method, exc)
-        return crashed_decision(prepared, time.perf_counter() - since, str(exc))
+        return crashed_decision(prepared, time.monotonic() - received, str(exc))
     if not out["ok"]:
         raise worker_error(out["error"], loc)
-    return finish_decision(prepared, out["result"], time.perf_counter() - since)
-
-
-# The status code the access log shows for an answer nobody waited for (nginx's convention).
-_CLIENT_GONE = 499
+    return finish_decision(prepared, out["result"], time.monotonic() - received)
 
 
 @router.post(
@@ -96,14 +105,16 @@ async def create_decision(
 
     A method's time limit (``options.time_limit``, capped by the server) is a status:
     FEASIBLE or NO_SOLUTION_FOUND with ``limit`` TIME. The server also enforces a hard
-    deadline; when it passes, the answer is NO_SOLUTION_FOUND / TIME with nothing changed.
+    deadline (time limit + margin, from the arrival of the whole body); when it passes, the
+    answer is NO_SOLUTION_FOUND / TIME with nothing changed, and says where the time went.
     A client that disconnects abandons its solve (its worker is replaced, or it leaves the
     line).
     """
     # the core's validation and the input hash take 70-140 ms at 1000 nodes: off the loop
     prepared = await asyncio.to_thread(prepare_decision, body, settings)
-    answer = await unless_disconnected(request, _decide(prepared, pool, ("body",)))
-    return Response(status_code=_CLIENT_GONE) if answer is None else answer
+    received = received_at(request)
+    answer = await unless_disconnected(request, _decide(prepared, pool, ("body",), received))
+    return Response(status_code=CLIENT_GONE) if answer is None else answer
 
 
 def _item_answer(index: int, status_code: int = 200, detail: Any = None) -> dict[str, Any]:
@@ -143,7 +154,7 @@ async def _batch_item(
     prepared: PreparedDecision | dict[str, Any],
     pool: SolverPool,
     gate: asyncio.Semaphore,
-    arrival: float,
+    received: float,
 ) -> dict[str, Any]:
     if isinstance(prepared, dict):  # settled while preparing
         return prepared
@@ -151,7 +162,7 @@ async def _batch_item(
     answer = _item_answer(index)
     try:
         async with gate:  # FIFO: the items are taken up in their order
-            answer["decision"] = await _decide(prepared, pool, loc, arrival)
+            answer["decision"] = await _decide(prepared, pool, loc, received, time.monotonic())
     except EdgeError as exc:
         answer.update(kind="error", status_code=exc.status_code, detail=exc.detail)
     except PoolError as exc:
@@ -206,16 +217,16 @@ async def create_decision_batch(
             f"the batch has {len(body.items)} items; this server takes at most "
             f"{settings.max_batch}",
         )
-    arrival = time.perf_counter()
+    received = received_at(request)
     # the core's validation runs off the event loop, the items one after the other
     prepared = await asyncio.to_thread(_prepare_items, body.items, settings)
     gate = asyncio.Semaphore(pool.size)
     every_item = asyncio.gather(
-        *(_batch_item(k, p, pool, gate, arrival) for k, p in enumerate(prepared))
+        *(_batch_item(k, p, pool, gate, received) for k, p in enumerate(prepared))
     )
     items = await unless_disconnected(request, every_item)
     if items is None:
-        return Response(status_code=_CLIENT_GONE)
+        return Response(status_code=CLIENT_GONE)
     if any(item["status_code"] == 503 for item in items):  # as a lone request's 503 says
         response.headers["Retry-After"] = str(settings.retry_after)
     return {"items": items}
@@ -230,13 +241,16 @@ async def create_decision_batch(
     },
     summary="Score a decision the caller proposes",
 )
-async def evaluate_decision(body: EvaluateRequest, settings: SettingsDep, pool: PoolDep) -> Any:
+async def evaluate_decision(
+    body: EvaluateRequest, request: Request, settings: SettingsDep, pool: PoolDep
+) -> Any:
     """Costs, connectivity, diameters, central node and constraints of a proposed (E_d, E_f).
 
     E_d must be base links and E_f candidate links, each given once (either orientation).
     """
     prepared = await asyncio.to_thread(prepare_evaluation, body, settings)
     out = await run_or_504(
+        request,
         pool,
         "evaluation",
         settings.default_deadline,

@@ -10,7 +10,7 @@ from __future__ import annotations
 import asyncio
 from typing import Any
 
-from fastapi import APIRouter
+from fastapi import APIRouter, Request
 
 from .. import tasks
 from ..config import Settings
@@ -157,7 +157,9 @@ def _error_loc(field: str, nodes: list[Any]) -> list[str | int]:
     },
     summary="Build the position regions from the central node's reports",
 )
-async def build_regions(body: RegionsRequest, settings: SettingsDep, pool: PoolDep) -> Any:
+async def build_regions(
+    body: RegionsRequest, request: Request, settings: SettingsDep, pool: PoolDep
+) -> Any:
     """One region per node (in the order of ``nodes``), in the shape ``problem.regions`` takes.
 
     Each report's age, the hop delays along the shortest path from the central node and the
@@ -165,7 +167,9 @@ async def build_regions(body: RegionsRequest, settings: SettingsDep, pool: PoolD
     position now, under the estimator's premises (see :mod:`solvers.regions`).
     """
     payload = await asyncio.to_thread(regions_payload, body, settings)
-    out = await run_or_504(pool, "estimator", settings.default_deadline, tasks.regions, payload)
+    out = await run_or_504(
+        request, pool, "estimator", settings.default_deadline, tasks.regions, payload
+    )
     if not out["ok"]:
         error = out["error"]
         loc = _error_loc(error["field"], body.nodes)

@@ -13,7 +13,7 @@ import functools
 from dataclasses import dataclass
 from typing import Any
 
-from fastapi import APIRouter
+from fastapi import APIRouter, Request
 
 from solvers import COMMON_OPTIONS, Problem, TopoctlError
 from solvers import score_links as core_score_links
@@ -125,7 +125,9 @@ def scores_answer(table: LinkScoreTable, prepared: PreparedScores) -> dict[str, 
     },
     summary="Score every base and candidate link of a problem",
 )
-async def score_links(body: LinkScoresRequest, settings: SettingsDep, pool: PoolDep) -> Any:
+async def score_links(
+    body: LinkScoresRequest, request: Request, settings: SettingsDep, pool: PoolDep
+) -> Any:
     """Risk score, stretch probability, confidence score and estimated cost of every link.
 
     For each base link: the paper's risk score P>(alpha), the stretch probability
@@ -139,6 +141,7 @@ async def score_links(body: LinkScoresRequest, settings: SettingsDep, pool: Pool
     try:
         # the core's function itself runs in the worker, on the core's problem object
         table: Any = await run_or_504(
+            request,
             pool,
             "scoring",
             settings.default_deadline,

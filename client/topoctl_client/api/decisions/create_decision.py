@@ -92,7 +92,8 @@ def sync_detailed(
 
     A method's time limit (``options.time_limit``, capped by the server) is a status:
     FEASIBLE or NO_SOLUTION_FOUND with ``limit`` TIME. The server also enforces a hard
-    deadline; when it passes, the answer is NO_SOLUTION_FOUND / TIME with nothing changed.
+    deadline (time limit + margin, from the arrival of the whole body); when it passes, the
+    answer is NO_SOLUTION_FOUND / TIME with nothing changed, and says where the time went.
     A client that disconnects abandons its solve (its worker is replaced, or it leaves the
     line).
 
@@ -129,7 +130,8 @@ def sync(
 
     A method's time limit (``options.time_limit``, capped by the server) is a status:
     FEASIBLE or NO_SOLUTION_FOUND with ``limit`` TIME. The server also enforces a hard
-    deadline; when it passes, the answer is NO_SOLUTION_FOUND / TIME with nothing changed.
+    deadline (time limit + margin, from the arrival of the whole body); when it passes, the
+    answer is NO_SOLUTION_FOUND / TIME with nothing changed, and says where the time went.
     A client that disconnects abandons its solve (its worker is replaced, or it leaves the
     line).
 
@@ -161,7 +163,8 @@ async def asyncio_detailed(
 
     A method's time limit (``options.time_limit``, capped by the server) is a status:
     FEASIBLE or NO_SOLUTION_FOUND with ``limit`` TIME. The server also enforces a hard
-    deadline; when it passes, the answer is NO_SOLUTION_FOUND / TIME with nothing changed.
+    deadline (time limit + margin, from the arrival of the whole body); when it passes, the
+    answer is NO_SOLUTION_FOUND / TIME with nothing changed, and says where the time went.
     A client that disconnects abandons its solve (its worker is replaced, or it leaves the
     line).
 
@@ -196,7 +199,8 @@ async def asyncio(
 
     A method's time limit (``options.time_limit``, capped by the server) is a status:
     FEASIBLE or NO_SOLUTION_FOUND with ``limit`` TIME. The server also enforces a hard
-    deadline; when it passes, the answer is NO_SOLUTION_FOUND / TIME with nothing changed.
+    deadline (time limit + margin, from the arrival of the whole body); when it passes, the
+    answer is NO_SOLUTION_FOUND / TIME with nothing changed, and says where the time went.
     A client that disconnects abandons its solve (its worker is replaced, or it leaves the
     line).
 
