@@ -252,7 +252,7 @@ def advance(  # type: ignore[no-untyped-def]
         # 4. breaks
         n_broken = 0
         for e in range(m):
-            if _dist(pos, li[e], lj[e]) > big_r:
+            if _dist(pos, li[e], lj[e]) > big_r + 2.0 * tol:  # as in dynamics._breaks
                 real[li[e], lj[e]] = False
                 real[lj[e], li[e]] = False
                 delete_at[li[e], lj[e]] = -1

@@ -17,6 +17,7 @@ from typing import Any, Literal
 
 from solvers.decide import METHODS, method_options
 from solvers.errors import InvalidProblemError
+from solvers.methods.base import OptionSpec
 from solvers.problem import Parameters
 from solvers.reports import EstimatorParameters
 
@@ -46,7 +47,8 @@ class SimConfig:
             One-hop communication delay [s] (paper: 0.5); a multiple of ``dt``.
         signal_speed : float
             Speed of the medium ``v`` [m/s] (sound in water); the estimator's hop radius is
-            ``min(v * delay, R)``, so ``v * hop_delay >= R`` keeps it sound.
+            ``min(v * delay, R)``. Every hop takes ``hop_delay``, so ``v * hop_delay`` must
+            be at least R (a link of length R is crossed in that time); lower is refused.
 
     Links and cost (eq. "cost distance")
         communication_radius : float
@@ -250,6 +252,18 @@ class SimConfig:
             )
         if abs(self.hop_delay / self.dt - self.hop_steps) > 1e-9 or self.hop_steps < 1:
             raise InvalidProblemError("hop_delay", "must be a positive multiple of dt")
+        reach = self.signal_speed * self.hop_delay
+        if reach < self.communication_radius:
+            # Every hop takes hop_delay whatever its length, so a link of up to R must be
+            # crossable by the signal in that time; else the estimator's premise (the next
+            # robot on the path lies within v * delay) is false and regions miss robots.
+            raise InvalidProblemError(
+                "signal_speed",
+                f"signal_speed * hop_delay = {reach:g} m is below communication_radius ="
+                f" {self.communication_radius:g} m: a message would cross a link faster than"
+                " the signal travels, and the regions would not contain the robots; raise"
+                " signal_speed or hop_delay",
+            )
         if not 0.0 <= self.margin < self.communication_radius:
             raise InvalidProblemError("link_margin", "must lie in [0, communication_radius)")
         for name in ("disturbance_wavelength", "disturbance_period"):
@@ -265,13 +279,22 @@ class SimConfig:
                 "backend", f"must be 'numba' or 'numpy', got {self.backend!r}"
             )
         self.parameters().validate()
-        known = set().union(*(method_options(m) for m in METHODS))
-        for name in self.decision_options:
-            if name not in known:
+        specs: dict[str, list[OptionSpec]] = {}
+        for m in METHODS:
+            for n, spec in method_options(m).items():
+                specs.setdefault(n, []).append(spec)
+        for name, value in self.decision_options.items():
+            if name not in specs:
                 raise InvalidProblemError(
                     f"decision_options.{name}",
-                    f"no method takes this option; options: {sorted(known)}",
+                    f"no method takes this option; options: {sorted(specs)}",
                 )
+            # the value too, before any run (a study of a method that ignores the option ran
+            # silently with it, one that takes it failed at its first decision): a value no
+            # method takes is refused; one that only some take is checked by the method
+            errors = [spec.check(value) for spec in specs[name]]
+            if all(errors):
+                raise InvalidProblemError(f"decision_options.{name}", str(errors[0]))
         self.estimator().validate()
 
     def to_dict(self) -> dict[str, Any]:

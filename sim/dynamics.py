@@ -175,7 +175,11 @@ def _move(state: SimState, k: int, scenario: Scenario, floats: FloatArray, sweep
 def _breaks(state: SimState, k: int, floats: FloatArray, hop_steps: int, metrics: Metrics) -> None:
     links = np.argwhere(np.triu(state.real))
     lengths = _norms(state.pos[links[:, 0]] - state.pos[links[:, 1]])
-    broken = links[lengths > floats[1]]
+    # The restraint holds a kept link's references within plan_radius + tol, and with no
+    # link margin the planning radius is R itself: a link held taut sits up to tol past R
+    # (and the motion's rounding adds ~1e-15 R). Such a link is not broken; the run without
+    # disturbance used to lose its taut links this way and skip every later decision.
+    broken = links[lengths > floats[1] + 2.0 * floats[5]]
     if len(broken) == 0:
         return
     metrics.broken_links[k] = len(broken)

@@ -90,7 +90,8 @@ def predicted_positions(state: SimState, config: SimConfig, now: float) -> Float
     """
     c = int(state.flags[CENTRAL])
     age = now - state.table_time[c]
-    decay = np.exp(-config.gain * age)[:, None]
+    with np.errstate(over="ignore"):  # a product past the float range is -inf: decay 0
+        decay = np.exp(-config.gain * age)[:, None]
     phat = state.ref + (state.table_pos[c] - state.table_ref[c]) * decay
     phat[c] = state.pos[c]
     return phat

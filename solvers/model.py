@@ -136,5 +136,7 @@ def error_bound(dt: ArrayLike, gain: float, disturbance_bound: float) -> FloatAr
     if np.any(t < 0.0):
         raise InvalidProblemError("dt", "must be non-negative")
     rate = lam - 0.5
-    # -expm1(-x) = 1 - exp(-x) without cancellation for small rate * dt.
-    return np.sqrt(-np.expm1(-rate * t) / rate) * d_m
+    # -expm1(-x) = 1 - exp(-x) without cancellation for small rate * dt. A product beyond
+    # the float range is -inf, whose expm1 is the limit -1: right, so no overflow warning.
+    with np.errstate(over="ignore"):
+        return np.sqrt(-np.expm1(-rate * t) / rate) * d_m

@@ -17,7 +17,7 @@ from sim import SimConfig, simulate
 from sim.dynamics import advance, restrain
 from sim.engine import in_process_decider, run
 from sim.scenario import Scenario, current, draw_scenario
-from sim.state import CENTRAL, Metrics, SimState, constants, initial_state
+from sim.state import CENTRAL, RESTRAINT_TOL, Metrics, SimState, constants, initial_state
 from solvers import decide
 from solvers.errors import InvalidProblemError, UnknownOptionError
 from solvers.interchange import decision_to_dict, problem_from_dict, problem_to_dict
@@ -53,6 +53,20 @@ def test_config_round_trip_and_errors() -> None:
         SimConfig.from_dict({"n_robot": 3})
 
 
+def test_settings_that_break_the_estimator_or_no_method_takes_are_refused_up_front() -> None:
+    # every hop takes hop_delay: at v * hop_delay < R a report would outrun the signal and
+    # the regions missed robots by up to 0.77 m (a reviewer's signal_speed=10)
+    with pytest.raises(InvalidProblemError, match="signal_speed \\* hop_delay = 5 m") as err:
+        SimConfig(signal_speed=10.0)
+    assert err.value.field == "signal_speed"
+    SimConfig(signal_speed=20.0)  # 10 m: exactly R, sound
+    # an option value no method takes (a study of A alone ran silently with it)
+    with pytest.raises(InvalidProblemError, match=r"must be >= 0\.001") as err:
+        SimConfig(decision_options={"time_limit": -1})
+    assert err.value.field == "decision_options.time_limit"
+    SimConfig(decision_options={"objective": "keep_most"})  # milp takes it, relaxation not
+
+
 def test_decision_options_reach_the_methods_that_take_them() -> None:
     with pytest.raises(InvalidProblemError) as err:
         SimConfig(decision_options={"foo": 1})
@@ -65,9 +79,11 @@ def test_decision_options_reach_the_methods_that_take_them() -> None:
     assert with_option == without
     milp = simulate(cfg, "milp", 3)
     assert len(milp.decisions) == 2 and all(d.status in FEASIBLE for d in milp.decisions)
-    # ... and does reach milp: a value it refuses is an error there
-    with pytest.raises(UnknownOptionError, match="time_limit"):
-        simulate(dataclasses.replace(cfg, decision_options={"time_limit": -1.0}), "milp", 3)
+    # ... and does reach the method: a value that milp takes and relaxation refuses is an
+    # error there (a value no method takes is refused by the config itself)
+    keep_most = dataclasses.replace(cfg, decision_options={"objective": "keep_most"})
+    with pytest.raises(UnknownOptionError, match="objective"):
+        simulate(keep_most, "relaxation", 3)
 
 
 @settings(max_examples=30, deadline=None)
@@ -228,7 +244,7 @@ def test_breaks_are_failures_and_counted() -> None:
     # no restraint margin and a current that varies over a link's length: links snap
     cfg = dataclasses.replace(SHORT, **SNAPPY)
     res, seen = _checked_run(cfg, "A", 0)
-    big_r = cfg.communication_radius
+    big_r = cfg.communication_radius * (1 + 2 * RESTRAINT_TOL)  # the restraint's slack
     for k in range(len(seen) - 1):
         now, nxt = seen[k], seen[k + 1]
         lengths = _lengths(nxt["pos"], now["real"])
@@ -239,6 +255,21 @@ def test_breaks_are_failures_and_counted() -> None:
         assert kept <= nxt["real"]
         assert all(d <= big_r for d in _lengths(nxt["pos"], nxt["real"]).values())
     assert res.total_broken > 0  # the check above is not vacuous
+
+
+@pytest.mark.parametrize("backend", ["numba", "numpy"])
+def test_a_run_without_disturbance_breaks_no_link(backend: str) -> None:
+    # No current: the default margin 2 d_M / lambda is 0, the planning radius is R, and the
+    # restraint holds taut links at R (within its slack of 1e-9 R). The break test was
+    # "length > R": a reviewer's run lost a link 1.8e-15 past R and skipped every decision
+    # after it, with nothing disturbing the robots.
+    cfg = SimConfig(n_robots=8, steps=400, disturbance_bound=0.0, backend=backend)
+    res, seen = _checked_run(cfg, "A", 0)
+    assert cfg.plan_radius == cfg.communication_radius  # the links are held taut at R
+    assert res.total_broken == 0
+    assert all(d.status in FEASIBLE for d in res.decisions), [d.status for d in res.decisions]
+    longest = max(max(_lengths(s["pos"], s["real"]).values()) for s in seen)
+    assert cfg.communication_radius - 1e-6 < longest <= cfg.communication_radius * (1 + 2e-9)
 
 
 @pytest.mark.parametrize(("method", "dim"), [("A", 2), ("D", 3), ("milp", 2), ("relaxation", 3)])

@@ -8,6 +8,7 @@ import json
 import os
 import re
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -28,6 +29,8 @@ TINY = ["--runs", "1", "--n", "6", "--steps", "2", "--workers", "1", "--no-progr
         ("decision_options=5", "decision_options: must be an object"),
         ('reuse_decisions="maybe"', "reuse_decisions: must be true or false"),
         ("goal_spread=true", "goal_spread: must be a number"),
+        ("signal_speed=10", "signal_speed: signal_speed * hop_delay = 5 m is below"),
+        ('decision_options={"time_limit": -1}', "decision_options.time_limit: must be >= 0.001"),
     ],
 )
 def test_a_constant_of_the_wrong_kind_is_one_line_and_exit_2(
@@ -37,6 +40,17 @@ def test_a_constant_of_the_wrong_kind_is_one_line_and_exit_2(
     err = capsys.readouterr().err
     assert code == 2 and fragment in err and len(err.strip().splitlines()) == 1, err
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("address", ["nonsense", "tcp://127.0.0.1:port"])
+def test_a_scheduler_address_dask_cannot_read_is_one_line_and_exit_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], address: str
+) -> None:
+    # it was a 54-line ValueError traceback from inside Dask
+    code = main(["study", "table1", *TINY, "--scheduler", address, "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.strip().splitlines()) == 1, err
+    assert f"--scheduler: {address!r} is not a Dask scheduler address" in err
 
 
 def test_a_constant_set_twice_is_refused(
@@ -153,6 +167,18 @@ def test_ctrl_c_in_a_study_is_one_line_and_exit_130(tmp_path: Path) -> None:
     assert time.perf_counter() - sent < 30.0
     assert proc.returncode == 130, err
     assert err.strip() == "topoctl: interrupted" and list(tmp_path.iterdir()) == []
+
+
+def test_a_study_whose_links_broke_says_its_costs_do_not_compare() -> None:
+    # a reviewer's runs with link_margin = 0: breaks split the team, later decisions were
+    # skipped and the broken links cost nothing, with no word of it beside the costs
+    kwargs: dict[str, Any] = {"runs": 1, "sizes": [8], "steps": 400, "methods": ["A"]}
+    snapped = run_study("table1", workers=1, progress=False, overrides={"link_margin": 0}, **kwargs)
+    assert snapped.records[0]["broken_links"] > 0
+    assert "Links broke in 1 of 1 runs (A 1)" in snapped.table
+    calm = run_study("table1", workers=1, progress=False, **kwargs)
+    assert calm.records[0]["broken_links"] == 0 and "Links broke" not in calm.table
+    assert "missed its robot's true position" not in calm.table
 
 
 def test_a_shortened_study_says_its_paper_values_are_for_full_runs() -> None:

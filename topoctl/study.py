@@ -112,6 +112,22 @@ def _config_dicts(
     return out
 
 
+def _check_scheduler(address: str) -> None:
+    """Refuse a Dask scheduler address Dask cannot parse, before any work (it raised a
+    ValueError with a traceback once the runs were built)."""
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    try:
+        scheme, location = parse_address(address)
+        if scheme in ("tcp", "tls"):
+            parse_host_port(location)
+    except ValueError as exc:
+        raise UsageError(
+            f"--scheduler: {address!r} is not a Dask scheduler address ({exc}); expected"
+            " tcp://host:port"
+        ) from None
+
+
 def run_study(
     study: str,
     *,
@@ -163,6 +179,8 @@ def run_study(
         from topoctl.study_http import check_loopback_url
 
         via = check_loopback_url(via)
+    if scheduler is not None:
+        _check_scheduler(scheduler)
     # the study sets these itself (per run group); an override would be silently lost
     for name, flag in (("n_robots", "--n"), ("diameter_bound", "--tau"), ("steps", "--steps")):
         if name in (overrides or {}):

@@ -16,6 +16,7 @@ import itertools
 import json
 import math
 import statistics
+from collections import Counter
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -317,6 +318,7 @@ def markdown_table(
     if study != "table2":
         lines += _paired_lines(records, reference)
     lines += _unsolved_lines(records)
+    lines += _warning_lines(records)
     return "\n".join(lines)
 
 
@@ -352,6 +354,35 @@ def _unsolved_lines(records: Sequence[Mapping[str, Any]]) -> list[str]:
                 f"{runs}{why}"
             )
     return ["", "Decisions without a valid answer: " + "; ".join(notes)] if notes else []
+
+
+def _warning_lines(records: Sequence[Mapping[str, Any]]) -> list[str]:
+    """Say when runs broke links or scored on regions that missed a robot: their numbers
+    do not mean what a table of costs suggests.
+
+    >>> _warning_lines([{"method": "A", "broken_links": 2}, {"method": "C", "broken_links": 0},
+    ...                 {"method": "C", "broken_links": 1, "region_excess_max": 0.25}])[1]
+    'Links broke in 2 of 3 runs (A 1, C 1): a broken link costs nothing afterwards and \
+a team it splits skips its later decisions, so these costs do not compare with runs \
+without breaks.'
+    """
+    lines = []
+    broken = Counter(r["method"] for r in records if r.get("broken_links"))
+    if broken:
+        each = ", ".join(f"{method} {count}" for method, count in sorted(broken.items()))
+        lines.append(
+            f"Links broke in {sum(broken.values())} of {len(records)} runs ({each}): a broken"
+            " link costs nothing afterwards and a team it splits skips its later decisions,"
+            " so these costs do not compare with runs without breaks."
+        )
+    misses = [r["region_excess_max"] for r in records if (r.get("region_excess_max") or 0) > 0]
+    if misses:
+        lines.append(
+            f"In {len(misses)} of {len(records)} runs a region missed its robot's true"
+            f" position (by up to {max(misses):.3g} m): the estimator's premises do not hold"
+            " with these settings, and those decisions were scored on unsound regions."
+        )
+    return ["", *lines] if lines else []
 
 
 def _csv(path: Path, rows: Sequence[Mapping[str, Any]]) -> None:
