@@ -147,19 +147,26 @@ def test_a_bound_no_start_meets_is_blamed_on_the_bound(
     assert "diameter_bound: no start within diameter_bound 1" in err, err
 
 
-def test_ctrl_c_in_a_study_is_one_line_and_exit_130(tmp_path: Path) -> None:
-    # a reviewer's case: a 53-line KeyboardInterrupt traceback; the signal goes to the whole
-    # process group, workers included, as a terminal's Ctrl-C does
+@pytest.mark.parametrize(("command", "after"), [("study", 4.0), ("compare", 3.0)])
+def test_ctrl_c_is_one_line_and_exit_130(tmp_path: Path, command: str, after: float) -> None:
+    # A reviewer's case: a 53-line KeyboardInterrupt traceback. The signal goes to the whole
+    # process group, workers included, as a terminal's Ctrl-C does; compare's interrupted
+    # map raced with its broken pool (a thread's InvalidStateError traceback, now and then).
+    # (In the first second, while Python itself imports, a traceback can still show.)
     import signal
     import subprocess
     import sys
     import time
 
-    args = ["--runs", "4", "--n", "60", "--steps", "30000", "--workers", "2", "--no-progress"]
-    cmd = [sys.executable, "-m", "topoctl", "study", "table1", *args, "--out", str(tmp_path)]
+    if command == "study":
+        args = ["table1", "--runs", "4", "--n", "60", "--steps", "30000", "--no-progress"]
+    else:
+        args = ["--sizes", "50", "--tau", "8", "--seeds", "4", "--time-limit", "30"]
+    out = ["--out", str(tmp_path / "out")]
+    cmd = [sys.executable, "-m", "topoctl", command, *args, "--workers", "2", *out]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             start_new_session=True)  # fmt: skip
-    time.sleep(4.0)  # past the start-up, well before the end (minutes of simulation)
+    time.sleep(after)  # well before the end (minutes of work)
     os.killpg(proc.pid, signal.SIGINT)
     sent = time.perf_counter()
     _, err = proc.communicate(timeout=120)

@@ -13,11 +13,9 @@ restriction).
 from __future__ import annotations
 
 import math
-import multiprocessing
 import os
 import time
 from collections.abc import Iterable, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
@@ -26,7 +24,7 @@ from solvers.errors import InvalidProblemError
 from solvers.examples import random_problem
 from solvers.graph import diameter, hop_distances
 from solvers.interchange import problem_from_dict, problem_to_dict
-from topoctl.worker_watch import exit_with, stopped_on_error
+from topoctl.worker_watch import exit_with, forkserver_pool, stopped_on_error
 
 __all__ = ["VARIANTS", "InvalidInstanceError", "compare", "compare_problems"]
 
@@ -271,14 +269,11 @@ def _execute(jobs: Sequence[Job], variants: Sequence[str], workers: int) -> list
     rows: list[dict[str, Any]] = []
     # forkserver, not fork: a forked child of a process that has run Clarabel (whose thread
     # pool does not survive fork) can deadlock.
-    context = multiprocessing.get_context("forkserver")
-    pool = ProcessPoolExecutor(
-        max_workers=max(1, workers),
-        mp_context=context,
-        initializer=_warm_up,
-        initargs=(os.getpid(), tuple(variants)),
-    )
+    pool = forkserver_pool(workers, _warm_up, (os.getpid(), tuple(variants)))
     with stopped_on_error(pool):  # Ctrl-C or a failed job: the queue is dropped
-        for result in pool.map(_run, jobs):
-            rows.extend(result)
+        # submit, not map: map's iterator cancels the queued jobs when it is interrupted,
+        # which races with the broken pool failing them (see stopped_on_error)
+        futures = [pool.submit(_run, job) for job in jobs]
+        for future in futures:
+            rows.extend(future.result())
     return rows

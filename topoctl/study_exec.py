@@ -11,16 +11,15 @@ which job or in which order; :func:`execute` returns the results in job order.
 from __future__ import annotations
 
 import dataclasses
-import multiprocessing
 import os
 from collections.abc import Callable, Mapping, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Future, wait
 from typing import Any, TypeVar
 
 from tqdm import tqdm  # type: ignore[import-untyped]
 
 from solvers.decision import Status
-from topoctl.worker_watch import exit_with, stopped_on_error
+from topoctl.worker_watch import exit_with, forkserver_pool, stopped_on_error
 
 __all__ = [
     "TIMING_FIELDS",
@@ -150,10 +149,7 @@ def _local(
     results: list[Any] = [None] * len(items)
     # forkserver, not fork: a child forked from a process that has run Clarabel (whose
     # thread pool does not survive a fork) can deadlock.
-    context = multiprocessing.get_context("forkserver")
-    pool = ProcessPoolExecutor(
-        max_workers=workers, mp_context=context, initializer=exit_with, initargs=(os.getpid(),)
-    )
+    pool = forkserver_pool(workers, exit_with, (os.getpid(),))
     with stopped_on_error(pool):
         index = {pool.submit(fn, item, None): k for k, item in enumerate(items)}
         pending: set[Future[R]] = set(index)

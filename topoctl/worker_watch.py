@@ -5,20 +5,25 @@ worker is the fork server's child, not the main process's. When the main process
 (SIGTERM from a scheduler, say) without unwinding, nothing tells its workers: they went on
 solving their job, minutes of work that no one would read, and kept the fork server and the
 resource tracker alive with them. :func:`exit_with` starts a watcher in the worker that ends
-it once the main process is gone.
+it once the main process is gone. :func:`forkserver_pool` starts such a pool with its
+workers deaf to Ctrl-C: the main process stops them itself.
 """
 
 from __future__ import annotations
 
+import multiprocessing
 import os
+import signal
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
+from multiprocessing import forkserver, resource_tracker
 from pathlib import Path
+from typing import Any
 
-__all__ = ["alive", "exit_with", "stopped_on_error"]
+__all__ = ["alive", "exit_with", "forkserver_pool", "stopped_on_error"]
 
 
 def alive(pid: int) -> bool:
@@ -55,6 +60,33 @@ def exit_with(pid: int, interval: float = 0.5) -> None:
     threading.Thread(target=watch, name=f"exit-with-{pid}", daemon=True).start()
 
 
+def forkserver_pool(
+    workers: int, initializer: Callable[..., object], initargs: tuple[Any, ...]
+) -> ProcessPoolExecutor:
+    """A process pool on multiprocessing's fork server, whose workers ignore SIGINT.
+
+    A terminal's Ctrl-C goes to the whole process group: workers still importing printed a
+    traceback each ("Process ForkServerProcess-1: ... KeyboardInterrupt") beside the main
+    process's one-line "interrupted", and the main process ends them anyway
+    (:func:`stopped_on_error`). The fork server is started with SIGINT blocked, a signal
+    mask that its workers inherit through fork and exec; blocked, not ignored, in the main
+    process too, so that a Ctrl-C in that moment waits and is not lost.
+    """
+    context = multiprocessing.get_context("forkserver")
+    # the resource tracker first: starting it unblocks SIGINT (it blocks it only for its own
+    # start), and the fork server's start would start it inside the window below
+    resource_tracker.ensure_running()
+    before = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        forkserver.ensure_running()  # a no-op when it runs already
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, before)
+    return ProcessPoolExecutor(
+        max_workers=max(1, workers), mp_context=context, initializer=initializer,
+        initargs=initargs,
+    )  # fmt: skip
+
+
 @contextmanager
 def stopped_on_error(pool: ProcessPoolExecutor) -> Iterator[ProcessPoolExecutor]:
     """Use ``pool``; on any exception (Ctrl-C included) drop its queue and end its workers.
@@ -67,8 +99,11 @@ def stopped_on_error(pool: ProcessPoolExecutor) -> Iterator[ProcessPoolExecutor]
         yield pool
     except BaseException:
         processes = list((getattr(pool, "_processes", None) or {}).values())  # shutdown drops it
-        pool.shutdown(wait=False, cancel_futures=True)
         for process in processes:
             process.terminate()
+        # The pool, broken by the terminated workers, fails the queued jobs itself and runs
+        # none of them. Cancelling them here as well raced with that and printed a thread's
+        # InvalidStateError traceback (CPython gh-107219, not fixed in 3.11).
+        pool.shutdown(wait=False)
         raise
     pool.shutdown(wait=True)
