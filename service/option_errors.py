@@ -74,5 +74,6 @@ def unreadable_body_message(cause: BaseException | None) -> str:
             "the JSON is nested too deeply to read (past Python's recursion limit of about"
             " 1000 levels, far more than any request needs)"
         )
-    what = type(cause).__name__ if cause is not None else "unknown error"
-    return f"the body cannot be read as JSON ({what})"
+    if cause is None:
+        return "the body cannot be read as JSON"
+    return f"the body cannot be read as JSON ({type(cause).__name__}: {cause})"

@@ -441,9 +441,12 @@ class SolverPool:
             if isinstance(exc, TimeoutError | PoolError):
                 raise PoolError(f"solver worker {worker.pid} did not warm up: {exc}") from exc
             raise
-        if kind != READY or not self._running:
+        if kind != READY or not self._running or worker.gone:
+            # gone: it died between its READY and now; counted as warm, its slot was lost
             self._discard(worker, replace=False)
             why = f"failed its warm-up: {payload!r}\n{remote_tb}" if kind != READY else "stopped"
+            if kind == READY and self._running:
+                why = "died right after its warm-up"
             raise PoolError(f"solver worker {worker.pid} {why}")
         self._workers.add(worker)
         return worker

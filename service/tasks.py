@@ -72,18 +72,18 @@ def solve(
     method: str,
     options: Mapping[str, Any],
     finish_by: float | None = None,
+    sent_at: float | None = None,
 ) -> dict[str, Any]:
     """Decide a problem (already validated by the server) with ``method`` and ``options``.
 
     ``finish_by`` (a :func:`time.monotonic` instant, the same clock in every process of
     the machine) cuts the method's ``time_limit`` to the time left once the links are
-    scored (:func:`solvers.decide`): a request that waited in the line, or whose scoring
-    was slow, still answers before its hard deadline.
+    scored (:func:`solvers.decide`): a request that waited in the line, or whose reading and
+    scoring were slow, still answers before its hard deadline. ``sent_at`` is when the
+    server handed the call to its pool: the time since is the call's wait for a slot.
     """
     given = options
-    limit = options.get("time_limit")
-    # finish_by was set when the request was let in: what has gone since is its wait in line
-    waited = 0.0 if finish_by is None or limit is None else limit - (finish_by - time.monotonic())
+    waited = 0.0 if sent_at is None else time.monotonic() - sent_at
     try:
         decision = _decide(
             problem_of(problem), method, **options, validate=False, finish_by=finish_by
@@ -92,9 +92,11 @@ def solve(
         return {"ok": False, "error": error_of(exc)}
     result = decision_of(decision)
     if "time_limit cut to" in result["message"] and waited > 0.01:
-        # the time before the call was the request's wait in line: say so
+        # the core knows only how much time had passed; the wait in line is part of it
         result["message"] = result["message"].replace(
-            " had passed before the call,", " were spent waiting for a solver slot,", 1
+            " had passed before the call,",
+            f" had passed before the call, {waited:.3g} s of it waiting for a solver slot,",
+            1,
         )
     if "time_limit" in given:  # the answer echoes the limit asked for, not the time left
         result["options"]["time_limit"] = given["time_limit"]

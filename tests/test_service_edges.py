@@ -67,6 +67,13 @@ def test_a_body_that_is_not_utf8_is_a_422(live_server: str) -> None:
     # says what is wrong and where, not FastAPI's "There was an error parsing the body"
     assert "not UTF-8" in error["msg"] and "0xff at offset 13" in error["msg"], error
 
+    # any other decoding failure keeps its reason (here Python's limit on integer digits)
+    r = httpx.post(
+        f"{live_server}/v1/decisions", content=b'{"a": ' + b"9" * 5000 + b"}", headers=JSON
+    )
+    (error,) = r.json()["detail"]
+    assert r.status_code == 422 and "cannot be read as JSON (ValueError: Exceeds" in error["msg"]
+
 
 def test_a_body_nested_past_the_recursion_limit_is_a_422_that_says_so(live_server: str) -> None:
     deep = b"[" * 100_000 + b"]" * 100_000
@@ -218,3 +225,5 @@ def test_overrunning_the_hard_deadline_off_the_decision_path_is_a_504(
     assert r.status_code == 504, r.text
     assert "overran the hard deadline of 1e-06 s" in r.json()["detail"]
     assert what in r.json()["detail"]
+    # reading and checking the request took the whole microsecond: said so, no solver blamed
+    assert "while the request was read and checked" in r.json()["detail"]

@@ -52,7 +52,7 @@ def test_a_queued_request_gets_the_time_left_not_a_deadline_kill(one_slot_server
         assert a["status"] in ("FEASIBLE", "OPTIMAL")
         assert a["deleted_links"]
     # the one that waited says so: its limit was cut by its wait in line, not by scoring
-    waits = [re.search(r"\(([\d.]+) s were spent waiting for a solver slot", a["message"])
+    waits = [re.search(r"before the call, ([\d.]+) s of it waiting for a solver slot", a["message"])
              for a in answers]  # fmt: skip
     assert sum(w is not None for w in waits) == 1, [a["message"] for a in answers]
     waited = next(float(w.group(1)) for w in waits if w is not None)
@@ -169,8 +169,10 @@ def test_batch_items_start_their_clocks_when_taken_up_and_report_the_wait(
 
 @pytest.fixture(scope="module")
 def no_margin_server() -> Iterator[str]:
-    # one solver and no deadline margin: a decision's hard deadline is its time limit
-    env = {"TOPOCTL_POOL_SIZE": "1", "TOPOCTL_MAX_QUEUE": "4", "TOPOCTL_DEADLINE_MARGIN": "0"}
+    # one solver and no deadline margin: a decision's hard deadline is its time limit, and
+    # work without a time limit (evaluate, scores, regions) has 1 s
+    env = {"TOPOCTL_POOL_SIZE": "1", "TOPOCTL_MAX_QUEUE": "4", "TOPOCTL_DEADLINE_MARGIN": "0",
+           "TOPOCTL_DEFAULT_DEADLINE": "1"}  # fmt: skip
     with running_server(env) as url:
         yield url
 
@@ -189,6 +191,19 @@ def test_the_hard_deadline_counts_from_the_arrival_of_the_body(no_margin_server:
     assert answer["timings"]["wall"] > 0.001 and answer["deleted_links"] == []
 
 
+def test_an_idle_server_does_not_say_a_request_waited_for_a_slot(one_slot_server: str) -> None:
+    # Reading and checking 1000 robots takes more than 5% of 0.3 s, so the method's limit is
+    # cut; with the deadline counted from arrival that time was called a wait in line on an
+    # idle server (a reviewer's single request)
+    assert _wait_for(one_slot_server, {"busy": 0, "waiting": 0}, timeout=15.0)
+    problem = problem_to_dict(random_problem(1000, seed=0)[0])
+    request = {"problem": problem, "method": "milp", "options": {"time_limit": 0.3}}
+    r = httpx.post(f"{one_slot_server}/v1/decisions", json=request, timeout=30.0)
+    assert r.status_code == 200, r.text
+    message = r.json()["message"]
+    assert "had passed before the call" in message and "solver slot" not in message, message
+
+
 def test_a_deadline_that_passes_in_line_says_the_request_waited(no_margin_server: str) -> None:
     par = Parameters(diameter_bound=8, cost_threshold=0.02)
     problem = problem_to_dict(random_problem(50, seed=0, diameter_slack=None, parameters=par)[0])
@@ -203,3 +218,19 @@ def test_a_deadline_that_passes_in_line_says_the_request_waited(no_margin_server
     assert (answer["status"], answer["limit"]) == ("NO_SOLUTION_FOUND", "TIME")
     # it never reached a solver: the answer used to say one was stopped
     assert "while the request waited for a solver slot" in answer["message"], answer["message"]
+
+
+def test_an_evaluation_whose_deadline_passes_in_line_says_it_waited(no_margin_server: str) -> None:
+    par = Parameters(diameter_bound=8, cost_threshold=0.02)
+    problem = problem_to_dict(random_problem(50, seed=0, diameter_slack=None, parameters=par)[0])
+    slow = {"problem": problem, "method": "milp", "options": {"time_limit": 3.0}}
+    evaluation = {"problem": problem, "deleted_links": [], "added_links": []}
+    with ThreadPoolExecutor(1) as pool:
+        first = pool.submit(httpx.post, f"{no_margin_server}/v1/decisions", json=slow, timeout=30)
+        assert _wait_for(no_margin_server, {"busy": 1, "waiting": 0}, timeout=15.0)
+        r = httpx.post(f"{no_margin_server}/v1/decisions/evaluate", json=evaluation, timeout=30)
+        assert first.result().status_code == 200
+    assert r.status_code == 504, r.text
+    assert r.json()["detail"] == (
+        "the evaluation overran the hard deadline of 1 s while the request waited for a solver slot"
+    )

@@ -31,7 +31,8 @@ logger = logging.getLogger(__name__)
 #: Seconds between two looks at whether the client is still connected.
 _DISCONNECT_POLL = 0.1
 
-#: The status code the access log shows for an answer nobody waited for (nginx's convention).
+#: The status of an answer nobody waits for (nginx's convention): the client is gone, so
+#: nothing is sent and uvicorn logs no line; the service logs the abandoned call.
 CLIENT_GONE = 499
 
 _RETRY_AFTER = {
@@ -103,13 +104,18 @@ async def run_or_504(
     (as for a decision: it leaves the line, or its worker is replaced) and gets a 499.
     """
     left = deadline - (time.monotonic() - received_at(request))
-    overran = EdgeError(504, f"the {what} overran the hard deadline of {deadline:g} s")
-    if left <= 0:  # parsing and checking the body took it all
-        raise overran
+
+    def overran(where: str) -> EdgeError:
+        return EdgeError(504, f"the {what} overran the hard deadline of {deadline:g} s {where}")
+
+    if left <= 0:
+        raise overran("while the request was read and checked, before it reached a solver")
     try:
         out = await unless_disconnected(request, pool.run(fn, *args, deadline=left))
-    except DeadlineExceeded:
-        raise overran from None
+    except DeadlineExceeded as exc:
+        if exc.ran:
+            raise overran("(it was stopped and its worker replaced)") from None
+        raise overran("while the request waited for a solver slot") from None
     if out is None:
         raise EdgeError(CLIENT_GONE, f"the client disconnected; its {what} was abandoned")
     return out

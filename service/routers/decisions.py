@@ -77,6 +77,7 @@ async def _decide(
             prepared.method,
             prepared.options,
             finish_by,
+            time.monotonic(),
             deadline=left,
         )
     except DeadlineExceeded as exc:
