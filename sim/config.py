@@ -15,6 +15,8 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
+import numpy as np
+
 from solvers.decide import METHODS, method_options
 from solvers.errors import InvalidProblemError
 from solvers.methods.base import OptionSpec
@@ -253,7 +255,7 @@ class SimConfig:
         if abs(self.hop_delay / self.dt - self.hop_steps) > 1e-9 or self.hop_steps < 1:
             raise InvalidProblemError("hop_delay", "must be a positive multiple of dt")
         reach = self.signal_speed * self.hop_delay
-        if reach < self.communication_radius:
+        if reach < self.communication_radius * (1 - 1e-9):  # equal is sound; 3 * 0.3 < 0.9
             # Every hop takes hop_delay whatever its length, so a link of up to R must be
             # crossable by the signal in that time; else the estimator's premise (the next
             # robot on the path lies within v * delay) is false and regions miss robots.
@@ -292,6 +294,8 @@ class SimConfig:
             # the value too, before any run (a study of a method that ignores the option ran
             # silently with it, one that takes it failed at its first decision): a value no
             # method takes is refused; one that only some take is checked by the method
+            if isinstance(value, np.generic):  # as the core takes them (np.int64 seeds)
+                value = value.item()
             errors = [spec.check(value) for spec in specs[name]]
             if all(errors):
                 raise InvalidProblemError(f"decision_options.{name}", str(errors[0]))

@@ -60,11 +60,14 @@ def test_settings_that_break_the_estimator_or_no_method_takes_are_refused_up_fro
         SimConfig(signal_speed=10.0)
     assert err.value.field == "signal_speed"
     SimConfig(signal_speed=20.0)  # 10 m: exactly R, sound
+    # ... also when the product rounds just below R (3 * 0.3 = 0.8999999999999999)
+    SimConfig(signal_speed=3.0, hop_delay=0.3, communication_radius=0.9, link_margin=0.1)
     # an option value no method takes (a study of A alone ran silently with it)
     with pytest.raises(InvalidProblemError, match=r"must be >= 0\.001") as err:
         SimConfig(decision_options={"time_limit": -1})
     assert err.value.field == "decision_options.time_limit"
     SimConfig(decision_options={"objective": "keep_most"})  # milp takes it, relaxation not
+    SimConfig(decision_options={"seed": np.int64(3)})  # numpy scalars, as the core takes them
 
 
 def test_decision_options_reach_the_methods_that_take_them() -> None:

@@ -183,8 +183,13 @@ def test_a_study_whose_links_broke_says_its_costs_do_not_compare() -> None:
     snapped = run_study("table1", workers=1, progress=False, overrides={"link_margin": 0}, **kwargs)
     assert snapped.records[0]["broken_links"] > 0
     assert "Links broke in 1 of 1 runs (A 1)" in snapped.table
-    calm = run_study("table1", workers=1, progress=False, **kwargs)
+    # no disturbance: links held taut at R do not break, and regions that miss their robot
+    # by rounding (a reviewer's 3.6e-15 m) are no warning
+    calm = run_study(
+        "table1", workers=1, progress=False, overrides={"disturbance_bound": 0}, **kwargs
+    )
     assert calm.records[0]["broken_links"] == 0 and "Links broke" not in calm.table
+    assert calm.records[0]["regions_missed"] == 0
     assert "missed its robot's true position" not in calm.table
 
 

@@ -79,6 +79,8 @@ def summary_record(job: RunJob, result: Any) -> dict[str, Any]:
     """The flat per-run record of a :class:`sim.result.RunResult` (one CSV row)."""
     config, metrics, summary = job.config, result.metrics, result.summary()
     excess = [d.region_excess for d in result.decisions if d.status != "SKIPPED"]
+    # a region "misses" its robot beyond rounding (a run without disturbance has 4e-15 m)
+    slack = 1e-9 * float(config["communication_radius"])
     return {
         "n": int(config["n_robots"]),
         "tau_D": int(config["diameter_bound"]),
@@ -105,6 +107,7 @@ def summary_record(job: RunJob, result: Any) -> dict[str, Any]:
         "final_diameter": int(metrics.diameter[-1]),
         "final_central_node": int(result.final.central_node),
         "region_excess_max": float(max(excess)) if excess else None,
+        "regions_missed": sum(e > slack for e in excess),
         "decision_seconds": float(summary["total_decision_time"]),
         "mean_decision_seconds": summary["mean_decision_time"],
         "wall_seconds": float(summary["wall_time"]),

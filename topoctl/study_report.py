@@ -361,7 +361,7 @@ def _warning_lines(records: Sequence[Mapping[str, Any]]) -> list[str]:
     do not mean what a table of costs suggests.
 
     >>> _warning_lines([{"method": "A", "broken_links": 2}, {"method": "C", "broken_links": 0},
-    ...                 {"method": "C", "broken_links": 1, "region_excess_max": 0.25}])[1]
+    ...                 {"method": "C", "broken_links": 1, "regions_missed": 0}])[1]
     'Links broke in 2 of 3 runs (A 1, C 1): a broken link costs nothing afterwards and \
 a team it splits skips its later decisions, so these costs do not compare with runs \
 without breaks.'
@@ -375,7 +375,7 @@ without breaks.'
             " link costs nothing afterwards and a team it splits skips its later decisions,"
             " so these costs do not compare with runs without breaks."
         )
-    misses = [r["region_excess_max"] for r in records if (r.get("region_excess_max") or 0) > 0]
+    misses = [r["region_excess_max"] for r in records if r.get("regions_missed")]
     if misses:
         lines.append(
             f"In {len(misses)} of {len(records)} runs a region missed its robot's true"
