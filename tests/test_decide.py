@@ -123,9 +123,12 @@ def test_greedy_equals_networkx_reference_on_same_scores(n: int, seed: int, orde
 
 @pytest.mark.parametrize("method", sorted(METHODS))
 def test_every_method_keeps_invariants(method: str) -> None:
+    # 2 s: a decision stopped by its limit must keep them too (10 s, the default, took the
+    # milp case 50 s in CI with nothing more to show)
+    options = {"time_limit": 2.0} if method in ("milp", "relaxation") else {}
     for seed in range(5):
         problem, _ = random_problem(24, seed=seed, diameter_slack=2)
-        d = decide(problem, method)
+        d = decide(problem, method, **options)
         check_invariants(problem, d, enforce_bound=method != "mst")
         assert d.method == method
 

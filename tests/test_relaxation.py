@@ -92,9 +92,13 @@ def test_relaxation_bound_below_greedy_and_decision_valid(n: int, seed: int) -> 
     assert d.bound <= d.objective + 1e-9
     assert d.bound <= g.cost_after_deletion + 1e-9
     if "milp" in METHODS:  # the exact method, when registered beside this one
-        exact = decide(problem, "milp", time_limit=30.0)
+        # 10 s proves n = 15 and 20 here; the larger two are not proven in 30 s either (they
+        # spent it all for no check): a lower bound lies below any decision milp finds
+        exact = decide(problem, "milp", time_limit=10.0)
+        assert exact.feasible
+        assert d.bound <= exact.cost_after_deletion + 1e-9
         if exact.status is Status.OPTIMAL:
-            assert d.bound <= exact.cost_after_deletion + 1e-9 <= d.objective + 2e-9
+            assert exact.cost_after_deletion <= d.objective + 2e-9
 
 
 def test_relaxation_infeasible_inputs() -> None:
