@@ -247,7 +247,7 @@ def _finish(
         status = Status.INFEASIBLE
         message = base_graph_too_wide(diameter_before, par.diameter_bound) + said
     if status is Status.NO_SOLUTION_FOUND and diameter_before < UNREACHABLE:
-        cheapest = float(cost[spanning_tree_mask(n, links, cost)].sum())
+        cheapest = math.fsum(cost[spanning_tree_mask(n, links, cost)])
         if cheapest > limit + budget_slack(cost):  # costs are >= 0: nothing costs less
             status = Status.INFEASIBLE
             message = (

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import hashlib
 import json
 import re
@@ -63,6 +64,20 @@ def test_compare_rows_are_consistent() -> None:
     assert all(s["instances"] == 2 for s in summary)
 
 
+def test_rows_carry_the_decision_and_a_bound_past_n_minus_1_is_one_cell() -> None:
+    # A reviewer could not check a row without solving again (it had the number of
+    # deleted links only); and tau_D = 5 and 10 on 6 robots were two cells of one problem.
+    rows = compare([6], [5, 10], [0], variants=("greedy_cost", "milp"), workers=1)
+    assert [(r["tau_D"], r["variant"]) for r in rows] == [(5, "greedy_cost"), (5, "milp")]
+    par = Parameters(diameter_bound=5, cost_threshold=0.02)
+    problem, _ = random_problem(6, seed=0, diameter_slack=None, parameters=par)
+    for r, method in zip(rows, ("greedy", "milp"), strict=True):
+        d = decide(problem, method, **({"time_limit": 10.0} if method == "milp" else {}))
+        assert r["deleted_links"] == [list(link) for link in d.deleted_links]
+        assert r["added_links"] == [list(link) for link in d.added_links]
+        assert r["deleted"] == len(r["deleted_links"]) and r["cost"] == d.cost_after_deletion
+
+
 def test_compare_command_writes_csv_and_json(tmp_path: Path) -> None:
     out = tmp_path / "cmp"
     res = subprocess.run(
@@ -97,6 +112,14 @@ def test_compare_command_writes_csv_and_json(tmp_path: Path) -> None:
     assert run["arguments"]["methods"] == ["greedy_cost", "mst_B"]
     assert run["arguments"]["seeds"] == 1 and run["versions"]["numpy"]
     assert out.with_suffix(".csv").read_text().startswith("n,")
+    # the links in the CSV are JSON text, the same lists as the JSON's
+    with out.with_suffix(".csv").open(newline="") as fh:
+        cells = [
+            (json.loads(r["deleted_links"]), json.loads(r["added_links"]))
+            for r in csv.DictReader(fh)
+        ]
+    assert cells == [(r["deleted_links"], r["added_links"]) for r in data["rows"]]
+    assert any(deleted for deleted, _ in cells)
     res = subprocess.run(
         [sys.executable, "-m", "topoctl", "compare", "--methods", "simplex"],
         capture_output=True,

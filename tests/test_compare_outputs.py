@@ -75,6 +75,16 @@ def test_a_value_given_twice_or_an_empty_item_is_refused(args: tuple[str, ...]) 
     assert "given more than once" in res.stderr or "an empty item" in res.stderr
 
 
+@pytest.mark.parametrize(
+    ("flag", "value", "said"),
+    [("--sizes", "100000", "must be <= 2000"), ("--seeds", "99999999999999999999", "<= 10000")],
+)
+def test_sizes_and_seeds_past_their_bounds_are_one_line(flag: str, value: str, said: str) -> None:
+    # a reviewer's 37 GiB allocation and MemoryError, each a traceback with exit code 1
+    res = _topoctl(flag, value)
+    assert res.returncode == 2 and "Traceback" not in res.stderr and said in res.stderr
+
+
 def test_repeated_generator_flags_join_their_lists(tmp_path: Path) -> None:
     res = _topoctl("--sizes", "8", "--sizes", "9", "--tau", "7", "--seeds", "1",
                    "--methods", "greedy_cost", "--workers", "1")  # fmt: skip

@@ -23,6 +23,7 @@ from solvers import (
 )
 from solvers.examples import example_problem, random_problem
 from solvers.interchange import problem_to_dict
+from solvers.registry import resolve_options
 from tests.problems import point_problem
 
 
@@ -235,3 +236,12 @@ def test_a_bad_option_combination_is_refused_before_scoring() -> None:
     with pytest.raises(UnknownOptionError, match="tree mode only"):
         resolve_options("milp", {"formulation": "center"})
     assert resolve_options("milp", {"formulation": "center", "tree": True})["tree"] is True
+
+
+def test_an_option_of_the_wrong_kind_shows_the_value() -> None:
+    # "--option time_limit=nan" reads nan as the text 'nan' (not JSON): the message said
+    # "expected float, got str", which hid why (a reviewer)
+    with pytest.raises(UnknownOptionError, match=r"expected float, got str 'nan'"):
+        resolve_options("milp", {"time_limit": "nan"})
+    with pytest.raises(UnknownOptionError, match=r"got str 'xxxxx.*\.\.\.$"):
+        resolve_options("milp", {"time_limit": "x" * 100})

@@ -407,3 +407,16 @@ def test_a_gap_below_highs_tolerances_still_proves_the_optimum(
     assert d.status is Status.OPTIMAL, d.message
     assert d.objective == pytest.approx(reference.objective, rel=1e-6)
     assert_closed(problem, d)
+
+
+@pytest.mark.parametrize("method", ["milp", "relaxation"])
+def test_a_minimum_spanning_tree_answer_has_its_exact_cost_as_bound(method: str) -> None:
+    # The bound (the tree's cost, summed by numpy) lay one ulp above the decision's cost
+    # (an exact sum) on 14 of these 60 answers: a reviewer's compare showed gaps of -1e-16,
+    # and "bound <= cost" failed for an OPTIMAL answer.
+    for seed in range(30):
+        problem, _ = random_problem(20, seed=seed)
+        loose = replace(problem, parameters=replace(problem.parameters, diameter_bound=19))
+        d = decide(loose, method)
+        assert d.status is Status.OPTIMAL and len(d.deleted_links) == len(problem.links) - 19
+        assert d.bound == d.objective == d.cost_after_deletion, seed

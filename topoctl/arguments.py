@@ -50,8 +50,8 @@ def name_value(text: str) -> tuple[str, Any]:
     return name.strip(), value
 
 
-def int_at_least(minimum: int) -> Callable[[str], int]:
-    """A type for an integer ``>= minimum``.
+def int_at_least(minimum: int, maximum: int | None = None) -> Callable[[str], int]:
+    """A type for an integer ``>= minimum`` (and ``<= maximum`` when given).
 
     >>> int_at_least(1)("3")
     3
@@ -64,19 +64,22 @@ def int_at_least(minimum: int) -> Callable[[str], int]:
             raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
         if value < minimum:
             raise argparse.ArgumentTypeError(f"must be >= {minimum}, got {value}")
+        if maximum is not None and value > maximum:
+            raise argparse.ArgumentTypeError(f"must be <= {maximum}, got {value}")
         return value
 
     parse.__name__ = f"integer >= {minimum}"
     return parse
 
 
-def int_list(minimum: int) -> Callable[[str], list[int]]:
-    """A type for a non-empty comma-separated list of integers ``>= minimum``.
+def int_list(minimum: int, maximum: int | None = None) -> Callable[[str], list[int]]:
+    """A type for a non-empty comma-separated list of integers ``>= minimum`` (and
+    ``<= maximum`` when given).
 
     >>> int_list(2)("20,50")
     [20, 50]
     """
-    one = int_at_least(minimum)
+    one = int_at_least(minimum, maximum)
 
     def parse(text: str) -> list[int]:
         values = [one(v) for v in _items(text, "integers")]

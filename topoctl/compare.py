@@ -118,6 +118,9 @@ def _run(job: Job) -> list[dict[str, Any]]:
                 "bound": d.bound,
                 "diameter": d.diameter_after_deletion,
                 "deleted": len(d.deleted_links),
+                # the decision itself, so that a row can be checked without solving again
+                "deleted_links": [list(link) for link in d.deleted_links],
+                "added_links": [list(link) for link in d.added_links],
                 "seconds": wall,
                 "build_seconds": d.timings.build,
                 "solve_seconds": d.timings.solve,
@@ -161,7 +164,7 @@ def compare(
     sizes : sequence of int
         Team sizes N.
     diameter_bounds : sequence of int
-        Diameter bounds tau_D.
+        Diameter bounds tau_D; one above N - 1 is N - 1 (and given twice so, run once).
     seeds : iterable of int
         Seeds of :func:`solvers.examples.random_problem`; one instance per
         (N, tau_D, seed).
@@ -194,12 +197,10 @@ def compare(
     >>> [(r["variant"], r["status"], round(r["gap"], 3)) for r in rows]  # doctest: +SKIP
     [('greedy_cost', 'FEASIBLE', 0.109), ('milp', 'OPTIMAL', 0.0)]
     """
-    jobs = [
-        Job(n, tau, seed, tuple(variants), time_limit)
-        for n in sizes
-        for tau in diameter_bounds
-        for seed in seeds
-    ]
+    # a bound above N - 1 constrains as N - 1 (as decide reads it, and as compare_problems
+    # labels it): one cell per bound that differs, not two cells of the same problem
+    cells = dict.fromkeys((n, min(tau, max(n - 1, 1))) for n in sizes for tau in diameter_bounds)
+    jobs = [Job(n, tau, seed, tuple(variants), time_limit) for n, tau in cells for seed in seeds]
     return _execute(jobs, variants, workers)
 
 

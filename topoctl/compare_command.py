@@ -76,9 +76,11 @@ def add_parser(sub: Any) -> None:
     # the generator's arguments have no parser default, so that one given along with
     # --problems is refused rather than silently unused; run() fills in GENERATED
     for flag, kind, what in (
-        ("--sizes", int_list(2), "comma-separated team sizes N >= 2"),
-        ("--tau", int_list(1), "comma-separated bounds >= 1 (above N - 1 one constrains as N - 1)"),
-        ("--seeds", int_at_least(1), "instances per (N, tau_D)"),
+        # the generator draws whole teams until one is connected: 9 s at N = 2000, and at
+        # 5000 it gave up after 50 s; a huge --seeds filled the memory with jobs
+        ("--sizes", int_list(2, 2000), "comma-separated team sizes 2 <= N <= 2000"),
+        ("--tau", int_list(1), "comma-separated bounds >= 1 (above N - 1 one is N - 1)"),
+        ("--seeds", int_at_least(1, 10_000), "instances per (N, tau_D), at most 10000"),
         ("--first-seed", int_at_least(0), "seed of the first instance"),
     ):
         default = GENERATED[flag[2:].replace("-", "_")]

@@ -9,6 +9,7 @@ bound).
 from __future__ import annotations
 
 import csv
+import json
 import os
 import statistics
 from collections.abc import Sequence
@@ -257,6 +258,10 @@ def write_results(
         with csv_tmp.open("w", newline="", encoding="utf-8") as fh:
             writer = csv.DictWriter(fh, fieldnames=list(rows[0]) if rows else ["n"])
             writer.writeheader()
-            writer.writerows(rows)
+            # list cells (the deleted and added links) as JSON text, not Python's repr
+            writer.writerows(
+                {k: json.dumps(v) if isinstance(v, list) else v for k, v in row.items()}
+                for row in rows
+            )
         write_strict_json(json_tmp, {"run": run, "rows": list(rows), "summary": summarise(rows)})
     return csv_path, json_path

@@ -164,7 +164,7 @@ def milp(ctx: DecisionContext) -> MethodResult:
     # auto only: a named formulation still runs, since comparison studies measure it
     mst = optimal_spanning_tree(n, links, cost, tau, budget_limit) if auto else None
     if mst is not None and objective == "cost":
-        mst_cost = float(cost[mst].sum())
+        mst_cost = math.fsum(cost[mst])
         return MethodResult(
             deleted=~mst,
             added=added,
@@ -217,7 +217,7 @@ def milp(ctx: DecisionContext) -> MethodResult:
         # no connected graph costs less than a minimum spanning tree (costs are >= 0), as
         # the relaxation reports too: the bound when the solver proved none, and a floor
         # under one a solver's tolerance put below it
-        mst_cost = float(cost[spanning_tree_mask(n, links, cost)].sum())
+        mst_cost = math.fsum(cost[spanning_tree_mask(n, links, cost)])
         bound = mst_cost if bound is None else max(bound, mst_cost)
     gap = relative_gap(value, bound)
     if status is Status.FEASIBLE and gap is not None and gap <= float(opts["mip_rel_gap"]):

@@ -158,7 +158,7 @@ def relaxation(ctx: DecisionContext) -> MethodResult:
     fixed = fixed_links(n, links, cost, keep_zero_cost=True)
     tree = spanning_tree_mask(n, links, cost)
     # every connected kept graph costs at least a spanning tree (costs are >= 0)
-    mst_bound = float(cost[tree].sum()) if cost.min() >= 0.0 else -np.inf
+    mst_bound = math.fsum(cost[tree]) if cost.min() >= 0.0 else -np.inf
     optimal = optimal_spanning_tree(n, links, cost, tau, limit)
     if optimal is not None:  # no LP needed
         message = "a minimum spanning tree meets the diameter bound and the budget"
