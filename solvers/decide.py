@@ -258,6 +258,14 @@ def _finish(
         # proven here, whatever stopped the method: a proof reports no limit, and a lower
         # bound on the cost of decisions that do not exist says nothing
         limit_hit, bound = Limit.NONE, None
+    objective = result.objective
+    if status in (Status.OPTIMAL, Status.FEASIBLE) and objective is not None:
+        # Methods sum costs their own way, the decision exactly (fsum): the same kept graph
+        # came out an ulp apart, and a bound (a tree's exact cost) an ulp above the objective
+        if opts.get("objective", "cost") == "cost" and math.isclose(objective, cost_kept):
+            objective = cost_kept
+        if bound is not None and objective < bound <= objective + 1e-12 * max(1.0, objective):
+            bound = objective
     total = time.perf_counter() - t_start
     return Decision(
         deleted_links=tuple(problem.link_labels(links[result.deleted], problem.links)),
@@ -278,9 +286,9 @@ def _finish(
         status=status,
         limit=limit_hit,
         message=message,
-        objective=result.objective,
+        objective=objective,
         bound=bound,
-        gap=relative_gap(result.objective, bound),
+        gap=relative_gap(objective, bound),
         timings=Timings(
             scoring=scoring, build=result.build_seconds, solve=result.solve_seconds, total=total
         ),

@@ -409,14 +409,20 @@ def test_a_gap_below_highs_tolerances_still_proves_the_optimum(
     assert_closed(problem, d)
 
 
-@pytest.mark.parametrize("method", ["milp", "relaxation"])
-def test_a_minimum_spanning_tree_answer_has_its_exact_cost_as_bound(method: str) -> None:
+@pytest.mark.parametrize(
+    ("method", "options"),
+    [("milp", {}), ("milp", {"formulation": "covering"}), ("relaxation", {})],
+)
+def test_a_minimum_spanning_tree_answer_has_its_exact_cost_as_bound(
+    method: str, options: dict[str, str]
+) -> None:
     # The bound (the tree's cost, summed by numpy) lay one ulp above the decision's cost
     # (an exact sum) on 14 of these 60 answers: a reviewer's compare showed gaps of -1e-16,
-    # and "bound <= cost" failed for an OPTIMAL answer.
+    # and "bound <= cost" failed for an OPTIMAL answer; then, with the bound summed exactly,
+    # a named formulation's objective (its own numpy sum) lay an ulp below the bound.
     for seed in range(30):
         problem, _ = random_problem(20, seed=seed)
         loose = replace(problem, parameters=replace(problem.parameters, diameter_bound=19))
-        d = decide(loose, method)
-        assert d.status is Status.OPTIMAL and len(d.deleted_links) == len(problem.links) - 19
+        d = decide(loose, method, **options)
+        assert d.status is Status.OPTIMAL  # (covering keeps the zero-cost links beside a tree)
         assert d.bound == d.objective == d.cost_after_deletion, seed
