@@ -162,6 +162,11 @@ class SolverPool:
         return len(self._queue)
 
     @property
+    def idle(self) -> int:
+        """Free warm slots: a call made now (before the next ``await``) goes straight to one."""
+        return len(self._free)
+
+    @property
     def replacing(self) -> int:
         """Slots whose worker is being replaced (0 before :meth:`start` completes)."""
         return self._size - len(self._workers) if self._running and self._warm else 0

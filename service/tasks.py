@@ -80,7 +80,8 @@ def solve(
     the machine) cuts the method's ``time_limit`` to the time left once the links are
     scored (:func:`solvers.decide`): a request that waited in the line, or whose reading and
     scoring were slow, still answers before its hard deadline. ``sent_at`` is when the
-    server handed the call to its pool: the time since is the call's wait for a slot.
+    server handed the call to its pool with no slot free (None when one was): the time
+    since is the call's wait for a slot.
     """
     given = options
     waited = 0.0 if sent_at is None else time.monotonic() - sent_at

@@ -196,8 +196,10 @@ def test_an_idle_server_does_not_say_a_request_waited_for_a_slot(one_slot_server
     # cut; with the deadline counted from arrival that time was called a wait in line on an
     # idle server (a reviewer's single request)
     assert _wait_for(one_slot_server, {"busy": 0, "waiting": 0}, timeout=15.0)
-    problem = problem_to_dict(random_problem(1000, seed=0)[0])
-    request = {"problem": problem, "method": "milp", "options": {"time_limit": 0.3}}
+    # 20 000 links: handing them to the worker takes over 10 ms, once also called a wait
+    dense = random_problem(1000, seed=0, comm_degree=52.0, base_degree=40.0)[0]
+    problem = problem_to_dict(dense)
+    request = {"problem": problem, "method": "milp", "options": {"time_limit": 0.5}}
     r = httpx.post(f"{one_slot_server}/v1/decisions", json=request, timeout=30.0)
     assert r.status_code == 200, r.text
     message = r.json()["message"]
