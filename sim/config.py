@@ -168,7 +168,12 @@ class SimConfig:
 
     def __post_init__(self) -> None:
         _check_kinds(self)
-        object.__setattr__(self, "decision_options", dict(self.decision_options))
+        # numpy scalars as Python's, as the core takes them (and so that to_dict is JSON)
+        options = {
+            name: value.item() if isinstance(value, np.generic) else value
+            for name, value in dict(self.decision_options).items()
+        }
+        object.__setattr__(self, "decision_options", options)
         for name in ("disturbance_wavelength", "disturbance_period"):
             value = getattr(self, name)
             object.__setattr__(self, name, tuple(float(v) for v in value))
@@ -294,8 +299,6 @@ class SimConfig:
             # the value too, before any run (a study of a method that ignores the option ran
             # silently with it, one that takes it failed at its first decision): a value no
             # method takes is refused; one that only some take is checked by the method
-            if isinstance(value, np.generic):  # as the core takes them (np.int64 seeds)
-                value = value.item()
             errors = [spec.check(value) for spec in specs[name]]
             if all(errors):
                 raise InvalidProblemError(f"decision_options.{name}", str(errors[0]))

@@ -92,9 +92,9 @@ def test_relaxation_bound_below_greedy_and_decision_valid(n: int, seed: int) -> 
     assert d.bound <= d.objective + 1e-9
     assert d.bound <= g.cost_after_deletion + 1e-9
     if "milp" in METHODS:  # the exact method, when registered beside this one
-        # 10 s proves n = 15 and 20 here; the larger two are not proven in 30 s either (they
-        # spent it all for no check): a lower bound lies below any decision milp finds
-        exact = decide(problem, "milp", time_limit=10.0)
+        # n = 15 and 20 are proven in 0.5 and 9-10 s here; the larger two are not in 30 s
+        # either (they spent it all for no check): a lower bound lies below any decision
+        exact = decide(problem, "milp", time_limit=30.0 if n <= 20 else 3.0)
         assert exact.feasible
         assert d.bound <= exact.cost_after_deletion + 1e-9
         if exact.status is Status.OPTIMAL:

@@ -67,7 +67,11 @@ def test_settings_that_break_the_estimator_or_no_method_takes_are_refused_up_fro
         SimConfig(decision_options={"time_limit": -1})
     assert err.value.field == "decision_options.time_limit"
     SimConfig(decision_options={"objective": "keep_most"})  # milp takes it, relaxation not
-    SimConfig(decision_options={"seed": np.int64(3)})  # numpy scalars, as the core takes them
+    # numpy scalars, as the core takes them, stored as Python's (a study wrote its files
+    # with json at the end of every run: np.int64 failed there)
+    numpy_seed = SimConfig(decision_options={"seed": np.int64(3)})
+    assert type(numpy_seed.decision_options["seed"]) is int
+    json.dumps(numpy_seed.to_dict())
 
 
 def test_decision_options_reach_the_methods_that_take_them() -> None:

@@ -107,7 +107,7 @@ def summary_record(job: RunJob, result: Any) -> dict[str, Any]:
         "final_diameter": int(metrics.diameter[-1]),
         "final_central_node": int(result.final.central_node),
         "region_excess_max": float(max(excess)) if excess else None,
-        "regions_missed": sum(e > slack for e in excess),
+        "regions_missed": sum(e > slack for e in excess),  # decisions with a region that missed
         "decision_seconds": float(summary["total_decision_time"]),
         "mean_decision_seconds": summary["mean_decision_time"],
         "wall_seconds": float(summary["wall_time"]),

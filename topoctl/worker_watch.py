@@ -69,8 +69,9 @@ def forkserver_pool(
     traceback each ("Process ForkServerProcess-1: ... KeyboardInterrupt") beside the main
     process's one-line "interrupted", and the main process ends them anyway
     (:func:`stopped_on_error`). The fork server is started with SIGINT blocked, a signal
-    mask that its workers inherit through fork and exec; blocked, not ignored, in the main
-    process too, so that a Ctrl-C in that moment waits and is not lost.
+    mask that its workers inherit through fork and exec. Blocked, not ignored: in this
+    thread it waits until the mask is restored (another thread of the process may take it
+    at once, which raises KeyboardInterrupt here as usual); it is never lost.
     """
     context = multiprocessing.get_context("forkserver")
     # the resource tracker first: starting it unblocks SIGINT (it blocks it only for its own

@@ -48,7 +48,10 @@ class OptionSpec:
         if isinstance(value, bool) and bool not in kinds:
             return f"expected {self._kind_name()}, got a boolean"
         if not (isinstance(value, kinds) or (float in kinds and isinstance(value, int))):
-            shown = repr(value)
+            try:
+                shown = repr(value)
+            except ValueError:  # an int past Python's 4300-digit limit
+                shown = "(too long to show)"
             shown = shown if len(shown) <= 40 else shown[:37] + "..."
             # the value too: "--option time_limit=nan" is the text 'nan' (not JSON)
             return f"expected {self._kind_name()}, got {type(value).__name__} {shown}"
