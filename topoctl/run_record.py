@@ -91,10 +91,14 @@ def run_record(command: str, arguments: dict[str, Any]) -> dict[str, Any]:
 def write_strict_json(path: Path, document: Any) -> None:
     """Write ``document`` as strict JSON (a NaN or infinity is an error, not ``NaN``).
 
+    A document that is an object is indented, except that each item of one of its lists
+    (a results file's rows) stays on one line: rows that carry link lists would otherwise
+    take dozens of lines each, and one row per line reads and diffs as a table.
+
     Parameters
     ----------
     path : Path
-        The file to write (its folder must exist); indented, with a final newline.
+        The file to write (its folder must exist); with a final newline.
     document : Any
         JSON data.
 
@@ -108,13 +112,30 @@ def write_strict_json(path: Path, document: Any) -> None:
     >>> import tempfile
     >>> with tempfile.TemporaryDirectory() as tmp:
     ...     path = Path(tmp) / "record.json"
-    ...     write_strict_json(path, {"cost": 0.5, "bound": None})
+    ...     rows = [{"cost": 0.5, "links": [[0, 1]]}]
+    ...     write_strict_json(path, {"run": {"seeds": 3}, "rows": rows})
     ...     text = path.read_text()
-    ...     write_strict_json(Path(tmp) / "bad.json", {"cost": float("inf")})
+    ...     write_strict_json(Path(tmp) / "bad.json", {"rows": [{"cost": float("inf")}]})
+    ...     # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ValueError: Out of range float values are not JSON compliant: inf
-    >>> json.loads(text), text.splitlines()[:2]
-    ({'cost': 0.5, 'bound': None}, ['{', '  "cost": 0.5,'])
+    ValueError: Out of range float values are not JSON compliant...
+    >>> json.loads(text)["rows"][0]["links"], text.splitlines()
+    ([[0, 1]], ['{', '  "run": {', '    "seeds": 3', '  },', '  "rows": [', \
+'    {"cost": 0.5, "links": [[0, 1]]}', '  ]', '}'])
     """
-    path.write_text(json.dumps(document, indent=2, allow_nan=False) + "\n", encoding="utf-8")
+    path.write_text(_record_text(document) + "\n", encoding="utf-8")
+
+
+def _record_text(document: Any) -> str:
+    if not isinstance(document, dict):
+        return json.dumps(document, indent=2, allow_nan=False)
+    members = []
+    for key, value in document.items():
+        if isinstance(value, list) and value:
+            items = ",\n".join("    " + json.dumps(item, allow_nan=False) for item in value)
+            text = "[\n" + items + "\n  ]"
+        else:
+            text = json.dumps(value, indent=2, allow_nan=False).replace("\n", "\n  ")
+        members.append(f"  {json.dumps(key)}: {text}")
+    return "{\n" + ",\n".join(members) + "\n}" if members else "{}"
