@@ -84,21 +84,19 @@ def solve(
     since is the call's wait for a slot.
     """
     given = options
-    waited = 0.0 if sent_at is None else time.monotonic() - sent_at
+    waited = 0.0 if sent_at is None else max(time.monotonic() - sent_at, 0.0)
     try:
         decision = _decide(
-            problem_of(problem), method, **options, validate=False, finish_by=finish_by
+            problem_of(problem),
+            method,
+            **options,
+            validate=False,
+            finish_by=finish_by,
+            waited=waited,
         )
     except TopoctlError as exc:
         return {"ok": False, "error": error_of(exc)}
     result = decision_of(decision)
-    if "time_limit cut to" in result["message"] and waited > 0.01:
-        # the core knows only how much time had passed; the wait in line is part of it
-        result["message"] = result["message"].replace(
-            " had passed before the call,",
-            f" had passed before the call, {waited:.3g} s of it waiting for a solver slot,",
-            1,
-        )
     if "time_limit" in given:  # the answer echoes the limit asked for, not the time left
         result["options"]["time_limit"] = given["time_limit"]
     return {"ok": True, "result": result}

@@ -54,7 +54,12 @@ __all__ = [
 
 
 def decide(
-    problem: Problem, method: str = "greedy", *, finish_by: float | None = None, **options: Any
+    problem: Problem,
+    method: str = "greedy",
+    *,
+    finish_by: float | None = None,
+    waited: float = 0.0,
+    **options: Any,
 ) -> Decision:
     """Decide which links to delete (E_d) and add (E_f), and the next central node.
 
@@ -76,6 +81,10 @@ def decide(
         decision records the ``time_limit`` asked for. The HTTP service passes its hard
         deadline here, so that slow scoring (say Monte Carlo with many samples) shortens
         the search instead of making the answer late.
+    waited : float, default 0.0
+        Seconds of the time before the call that the caller spent waiting (say for a
+        solver slot); when ``finish_by`` cuts the limit, the decision's message says how
+        much of the lost time was this wait.
 
     Returns
     -------
@@ -97,6 +106,8 @@ def decide(
         )
     if finish_by is not None and not math.isfinite(finish_by):
         raise ValueError(f"finish_by must be a finite time.monotonic() instant, got {finish_by}")
+    if not (math.isfinite(waited) and waited >= 0):
+        raise ValueError(f"waited must be a non-negative number of seconds, got {waited}")
     opts = resolve_options(method, options)
     t_start = time.perf_counter()
     if opts["validate"]:
@@ -115,9 +126,10 @@ def decide(
         ctx = replace(ctx, options={**ctx.options, "time_limit": left})
     result = METHODS[method].fn(ctx)
     if cut is not None:  # the record shows the limit asked for: say what the method got
+        queue = f" {waited:.3g} s of it waiting for a solver slot," if waited > 0.01 else ""
         note = (
             f"time_limit cut to {cut[0]:.3g} s, what finish_by left of it ({cut[1]:.3g} s"
-            f" had passed before the call, scoring took {scoring:.3g} s)"
+            f" had passed before the call,{queue} scoring took {scoring:.3g} s)"
         )
         result.message = f"{result.message}; {note}" if result.message else note
     return _finish(problem, ctx, result, method, opts, scoring, t_start)

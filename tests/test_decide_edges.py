@@ -215,6 +215,12 @@ def test_the_answer_says_when_finish_by_cut_the_time_limit() -> None:
     assert spent is not None and 29.0 < float(spent.group(1)) <= 30.0, cut.message
     roomy = decide(problem, "milp", time_limit=30.0, finish_by=time.monotonic() + 60.0)
     assert "finish_by" not in roomy.message
+    # a caller that waited in a line says so, and the note splits the time before the call
+    queued = decide(problem, "milp", time_limit=30.0, finish_by=time.monotonic(), waited=12.5)
+    assert "had passed before the call, 12.5 s of it waiting for a solver slot," in queued.message
+    assert "waiting" not in cut.message
+    with pytest.raises(ValueError, match="waited"):
+        decide(problem, "greedy", waited=-1.0)
 
 
 def test_the_cli_refuses_finish_by_as_an_option(tmp_path: Path) -> None:
