@@ -217,7 +217,8 @@ class SolverPool(WorkerSlots):
         Raises
         ------
         PoolBusy
-            At once, when every slot is busy and ``max_queue`` calls already wait.
+            At once, when every slot is busy and ``max_queue`` calls already wait, or while
+            :meth:`start` has not finished warming the workers.
         DeadlineExceeded
             When the result is not back in time (a running worker is killed and replaced).
         WorkerCrashed
@@ -232,6 +233,8 @@ class SolverPool(WorkerSlots):
             raise ValueError(f"deadline must be a positive number of seconds, got {deadline}")
         if not self._running or self._loop is None:
             raise PoolError("the solver pool is not running")
+        if not self._warm:  # in line, a call would spend its deadline on the warm-up
+            raise self._busy()
         end = self._loop.time() + deadline
         job = Job(pickle.dumps((fn, args), pickle.HIGHEST_PROTOCOL), self._loop.create_future())
         sent = False

@@ -17,6 +17,7 @@ __all__ = [
     "raise_bad",
     "raise_value_error",
     "sleep_then_pid",
+    "slow_warm_up",
     "write_pid_then_sleep",
 ]
 
@@ -39,6 +40,11 @@ def sleep_then_pid(seconds: float) -> int:
     """Sleep, then return the worker's process id."""
     time.sleep(seconds)
     return os.getpid()
+
+
+def slow_warm_up() -> None:
+    """A warm-up that takes 2 s (the real one loads CVXPY and numba's kernels)."""
+    time.sleep(2.0)
 
 
 def write_pid_then_sleep(path: str, seconds: float) -> None:

@@ -232,6 +232,32 @@ def test_a_slot_being_replaced_is_named_as_such_when_a_call_is_refused() -> None
     assert "0 of 1 solver slots are busy and 1 being replaced" in message
 
 
+def test_a_call_while_the_pool_warms_up_is_refused_at_once() -> None:
+    # it used to wait in line through the warm-up and spend its deadline there: a decision
+    # 2 s after the server's start came back NO_SOLUTION_FOUND instead of a 503 (a reviewer)
+    async def go() -> tuple[str, float, int]:
+        pool = SolverPool(1, max_queue=4, warmup=pool_tasks.slow_warm_up, warmup_timeout=30.0)
+        starting = asyncio.ensure_future(pool.start())
+        await asyncio.sleep(0.2)
+        try:
+            t0 = time.monotonic()
+            with pytest.raises(PoolBusy) as refused:
+                await pool.run(pool_tasks.pid, deadline=20.0)
+            waited = time.monotonic() - t0
+            await starting
+            return str(refused.value), waited, await pool.run(pool_tasks.pid, deadline=20.0)
+        finally:
+            await pool.stop()
+
+    loop = asyncio.new_event_loop()
+    try:
+        message, waited, served = loop.run_until_complete(go())
+    finally:
+        loop.close()
+    assert message == "the solver pool is starting (0 of 1 workers warm)"
+    assert waited < 0.5 and served > 0
+
+
 def test_pool_busy_when_the_line_is_full(lp: LoopPool) -> None:
     lp.whole()
 
