@@ -16,7 +16,7 @@ from typing import Any
 import pytest
 
 from solvers import decide, evaluate
-from solvers.examples import random_problem
+from solvers.examples import example_problem, random_problem
 from solvers.interchange import problem_from_dict, problem_to_dict
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -219,3 +219,20 @@ def test_the_readme_client_example_reports_a_refusal_with_its_field(live_server:
     )
     with pytest.raises(SystemExit, match=r"refused: .*diameter_bound"):
         exec(bad, {})
+
+
+def test_the_readme_client_example_catches_a_misspelt_option(live_server: str) -> None:
+    # from_dict drops unknown keys: the misspelt option reached the server as {} and milp
+    # ran with its default 10 s limit (a reviewer); the README's check stops it first
+    readme = (ROOT / "README.md").read_text()
+    start = readme.index("```python\nimport httpx")
+    code = readme[start + len("```python\n") : readme.index("```\n", start + 10)]
+    assert code.count('{"time_limit": 2.0}') == 1
+    bad = code.replace("http://127.0.0.1:8000", live_server).replace(
+        '{"time_limit": 2.0}', '{"time_limt": 2.0}'
+    )
+    with pytest.raises(SystemExit, match=r"unknown fields in the request: .*time_limt"):
+        exec(bad, {})
+    dropped = DecisionRequest.from_dict({"problem": problem_to_dict(example_problem()),
+                                         "options": {"time_limt": 2.0}})  # fmt: skip
+    assert dropped.to_dict()["options"] == {}  # the generator's behaviour the check is for

@@ -136,6 +136,35 @@ def test_posts_declare_their_error_answers() -> None:
         assert "Retry-After" in responses["503"].get("headers", {}), path
 
 
+def test_every_answer_says_what_it_is_and_every_operation_its_500() -> None:
+    # FastAPI's "Successful Response" told a generated client nothing; the middleware's
+    # JSON 500 can come from any endpoint, the GETs included
+    doc = document()
+    for (method, path), _ in OPERATIONS.items():
+        responses = doc["paths"][path][method]["responses"]
+        assert responses["200"]["description"] != "Successful Response", path
+        assert responses["500"]["content"]["application/json"]["schema"] == {
+            "$ref": "#/components/schemas/ErrorMessage"
+        }, path
+
+
+def test_the_time_limit_says_what_its_clock_covers_over_http() -> None:
+    # the core's text says scoring is excluded; over HTTP the clock starts at arrival
+    from service.config import Settings
+    from service.routers.methods import methods_listing
+
+    described = document()["components"]["schemas"]["Options"]["properties"]["time_limit"]
+    assert "counts from the arrival" in described["description"]
+    # a server whose largest limit is below the default lists (and uses) the largest
+    for max_time_limit, default in ((3.0, 3.0), (120.0, 10.0)):
+        listing = methods_listing(Settings(max_time_limit=max_time_limit))
+        for method in listing["methods"]:
+            for option in method["options"]:
+                if option["name"] == "time_limit":
+                    assert (option["default"], option["maximum"]) == (default, max_time_limit)
+                    assert "counts from the arrival" in option["description"]
+
+
 def test_request_and_response_schemas_carry_examples() -> None:
     doc = document()
     schemas = doc["components"]["schemas"]

@@ -18,6 +18,7 @@ from ..schemas import ErrorMessage, Problem, ValidationErrors
 __all__ = [
     "CLIENT_GONE",
     "ERRORS",
+    "INTERNAL_ERROR",
     "WORKER_ERRORS",
     "received_at",
     "run_or_504",
@@ -43,14 +44,23 @@ _RETRY_AFTER = {
     }
 }
 
+#: The JSON 500 that the middleware sends for an unexpected error, on any endpoint.
+INTERNAL_ERROR: dict[str, Any] = {
+    "model": ErrorMessage,
+    "description": "An unexpected internal error.",
+}
+
 #: Error answers every solving endpoint declares. The 422 is this service's shape (FastAPI's
 #: default declares ``detail`` optional and an ``input`` echo the answers never carry). A
 #: crashed solver worker is no 500 for a decision: the answer is 200 with NUMERICAL_ERROR.
 ERRORS: dict[int | str, dict[str, Any]] = {
     422: {"model": ValidationErrors, "description": "Bad input: each error names its field."},
     413: {"model": ErrorMessage, "description": "Body too large, or too many nodes or items."},
-    415: {"model": ErrorMessage, "description": "The body is declared as something but JSON."},
-    500: {"model": ErrorMessage, "description": "An unexpected internal error."},
+    415: {
+        "model": ErrorMessage,
+        "description": "The body is declared as something other than JSON.",
+    },
+    500: INTERNAL_ERROR,
     503: {
         "model": ErrorMessage,
         "description": "Every solver slot is busy (or the pool is starting): retry later.",

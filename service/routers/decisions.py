@@ -98,6 +98,8 @@ async def _decide(
 @router.post(
     "/decisions",
     response_model=Decision,
+    response_description="The decision (E_d, E_f, the new central node) with its status: a"
+    " time limit, the hard deadline or a solver failure is a status here, not an error.",
     responses=ERRORS,
     summary="Decide which links to delete and add, and the next central node",
 )
@@ -179,6 +181,7 @@ async def _batch_item(
 @router.post(
     "/decisions/batch",
     response_model=DecisionBatchResponse,
+    response_description="One answer per item, in order, each with its own status code.",
     # a full pool is each item's 503 (in its status_code), never the whole batch's
     responses={
         200: {
@@ -238,6 +241,7 @@ async def create_decision_batch(
 @router.post(
     "/decisions/evaluate",
     response_model=Evaluation,
+    response_description="The proposal's costs, diameters, budget check and central nodes.",
     responses={
         **WORKER_ERRORS,
         504: {"model": ErrorMessage, "description": "The evaluation overran the hard deadline."},

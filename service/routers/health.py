@@ -9,13 +9,21 @@ from fastapi import APIRouter, Response
 from ..deps import PoolDep
 from ..provenance import VERSIONS
 from ..schemas import Liveness, Readiness, VersionInfo
+from .common import INTERNAL_ERROR
 
 __all__ = ["router"]
 
 router = APIRouter()
 
 
-@router.get("/health/live", response_model=Liveness, tags=["health"], summary="Liveness")
+@router.get(
+    "/health/live",
+    response_model=Liveness,
+    response_description="The process runs.",
+    responses={500: INTERNAL_ERROR},
+    tags=["health"],
+    summary="Liveness",
+)
 async def health_live() -> Any:
     """200 while the process runs."""
     return {"status": "alive"}
@@ -24,12 +32,14 @@ async def health_live() -> Any:
 @router.get(
     "/health/ready",
     response_model=Readiness,
+    response_description="A solver slot can take a call.",
     tags=["health"],
     responses={
+        500: INTERNAL_ERROR,
         503: {
             "model": Readiness,
             "description": "The solver pool is starting, or replacing every worker.",
-        }
+        },
     },
     summary="Readiness",
 )
@@ -49,7 +59,14 @@ async def health_ready(pool: PoolDep, response: Response) -> Any:
     }
 
 
-@router.get("/version", response_model=VersionInfo, tags=["meta"], summary="Versions")
+@router.get(
+    "/version",
+    response_model=VersionInfo,
+    response_description="The versions this server runs.",
+    responses={500: INTERNAL_ERROR},
+    tags=["meta"],
+    summary="Versions",
+)
 async def get_version() -> Any:
     """Versions of the API, topoctl, Python and the libraries."""
     return {"api": "v1", "versions": VERSIONS}

@@ -12,7 +12,8 @@ from solvers.methods.base import OptionSpec
 
 from ..config import Settings
 from ..schemas import MethodsResponse
-from ..schemas.options import HIDDEN_OPTIONS, Options
+from ..schemas.options import HIDDEN_OPTIONS, HTTP_TIME_LIMIT_NOTE, Options
+from .common import INTERNAL_ERROR
 
 __all__ = ["methods_listing", "router"]
 
@@ -47,8 +48,12 @@ def _option(name: str, spec: OptionSpec, settings: Settings) -> dict[str, Any]:
     edge_low, edge_high = _edge_bounds(name)
     minimum = _tightest(spec.minimum, edge_low, max)
     maximum = _tightest(spec.maximum, edge_high, min)
+    description = spec.doc
     if name == "time_limit":
-        default, maximum = settings.default_time_limit, settings.max_time_limit
+        # a server whose largest limit is below its default uses the largest: list that
+        maximum = settings.max_time_limit
+        default = min(settings.default_time_limit, maximum)
+        description = f"{description} {HTTP_TIME_LIMIT_NOTE}"
     return {
         "name": name,
         "type": _JSON_TYPES[concrete[0]],
@@ -57,7 +62,7 @@ def _option(name: str, spec: OptionSpec, settings: Settings) -> dict[str, Any]:
         "choices": None if spec.choices is None else list(spec.choices),
         "minimum": minimum,
         "maximum": maximum,
-        "description": spec.doc,
+        "description": description,
     }
 
 
@@ -88,7 +93,13 @@ def methods_listing(settings: Settings) -> dict[str, Any]:
     return {"methods": methods}
 
 
-@router.get("/methods", response_model=MethodsResponse, summary="List the available methods")
+@router.get(
+    "/methods",
+    response_model=MethodsResponse,
+    response_description="Every method with its options.",
+    responses={500: INTERNAL_ERROR},
+    summary="List the available methods",
+)
 async def list_methods(request: Request) -> Any:
     """Every registered method with its options: type, default, choices, bounds, meaning."""
     return request.app.state.methods

@@ -151,6 +151,7 @@ def _error_loc(field: str, nodes: list[Any]) -> list[str | int]:
 @router.post(
     "/regions",
     response_model=RegionsResponse,
+    response_description="The estimated region of every robot.",
     responses={
         **WORKER_ERRORS,
         504: {"model": ErrorMessage, "description": "The estimator overran the hard deadline."},
@@ -164,7 +165,7 @@ async def build_regions(
 
     Each report's age, the hop delays along the shortest path from the central node and the
     error bound of the estimator give an intersection of balls that contains the node's
-    position now, under the estimator's premises (see :mod:`solvers.regions`).
+    position now, under the estimator's premises (see the module `solvers.regions`).
     """
     payload = await asyncio.to_thread(regions_payload, body, settings)
     out = await run_or_504(

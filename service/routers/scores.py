@@ -119,6 +119,7 @@ def scores_answer(table: LinkScoreTable, prepared: PreparedScores) -> dict[str, 
 @router.post(
     "/scores",
     response_model=LinkScoresResponse,
+    response_description="The risk, confidence and estimated cost of every link asked for.",
     responses={
         **WORKER_ERRORS,
         504: {"model": ErrorMessage, "description": "The scoring overran the hard deadline."},

@@ -104,7 +104,9 @@ NodeId = TypeAliasType(
         BeforeValidator(_one_label_error),
         Field(
             description="A node label: an integer (|label| <= 2**53 - 1) or a string of at most"
-            ' 256 characters. 1 and "1" are different labels.',
+            ' 256 characters. 1 and "1" are different labels. An integer is written without a'
+            " fraction or exponent (1, not 1.0, which JSON Schema counts as an integer and this"
+            " service refuses as a number).",
             examples=[3, "uav-7"],
         ),
     ],

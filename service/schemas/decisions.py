@@ -359,7 +359,8 @@ class EvaluateRequest(StrictModel):
         default=None,
         description="The method whose options `options` may carry: a decision's `method`, to"
         " score its proposal with the decision's own `options` (checked as for that method)."
-        " Without it only the scoring options (those of ScoringOptions) are accepted.",
+        " Without it only the scoring options (reading, score_method, score_samples, seed) and"
+        " central_node_rule are accepted.",
     )
     options: Options = Field(
         default_factory=Options,

@@ -25,6 +25,7 @@ from .common import StrictModel
 __all__ = [
     "CHOICE_OPTIONS",
     "HIDDEN_OPTIONS",
+    "HTTP_TIME_LIMIT_NOTE",
     "MAX_SCORE_SAMPLES",
     "BudgetRule",
     "CandidateOrder",
@@ -42,6 +43,13 @@ __all__ = [
 
 #: Core options the service does not expose: it always validates at the edge.
 HIDDEN_OPTIONS = frozenset({"validate"})
+
+#: What ``time_limit`` means over HTTP, where the clock starts at the request's arrival.
+HTTP_TIME_LIMIT_NOTE = (
+    "Over HTTP the limit counts from the arrival of the whole request body: reading and"
+    " checking it, waiting for a solver slot and scoring the links all come out of it (the"
+    " answer's message says when they cut the method's time)."
+)
 
 #: The service's cap on ``score_samples`` (memory grows with samples x regions).
 MAX_SCORE_SAMPLES = 65536
@@ -208,8 +216,8 @@ class Options(ScoringOptions):
     time_limit: float | None = _opt(
         "time_limit",
         ge=0.001,
-        note="The server caps it at its max_time_limit (listed by GET /v1/methods; default"
-        " 120 s) and echoes the value used in the answer's options.",
+        note=f"{HTTP_TIME_LIMIT_NOTE} The server caps it at its max_time_limit (listed by GET"
+        " /v1/methods; default 120 s) and echoes the value used in the answer's options.",
     )
     mip_rel_gap: float | None = _opt("mip_rel_gap", ge=0.0, le=1.0)
     aggregated: bool | None = _opt("aggregated")

@@ -37,7 +37,8 @@ class Decision:
             budget_met (bool | None): cost_after_deletion <= budget - budget_margin [C - delta]: the budget is tested on E -
                 E_d, as in Algorithm 1; the links added (E_f) are not counted (compare cost_after).
             central_node (int | str): A node label: an integer (|label| <= 2**53 - 1) or a string of at most 256 characters.
-                1 and "1" are different labels.
+                1 and "1" are different labels. An integer is written without a fraction or exponent (1, not 1.0, which JSON
+                Schema counts as an integer and this service refuses as a number).
             cost_after (float | None): Estimated cost of (E - E_d) + E_f: its links' costs summed; null if not finite (a
                 disconnected graph's cost is infinite) or unknown.
             cost_after_deletion (float | None): Estimated cost of E - E_d: its links' costs summed; null if not finite (a
@@ -54,7 +55,8 @@ class Decision:
             diameter_after_deletion (int | None): Hop diameter of E - E_d; null for a disconnected graph or when unknown.
             diameter_before (int | None): Hop diameter of E; null for a disconnected graph or when unknown.
             fallback_central_node (int | str): A node label: an integer (|label| <= 2**53 - 1) or a string of at most 256
-                characters. 1 and "1" are different labels.
+                characters. 1 and "1" are different labels. An integer is written without a fraction or exponent (1, not 1.0,
+                which JSON Schema counts as an integer and this service refuses as a number).
             gap (float | None): Relative gap between objective and bound.
             limit (Limit): Which limit stopped a method early (NONE when it ran to completion).
             message (str): What happened, in words (empty when nothing to say).

@@ -26,7 +26,7 @@ class EvaluateRequest:
         deleted_links (list[list[int | str]] | Unset): E_d (base links).
         method (Method | None | Unset): The method whose options `options` may carry: a decision's `method`, to score
             its proposal with the decision's own `options` (checked as for that method). Without it only the scoring options
-            (those of ScoringOptions) are accepted.
+            (reading, score_method, score_samples, seed) and central_node_rule are accepted.
         options (Options | Unset): Every option of every method; give only those the chosen method takes.
     """
 

@@ -20,7 +20,8 @@ class Evaluation:
         budget_met (bool): cost_after_deletion <= budget - budget_margin [C - delta]: the budget is tested on E - E_d,
             as in Algorithm 1; the links added (E_f) are not counted (compare cost_after). Never for a disconnected graph.
         central_node (int | str): A node label: an integer (|label| <= 2**53 - 1) or a string of at most 256 characters.
-            1 and "1" are different labels.
+            1 and "1" are different labels. An integer is written without a fraction or exponent (1, not 1.0, which JSON
+            Schema counts as an integer and this service refuses as a number).
         connected_after (bool): Whether (E - E_d) + E_f is connected.
         connected_after_deletion (bool): Whether E - E_d is connected.
         cost_after (float | None): Estimated cost of (E - E_d) + E_f: its links' costs summed; null if not finite (a
@@ -34,7 +35,8 @@ class Evaluation:
         diameter_before (int | None): Hop diameter of E; null for a disconnected graph or when unknown.
         diameter_met (bool): diameter_after_deletion <= diameter_bound.
         fallback_central_node (int | str): A node label: an integer (|label| <= 2**53 - 1) or a string of at most 256
-            characters. 1 and "1" are different labels.
+            characters. 1 and "1" are different labels. An integer is written without a fraction or exponent (1, not 1.0,
+            which JSON Schema counts as an integer and this service refuses as a number).
         feasible (bool): Connected, within the bound and the budget.
         provenance (Provenance): What produced an answer, so that it can be reproduced.
         violations (list[str]): Why it is not feasible (empty when it is).

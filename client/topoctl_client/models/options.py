@@ -78,9 +78,11 @@ class Options:
         strict (bool | None | Unset): Exact-layer rows (stronger) instead of cumulative ones. Methods: relaxation
             (default True).
         time_limit (float | None | Unset): Wall-clock limit in seconds over all solver rounds (scoring and a process's
-            one-time import of CVXPY excluded). Methods: milp (default 10.0), relaxation (default 10.0). The server caps it
-            at its max_time_limit (listed by GET /v1/methods; default 120 s) and echoes the value used in the answer's
-            options.
+            one-time import of CVXPY excluded). Methods: milp (default 10.0), relaxation (default 10.0). Over HTTP the limit
+            counts from the arrival of the whole request body: reading and checking it, waiting for a solver slot and
+            scoring the links all come out of it (the answer's message says when they cut the method's time). The server
+            caps it at its max_time_limit (listed by GET /v1/methods; default 120 s) and echoes the value used in the
+            answer's options.
         tree (bool | None | Unset): Keep exactly n - 1 links: the diameter-constrained minimum spanning tree. Methods:
             milp (default False).
     """

@@ -22,7 +22,8 @@ class Problem:
 
     Attributes:
         central_node (int | str): A node label: an integer (|label| <= 2**53 - 1) or a string of at most 256 characters.
-            1 and "1" are different labels.
+            1 and "1" are different labels. An integer is written without a fraction or exponent (1, not 1.0, which JSON
+            Schema counts as an integer and this service refuses as a number).
         links (list[list[int | str]]): Base links E; the graph they form must be connected.
         nodes (list[int | str]): Node labels, each once. Their order breaks ties (links of equal estimated cost, which
             are common since every link shorter than rho_m R costs 0, and central nodes of equal eccentricity): keep it

@@ -23,7 +23,8 @@ class RegionsRequest:
 
     Attributes:
         central_node (int | str): A node label: an integer (|label| <= 2**53 - 1) or a string of at most 256 characters.
-            1 and "1" are different labels.
+            1 and "1" are different labels. An integer is written without a fraction or exponent (1, not 1.0, which JSON
+            Schema counts as an integer and this service refuses as a number).
         central_position (Point): A position; ``z`` omitted for a planar team, given on every point of a 3-D team (a
             request that mixes the two is a 422 naming the first point without ``z``).
         estimator (EstimatorConstants): Constants of the estimator (Assumption 1, the medium and the radius).

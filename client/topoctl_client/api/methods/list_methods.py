@@ -5,6 +5,7 @@ import httpx
 
 from ... import errors
 from ...client import AuthenticatedClient, Client
+from ...models.error_message import ErrorMessage
 from ...models.methods_response import MethodsResponse
 from ...types import Response
 
@@ -21,11 +22,16 @@ def _get_kwargs() -> dict[str, Any]:
 
 def _parse_response(
     *, client: AuthenticatedClient | Client, response: httpx.Response
-) -> MethodsResponse | None:
+) -> ErrorMessage | MethodsResponse | None:
     if response.status_code == 200:
         response_200 = MethodsResponse.from_dict(response.json())
 
         return response_200
+
+    if response.status_code == 500:
+        response_500 = ErrorMessage.from_dict(response.json())
+
+        return response_500
 
     if client.raise_on_unexpected_status:
         raise errors.UnexpectedStatus(response.status_code, response.content)
@@ -35,7 +41,7 @@ def _parse_response(
 
 def _build_response(
     *, client: AuthenticatedClient | Client, response: httpx.Response
-) -> Response[MethodsResponse]:
+) -> Response[ErrorMessage | MethodsResponse]:
     return Response(
         status_code=HTTPStatus(response.status_code),
         content=response.content,
@@ -47,7 +53,7 @@ def _build_response(
 def sync_detailed(
     *,
     client: AuthenticatedClient | Client,
-) -> Response[MethodsResponse]:
+) -> Response[ErrorMessage | MethodsResponse]:
     """List the available methods
 
      Every registered method with its options: type, default, choices, bounds, meaning.
@@ -57,7 +63,7 @@ def sync_detailed(
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Response[MethodsResponse]
+        Response[ErrorMessage | MethodsResponse]
     """
 
     kwargs = _get_kwargs()
@@ -72,7 +78,7 @@ def sync_detailed(
 def sync(
     *,
     client: AuthenticatedClient | Client,
-) -> MethodsResponse | None:
+) -> ErrorMessage | MethodsResponse | None:
     """List the available methods
 
      Every registered method with its options: type, default, choices, bounds, meaning.
@@ -82,7 +88,7 @@ def sync(
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        MethodsResponse
+        ErrorMessage | MethodsResponse
     """
 
     return sync_detailed(
@@ -93,7 +99,7 @@ def sync(
 async def asyncio_detailed(
     *,
     client: AuthenticatedClient | Client,
-) -> Response[MethodsResponse]:
+) -> Response[ErrorMessage | MethodsResponse]:
     """List the available methods
 
      Every registered method with its options: type, default, choices, bounds, meaning.
@@ -103,7 +109,7 @@ async def asyncio_detailed(
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        Response[MethodsResponse]
+        Response[ErrorMessage | MethodsResponse]
     """
 
     kwargs = _get_kwargs()
@@ -116,7 +122,7 @@ async def asyncio_detailed(
 async def asyncio(
     *,
     client: AuthenticatedClient | Client,
-) -> MethodsResponse | None:
+) -> ErrorMessage | MethodsResponse | None:
     """List the available methods
 
      Every registered method with its options: type, default, choices, bounds, meaning.
@@ -126,7 +132,7 @@ async def asyncio(
         httpx.TimeoutException: If the request takes longer than Client.timeout.
 
     Returns:
-        MethodsResponse
+        ErrorMessage | MethodsResponse
     """
 
     return (

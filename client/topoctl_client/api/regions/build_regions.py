@@ -97,7 +97,7 @@ def sync_detailed(
 
     Each report's age, the hop delays along the shortest path from the central node and the
     error bound of the estimator give an intersection of balls that contains the node's
-    position now, under the estimator's premises (see :mod:`solvers.regions`).
+    position now, under the estimator's premises (see the module `solvers.regions`).
 
     Args:
         body (RegionsRequest): The central node's view: its position, the report table, the base
@@ -133,7 +133,7 @@ def sync(
 
     Each report's age, the hop delays along the shortest path from the central node and the
     error bound of the estimator give an intersection of balls that contains the node's
-    position now, under the estimator's premises (see :mod:`solvers.regions`).
+    position now, under the estimator's premises (see the module `solvers.regions`).
 
     Args:
         body (RegionsRequest): The central node's view: its position, the report table, the base
@@ -164,7 +164,7 @@ async def asyncio_detailed(
 
     Each report's age, the hop delays along the shortest path from the central node and the
     error bound of the estimator give an intersection of balls that contains the node's
-    position now, under the estimator's premises (see :mod:`solvers.regions`).
+    position now, under the estimator's premises (see the module `solvers.regions`).
 
     Args:
         body (RegionsRequest): The central node's view: its position, the report table, the base
@@ -198,7 +198,7 @@ async def asyncio(
 
     Each report's age, the hop delays along the shortest path from the central node and the
     error bound of the estimator give an intersection of balls that contains the node's
-    position now, under the estimator's premises (see :mod:`solvers.regions`).
+    position now, under the estimator's premises (see the module `solvers.regions`).
 
     Args:
         body (RegionsRequest): The central node's view: its position, the report table, the base
