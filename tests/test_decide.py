@@ -293,8 +293,12 @@ def test_bad_arguments_are_typed_errors_naming_the_problem() -> None:
         ("milp", "mip_rel_gap"),
         ("relaxation", "lp_tolerance"),
     ):
-        with pytest.raises(UnknownOptionError, match=f"{option}.*nan"):
-            decide(problem, method, **{option: float("nan")})
+        for bad in (math.nan, math.inf, -math.inf):
+            # an infinite time_limit was taken, solved, and broke the decision's JSON record
+            with pytest.raises(
+                UnknownOptionError, match=f"{option}.*finite number, got -?(nan|inf)"
+            ):
+                decide(problem, method, **{option: bad})
     with pytest.raises(UnknownOptionError, match=r"seed.*>= 0"):
         decide(problem, "greedy", seed=-1)
     # numpy scalars are taken as the Python values they hold

@@ -55,8 +55,9 @@ class OptionSpec:
             shown = shown if len(shown) <= 40 else shown[:37] + "..."
             # the value too: "--option time_limit=nan" is the text 'nan' (not JSON)
             return f"expected {self._kind_name()}, got {type(value).__name__} {shown}"
-        if isinstance(value, float) and math.isnan(value):
-            return "must be a number, got nan"
+        if isinstance(value, float) and not math.isfinite(value):
+            # an infinite time_limit solved, then broke the decision's strict JSON record
+            return f"must be a finite number, got {value!r}"
         if self.choices is not None and value not in self.choices:
             return f"must be one of {list(self.choices)}, got {value!r}"
         if self.minimum is not None and isinstance(value, int | float) and value < self.minimum:
