@@ -254,8 +254,9 @@ def _finish(
             status, message = Status.NO_SOLUTION_FOUND, problem_found + said
     if status is Status.NO_SOLUTION_FOUND and par.diameter_bound < diameter_before:
         # deleting links never shortens a path nor connects a graph (Method B, which ignores
-        # the bound, ends here; a disconnected base graph only with validate=False)
-        said = f" (the method said: {message})" if message else ""
+        # the bound, ends here; a disconnected base graph only with validate=False); the
+        # method's own words, not the check's above, which this explanation supersedes
+        said = f" (the method said: {result.message})" if result.message else ""
         status = Status.INFEASIBLE
         message = base_graph_too_wide(diameter_before, par.diameter_bound) + said
     if status is Status.NO_SOLUTION_FOUND and diameter_before < UNREACHABLE:
@@ -278,6 +279,11 @@ def _finish(
             objective = cost_kept
         if bound is not None and objective < bound <= objective + 1e-12 * max(1.0, objective):
             bound = objective
+    if status not in (Status.OPTIMAL, Status.FEASIBLE):
+        # no solution, so no objective value: the cost of what came back (nothing deleted,
+        # or a graph that breaks a constraint) is in cost_after_deletion, and a gap between
+        # it and a bound said 0.00% beside NO_SOLUTION_FOUND
+        objective = None
     total = time.perf_counter() - t_start
     return Decision(
         deleted_links=tuple(problem.link_labels(links[result.deleted], problem.links)),

@@ -89,7 +89,8 @@ class Decision:
         Whether ``cost_after_deletion <= budget - budget_margin``.
     objective, bound, gap : float or None
         The method's objective value, the best known lower bound on it, and their
-        relative gap (None when unknown).
+        relative gap (None when unknown). Only a solution (OPTIMAL, FEASIBLE) has an
+        objective value, and so a gap; a bound can come with any status but INFEASIBLE.
     options : mapping
         Every option in effect, defaults filled in.
     details : mapping

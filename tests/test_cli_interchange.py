@@ -152,6 +152,30 @@ def test_cli_decide_states_the_bound_and_the_budget_it_was_held_to(tmp_path: Pat
         assert "(bound 9)" in res.stdout
 
 
+def test_cli_decide_shows_what_a_reader_needs_to_see_why(tmp_path: Path) -> None:
+    # a reviewer: "2.6862 after deletion ... (budget 2.6862: not met)", no bound or gap in
+    # the text, and a bound of 1e30 printed as given although it is read as n - 1
+    data = problem_to_dict(example_problem())
+    optimum = decide(example_problem(), "milp")
+    path = tmp_path / "problem.json"
+    path.write_text(json.dumps(data))
+    res = run_cli("decide", str(path), "--method", "milp")
+    assert res.returncode == 0, res.stderr
+    assert f"objective         {optimum.objective:.6g} (lower bound" in res.stdout, res.stdout
+    assert "gap 0.00%)" in res.stdout
+    greedy = run_cli("decide", str(path))
+    assert "(no lower bound known)" in greedy.stdout  # the greedy proves no bound
+    data["parameters"].update(budget=optimum.cost_after_deletion, diameter_bound=10**30)
+    path.write_text(json.dumps(data))
+    res = run_cli("decide", str(path), "--method", "relaxation")
+    assert res.returncode == 0, res.stderr
+    after = res.stdout.split(" -> ", 1)[1].split(" after deletion")[0]
+    budget = res.stdout.split("(budget ", 1)[1].split(":")[0]
+    if "not met" in res.stdout:  # the relaxation missed the budget by digits past the 4th
+        assert after != budget, res.stdout
+    assert "(bound 19, read from 1000000000000000000000000000000 as n - 1)" in res.stdout
+
+
 def test_cli_example_then_decide(tmp_path: Path) -> None:
     res = run_cli("example")
     assert res.returncode == 0

@@ -251,3 +251,15 @@ def test_an_option_of_the_wrong_kind_shows_the_value() -> None:
         resolve_options("milp", {"time_limit": "nan"})
     with pytest.raises(UnknownOptionError, match=r"got str 'xxxxx.*\.\.\.$"):
         resolve_options("milp", {"time_limit": "x" * 100})
+
+
+def test_an_infeasible_base_graph_says_what_the_method_said_once() -> None:
+    # Method B's answer read "... > diameter_bound 3 (the method said: ... (the method said:
+    # minimum spanning tree; ...))": the base graph's explanation supersedes the first check
+    problem = example_problem()
+    tight = replace(problem, parameters=replace(problem.parameters, diameter_bound=3))
+    d = decide(tight, "mst")
+    assert d.status.value == "INFEASIBLE", d.message
+    assert d.message.count("the method said") == 1, d.message
+    assert "the diameter bound is not enforced" in d.message
+    assert d.objective is None and d.gap is None

@@ -48,19 +48,52 @@ def _hops(diameter: int | None) -> str:
     return "disconnected" if diameter is None else str(diameter)
 
 
-def _budget(decision: Decision, par: Parameters) -> str:
+def _digits(cost: float, limit: float) -> int:
+    """Decimals that tell ``cost`` from ``limit`` (4 unless they round alike)."""
+    for places in range(4, 17):
+        if f"{cost:.{places}f}" != f"{limit:.{places}f}":
+            return places
+    return 4
+
+
+def _budget(decision: Decision, par: Parameters, places: int) -> str:
     if not math.isfinite(par.budget):
         return "no budget"
-    limit = f"budget {par.budget:.4f}"
+    limit = f"budget {par.budget:.{places}f}"
     if par.budget_margin:
-        limit += f" - margin {par.budget_margin:.4f}"
+        limit += f" - margin {par.budget_margin:.{places}f}"
     return f"{limit}: {'met' if decision.budget_met else 'not met'}"
 
 
-def _format(decision: Decision, par: Parameters) -> str:
+def _bound_and_gap(decision: Decision) -> str | None:
+    if decision.objective is None and decision.bound is None:
+        return None
+    value = "none (no solution)" if decision.objective is None else f"{decision.objective:.6g}"
+    if decision.bound is None:
+        return f"{value} (no lower bound known)"
+    gap = "" if decision.gap is None else f", gap {100 * decision.gap:.2f}%"
+    return f"{value} (lower bound {decision.bound:.6g}{gap})"
+
+
+def _diameter_bound(par: Parameters, n: int) -> str:
+    loosest = max(n - 1, 1)
+    if par.diameter_bound > loosest:  # what decide() reads it as
+        return f"{loosest}, read from {par.diameter_bound} as n - 1"
+    return str(par.diameter_bound)
+
+
+def _format(decision: Decision, par: Parameters, n: int) -> str:
     def links(items: Sequence[Sequence[Any]]) -> str:
         return ", ".join(f"({u}, {v})" for u, v in items) or "none"
 
+    over = par.budget - par.budget_margin
+    places = 4
+    if (
+        math.isfinite(over)
+        and not decision.budget_met
+        and math.isfinite(decision.cost_after_deletion)
+    ):
+        places = _digits(decision.cost_after_deletion, over)
     t = decision.timings
     rows = [
         f"method            {decision.method}",
@@ -69,16 +102,20 @@ def _format(decision: Decision, par: Parameters) -> str:
         f"deleted E_d       {len(decision.deleted_links)}: {links(decision.deleted_links)}",
         f"added E_f         {len(decision.added_links)}: {links(decision.added_links)}",
         f"central node      {decision.central_node} (fallback {decision.fallback_central_node})",
-        f"estimated cost    {decision.cost_before:.4f} -> {decision.cost_after_deletion:.4f}"
-        f" after deletion, {decision.cost_after:.4f} with additions"
-        f" ({_budget(decision, par)})",
+        f"estimated cost    {decision.cost_before:.4f} ->"
+        f" {decision.cost_after_deletion:.{places}f} after deletion,"
+        f" {decision.cost_after:.4f} with additions ({_budget(decision, par, places)})",
         f"diameter          {_hops(decision.diameter_before)} ->"
         f" {_hops(decision.diameter_after_deletion)} after deletion,"
-        f" {_hops(decision.diameter_after)} with additions (bound {par.diameter_bound})",
+        f" {_hops(decision.diameter_after)} with additions"
+        f" (bound {_diameter_bound(par, n)})",
         f"time              {1e3 * t.total:.2f} ms (scoring {1e3 * t.scoring:.2f} ms,"
         f" solve {1e3 * t.solve:.2f} ms; a first call in a process includes loading the"
         " compiled kernels)",
     ]
+    objective = _bound_and_gap(decision)
+    if objective is not None:
+        rows.insert(7, f"objective         {objective}")
     if decision.message:
         rows.append(f"message           {decision.message}")
     return "\n".join(rows)
@@ -115,7 +152,7 @@ def _decide_and_print(problem: Any, args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(decision_to_dict(decision), indent=2, default=str, allow_nan=False))
     else:
-        print(_format(decision, problem.parameters))
+        print(_format(decision, problem.parameters, len(problem.nodes)))
     return 0
 
 

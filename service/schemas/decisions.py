@@ -245,10 +245,15 @@ class Decision(ResponseModel):
     message: str = Field(description="What happened, in words (empty when nothing to say).")
     objective: float | None = Field(
         description="The method's objective value (the kept graph's cost, or the number of"
-        " deletions for milp's keep_most); null when unknown."
+        " deletions for milp's keep_most); null when unknown, and for every status but"
+        " OPTIMAL and FEASIBLE (no solution, no objective value)."
     )
-    bound: float | None = Field(description="Best known lower bound of the objective.")
-    gap: float | None = Field(description="Relative gap between objective and bound.")
+    bound: float | None = Field(
+        description="Best known lower bound of the objective; null when unknown or INFEASIBLE."
+    )
+    gap: float | None = Field(
+        description="Relative gap (objective - bound) / |objective|; null without both."
+    )
     timings: Timings = Field(description="Seconds spent, by phase.")
     options: dict[str, OptionValue] = Field(
         description="Every option in effect, defaults filled in (they depend on the method)."

@@ -226,7 +226,10 @@ def relaxation(ctx: DecisionContext) -> MethodResult:
         )
         if not certify(n, links, keep, cost, limit).budget_met:
             status = Status.NO_SOLUTION_FOUND
-            message += f"; the rounded cost {value:.6g} exceeds budget - budget_margin"
+            # digits enough to show the difference, which can lie in the eighth
+            message += (
+                f"; the rounded cost {value:.12g} exceeds budget - budget_margin ({limit:.12g})"
+            )
         elif value - bound <= 1e-9 * abs(value):  # relative: costs may be of any scale
             status, bound = Status.OPTIMAL, min(bound, value)
     # a proof (optimality, or a bound above the budget) ends the search whatever limit

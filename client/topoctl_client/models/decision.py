@@ -33,7 +33,7 @@ class Decision:
 
         Attributes:
             added_links (list[list[int | str]]): E_f, candidate links to add.
-            bound (float | None): Best known lower bound of the objective.
+            bound (float | None): Best known lower bound of the objective; null when unknown or INFEASIBLE.
             budget_met (bool | None): cost_after_deletion <= budget - budget_margin [C - delta]: the budget is tested on E -
                 E_d, as in Algorithm 1; the links added (E_f) are not counted (compare cost_after).
             central_node (int | str): A node label: an integer (|label| <= 2**53 - 1) or a string of at most 256 characters.
@@ -57,12 +57,13 @@ class Decision:
             fallback_central_node (int | str): A node label: an integer (|label| <= 2**53 - 1) or a string of at most 256
                 characters. 1 and "1" are different labels. An integer is written without a fraction or exponent (1, not 1.0,
                 which JSON Schema counts as an integer and this service refuses as a number).
-            gap (float | None): Relative gap between objective and bound.
+            gap (float | None): Relative gap (objective - bound) / |objective|; null without both.
             limit (Limit): Which limit stopped a method early (NONE when it ran to completion).
             message (str): What happened, in words (empty when nothing to say).
             method (Method): A registered method.
             objective (float | None): The method's objective value (the kept graph's cost, or the number of deletions for
-                milp's keep_most); null when unknown.
+                milp's keep_most); null when unknown, and for every status but OPTIMAL and FEASIBLE (no solution, no objective
+                value).
             options (DecisionOptions): Every option in effect, defaults filled in (they depend on the method).
             provenance (Provenance): What produced an answer, so that it can be reproduced.
             status (Status): How a method ended.
