@@ -107,7 +107,8 @@ def _intersection_nonempty(centres: FloatArray, radii: FloatArray) -> bool:
 
     Pairwise overlap is necessary; for three or more balls it is not sufficient, so a
     point is searched for by projecting cyclically onto the balls (Dykstra's algorithm
-    converges to the nearest point of the intersection when it is non-empty).
+    converges to the nearest point of the intersection when it is non-empty), and, when it
+    does not converge, by the convex programme the estimator uses.
     """
     d = np.linalg.norm(centres[:, None, :] - centres[None, :, :], axis=-1)
     slack = radii[:, None] + radii[None, :] - d
@@ -130,7 +131,13 @@ def _intersection_nonempty(centres: FloatArray, radii: FloatArray) -> bool:
         dist = np.linalg.norm(x - centres, axis=1) - radii
         if np.all(dist <= MEET_TOL * (1.0 + radii)):
             return True
-    return bool(np.all(np.linalg.norm(x - centres, axis=1) - radii <= 1e-7 * (1.0 + radii)))
+    if np.all(np.linalg.norm(x - centres, axis=1) - radii <= 1e-7 * (1.0 + radii)):
+        return True
+    # Projections crawl between nearly tangent spheres (a thin lens cut by a third ball): a
+    # region with an interior point was called empty. The estimator's own test decides.
+    from .ballsets import _exact_point
+
+    return _exact_point(centres, radii, x) is not None
 
 
 @dataclass(frozen=True)

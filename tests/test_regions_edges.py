@@ -269,6 +269,24 @@ def test_validate_refuses_three_balls_meeting_pairwise_but_not_all(dim: int) -> 
     Region(*triangle(dim, 1.7, 1.0)).validate()  # circumradius 0.98 < 1: a common point
 
 
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("overlap", [3e-4, 1e-6])
+def test_validate_takes_a_thin_lens_cut_by_a_third_ball(dim: int, overlap: float) -> None:
+    # the origin lies inside all three balls, yet the cyclic projections crawled between the
+    # nearly tangent pair and the region was refused as empty (a reviewer, from 3e-4 down)
+    a = 0.3
+    centres = np.array([[-a + overlap / 2, 0, 0], [a - overlap / 2, 0, 0], [0, 0.05, 0]])
+    radii = np.array([a, a, 0.07])
+    centres = centres[:, :dim]
+    assert np.all(np.linalg.norm(centres, axis=1) < radii)  # the origin is inside each
+    Region(centres, radii).validate()
+    # moved apart by as much again the pair no longer meets: still refused
+    apart = centres.copy()
+    apart[:2, 0] *= (a + overlap) / (a - overlap / 2)
+    with pytest.raises(InvalidProblemError, match="empty intersection"):
+        Region(apart, radii).validate()
+
+
 def test_validate_refuses_a_region_without_balls() -> None:
     with pytest.raises(InvalidProblemError) as info:
         Region(np.zeros((0, 2)), np.zeros(0)).validate()
