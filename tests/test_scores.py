@@ -125,6 +125,25 @@ def test_two_points_at_exactly_rho_m_r_are_not_shorter_under_either_reading(
     assert s.risk_score[0] == (1.0 if x > 0.5 else 0.0)  # P(d > rho_m R | d <= R)
 
 
+@pytest.mark.parametrize(
+    ("reading", "method"), [("uniform", "exact"), ("uniform", "montecarlo"), ("interval", "exact")]
+)
+@pytest.mark.parametrize(("x", "shorter"), [(0.49, 1.0), (0.5, 0.0), (0.51, 0.0)])
+def test_a_point_written_as_touching_balls_scores_as_the_point(
+    reading: str, method: str, x: float, shorter: float
+) -> None:
+    # two balls meeting only at the origin are the origin: its confidence at exactly rho_m R
+    # was 1 under the uniform reading, 0 when written as a ball of radius 0 (a reviewer)
+    touching = Region(np.array([[-0.25, 0.0, 0.0], [0.25, 0.0, 0.0]]), np.array([0.25, 0.25]))
+    for origin in (touching, Region.ball([0.0, 0.0, 0.0], 0.0)):
+        regions = pack_regions([origin, Region.ball([x, 0.0, 0.0], 0.0)])
+        s = link_scores(
+            regions, np.array([[0, 1]]), 1.0, 0.5, 0.8, 1.0, reading=reading, method=method
+        )
+        assert s.confidence_score[0] == shorter
+        assert s.risk_score[0] == (1.0 if x > 0.5 else 0.0)
+
+
 @pytest.mark.parametrize("reading", ["uniform", "interval"])
 @pytest.mark.parametrize("far", [1e7, 1e12, 1e17, 1e100])
 @pytest.mark.parametrize("kind", ["ball", "paper"])

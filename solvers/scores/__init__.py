@@ -37,6 +37,7 @@ from .balls import ball_distance_cdf, ball_distance_interval
 from .bounds import distance_bounds
 from .intersections import smoothed_distance_cdf
 from .montecarlo import montecarlo_distance_cdf
+from .planning import KIND_POINT, plan_regions
 from .sampling import sample_regions
 
 __all__ = [
@@ -326,13 +327,21 @@ def _strict_for_points(
     """P(D < limit) from F(limit) = P(D <= limit): they differ only for two point regions.
 
     The confidence score is strict (the link is shorter than rho_m R); for two points the
-    distance is an atom, and at exactly rho_m R the link is not shorter.
+    distance is an atom, and at exactly rho_m R the link is not shorter. A point region is
+    a ball of radius 0 or balls that meet in a single point (which the sampler reads as
+    that point): written either way, the same point scores the same.
     """
     point = regions.radii.max(axis=1) == 0.0
+    where = regions.centres[:, 0]
+    if (regions.n_balls >= 2).any():
+        plan = plan_regions(regions)
+        touching = plan.kind == KIND_POINT
+        point = point | touching
+        where = np.where(touching[:, None], plan.point, where)
     both = point[pairs[:, 0]] & point[pairs[:, 1]]
     if not both.any():
         return f_rho
-    gap = regions.centres[pairs[both, 0], 0] - regions.centres[pairs[both, 1], 0]
+    gap = where[pairs[both, 0]] - where[pairs[both, 1]]
     out = f_rho.copy()
     out[both] = (np.linalg.norm(gap, axis=1) < limit).astype(np.float64)
     return out
