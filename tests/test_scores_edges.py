@@ -7,9 +7,11 @@ Carlo counting D < r instead of D <= r, and the empty graph's diameter all passe
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
+import pytest
 
 from solvers.geometry import Region, pack_regions
 from solvers.graph import diameter, hop_distances
@@ -78,3 +80,39 @@ def test_diameter_of_the_empty_graph_is_zero() -> None:
     """Documented as 0 for fewer than two nodes."""
     assert diameter(hop_distances(0, np.zeros((0, 2), dtype=np.int64))) == 0
     assert diameter(hop_distances(1, np.zeros((0, 2), dtype=np.int64))) == 0
+
+
+@pytest.mark.parametrize(
+    ("change", "field"),
+    [
+        ({"communication_radius": 0.0}, "communication_radius"),
+        ({"communication_radius": math.nan}, "communication_radius"),
+        ({"rho_m": 1.5}, "rho_m"),
+        ({"rho_m": -0.5}, "rho_m"),
+        ({"alpha": 2.0}, "alpha"),
+        ({"c_max": -1.0}, "c_max"),
+        ({"pairs": [[0, 5]]}, "pairs[0]"),
+        ({"pairs": [[1, 0], [0, 0]]}, "pairs[1]"),
+        ({"pairs": [[0.0, 1.0]]}, "pairs"),
+        ({"method": "bogus"}, "method"),
+        ({"reading": "interval", "method": "montecarlo"}, "method"),
+        ({"samples": 0}, "samples"),
+    ],
+)
+def test_link_scores_names_the_bad_argument(change: dict[str, object], field: str) -> None:
+    # the public scorer used to give rho_m = 1.5 a cost of -0, c_max = -1 a negative cost,
+    # [0, 0] a confidence of 1, [0, 5] an IndexError, and ignore an unknown method (a reviewer)
+    from solvers.errors import InvalidProblemError
+
+    args: dict[str, object] = {
+        "regions": pack_regions([Region.ball([0.0, 0.0], 0.1), Region.ball([0.7, 0.0], 0.1)]),
+        "pairs": [[0, 1]],
+        "communication_radius": 1.0,
+        "rho_m": 0.6,
+        "alpha": 0.8,
+        "c_max": 1.0,
+    }
+    link_scores(**args)  # type: ignore[arg-type]
+    with pytest.raises(InvalidProblemError) as info:
+        link_scores(**{**args, **change})  # type: ignore[arg-type]
+    assert info.value.field == field, str(info.value)

@@ -26,10 +26,11 @@ as a reference.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InvalidProblemError
 from ..geometry import PackedRegions
@@ -278,10 +279,21 @@ def link_scores(
     >>> round(float(s.risk_score_alpha[0]), 3), round(float(s.confidence_score[0]), 3)
     (0.508, 0.015)
     """
-    pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
-    reach = float(communication_radius)
+    pairs = _checked_pairs(pairs, len(regions.n_balls))
+    reach = _in_range("communication_radius", communication_radius, 0.0, math.inf)
+    _in_range("rho_m", rho_m, 0.0, 1.0)
+    _in_range("alpha", alpha, 0.0, 1.0)
+    _in_range("c_max", c_max, 0.0, math.inf)
     if reading not in READINGS:
         raise InvalidProblemError("reading", f"must be one of {READINGS}, got {reading!r}")
+    if method not in SCORE_METHODS:
+        raise InvalidProblemError("method", f"must be one of {SCORE_METHODS}, got {method!r}")
+    if reading == "interval" and method != "exact":
+        raise InvalidProblemError(
+            "method", "the interval reading is computed from d_min and d_max, without samples"
+        )
+    if isinstance(samples, bool) or not isinstance(samples, int | np.integer) or samples < 1:
+        raise InvalidProblemError("samples", f"must be an integer >= 1, got {samples!r}")
     # Scores depend on distances relative to R only: compute them in units of R about a
     # local origin, so that the kernels' tolerances (set for lengths of order one) hold in
     # any length unit and far from the origin. Costs are in the caller's units below.
@@ -296,6 +308,33 @@ def link_scores(
         confidence_score=np.clip(confidence, 0.0, 1.0),
         estimated_cost=estimated_link_cost(risk, reach, rho_m, c_max),
     )
+
+
+def _in_range(field: str, value: float, low: float, high: float) -> float:
+    """``value`` as a float strictly between ``low`` and ``high`` (finite), else an error."""
+    x = float(value)
+    if not (math.isfinite(x) and low < x < high):
+        where = f"> {low:g}" if math.isinf(high) else f"in the open interval ({low:g}, {high:g})"
+        raise InvalidProblemError(field, f"must be a finite number {where}, got {value!r}")
+    return x
+
+
+def _checked_pairs(pairs: ArrayLike, n: int) -> IntArray:
+    """``pairs`` as an (m, 2) array of indices of two different regions out of ``n``."""
+    raw = np.asarray(pairs)
+    if raw.size and (raw.dtype.kind not in "iu" or raw.ndim != 2 or raw.shape[1] != 2):
+        raise InvalidProblemError(
+            "pairs", f"must be an (m, 2) array of integers, got {raw.dtype} {raw.shape}"
+        )
+    out = raw.astype(np.int64).reshape(-1, 2)
+    bad = np.flatnonzero((out < 0).any(axis=1) | (out >= n).any(axis=1) | (out[:, 0] == out[:, 1]))
+    if len(bad):
+        k = int(bad[0])
+        raise InvalidProblemError(
+            f"pairs[{k}]",
+            f"must join two different regions (indices 0 to {n - 1}), got {out[k].tolist()}",
+        )
+    return out
 
 
 def _unit_scores(
