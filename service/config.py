@@ -8,12 +8,15 @@ Examples
 
 from __future__ import annotations
 
+import difflib
+import os
+from collections.abc import Mapping
 from functools import lru_cache
 
 from pydantic import Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
-__all__ = ["Settings", "get_settings"]
+__all__ = ["Settings", "get_settings", "unknown_variables"]
 
 
 class Settings(BaseSettings):
@@ -63,3 +66,22 @@ class Settings(BaseSettings):
 def get_settings() -> Settings:
     """The process's settings, read from the environment once."""
     return Settings()
+
+
+def unknown_variables(environ: Mapping[str, str] | None = None) -> list[str]:
+    """A warning for every ``TOPOCTL_*`` variable that is no setting (a misspelt one is
+    otherwise ignored without a word), with the setting it most resembles.
+
+    Examples
+    --------
+    >>> unknown_variables({"TOPOCTL_POOLSIZE": "5", "TOPOCTL_PORT": "8080", "HOME": "/"})
+    ['TOPOCTL_POOLSIZE is not a setting and is ignored (did you mean TOPOCTL_POOL_SIZE?)']
+    """
+    known = {f"TOPOCTL_{name.upper()}" for name in Settings.model_fields}
+    out = []
+    for name in sorted(environ if environ is not None else os.environ):
+        if name.upper().startswith("TOPOCTL_") and name.upper() not in known:
+            near = difflib.get_close_matches(name.upper(), sorted(known), n=1)
+            hint = f" (did you mean {near[0]}?)" if near else ""
+            out.append(f"{name} is not a setting and is ignored{hint}")
+    return out

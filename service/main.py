@@ -24,7 +24,7 @@ from fastapi import FastAPI
 from fastapi.routing import APIRoute
 from fastapi_offline import FastAPIOffline
 
-from .config import Settings, get_settings
+from .config import Settings, get_settings, unknown_variables
 from .errors import install_handlers
 from .middleware import BodyLimit, InternalErrors, JsonBodies
 from .openapi_doc import install_openapi
@@ -54,6 +54,8 @@ def _operation_id(route: APIRoute) -> str:
 @contextlib.asynccontextmanager
 async def _lifespan(api: FastAPI) -> AsyncIterator[None]:
     pool: SolverPool = api.state.pool
+    for warning in unknown_variables():  # a misspelt TOPOCTL_* variable changes nothing
+        logger.warning("%s", warning)
     starting = asyncio.create_task(pool.start())
 
     def _report(task: asyncio.Task[None]) -> None:

@@ -38,13 +38,13 @@ def _serve(env: dict[str, str], **popen: Any) -> tuple[int, subprocess.Popen[str
     return port, proc
 
 
-def _wait_live(proc: subprocess.Popen[str], url: str) -> None:
+def _wait_live(proc: subprocess.Popen[str], url: str, probe: str = "live") -> None:
     deadline = time.monotonic() + STARTUP
     while True:
         if proc.poll() is not None:
             raise AssertionError(f"topoctl serve exited with {proc.returncode}")
         try:
-            if httpx.get(f"{url}/v1/health/live", timeout=1.0).status_code == 200:
+            if httpx.get(f"{url}/v1/health/{probe}", timeout=1.0).status_code == 200:
                 return
         except httpx.TransportError:
             pass
@@ -54,10 +54,13 @@ def _wait_live(proc: subprocess.Popen[str], url: str) -> None:
 
 
 def test_serve_answers_a_decision_and_stops_cleanly() -> None:
-    port, proc = _serve(ENV)
+    # a misspelt setting is named at start-up (it used to be ignored without a word)
+    port, proc = _serve({**ENV, "TOPOCTL_POOLSIZE": "5"})
     url = f"http://127.0.0.1:{port}"
     try:
         _wait_live(proc, url)
+        # live at once, ready once the solver pool is warm: a decision before that is a 503
+        _wait_live(proc, url, "ready")
         problem = example_problem()
         payload = {"problem": problem_to_dict(problem), "method": "greedy"}
         r = httpx.post(
@@ -87,6 +90,9 @@ def test_serve_answers_a_decision_and_stops_cleanly() -> None:
     assert proc.returncode in (0, -signal.SIGTERM), stderr
     assert f"topoctl service on http://127.0.0.1:{port}" in stderr
     assert "Application shutdown complete" in stderr and "Finished server process" in stderr
+    assert "TOPOCTL_POOLSIZE is not a setting and is ignored (did you mean TOPOCTL_POOL_SIZE?)" in (
+        stderr
+    )
 
 
 def test_a_stop_sent_to_the_process_group_is_a_clean_shutdown() -> None:
@@ -158,6 +164,6 @@ def test_openapi_check_passes_on_the_repository_and_fails_on_a_changed_copy(
     changed.write_text(json.dumps(doc, indent=2, sort_keys=True) + "\n", encoding="utf-8")
     res = _check("--out", str(changed))
     assert res.returncode == 1 and "differs" in res.stdout
-    # a missing document: exit 1 too
+    # a missing document is bad input (exit 2, on standard error), not a difference
     res = _check("--out", str(tmp_path / "missing.json"))
-    assert res.returncode == 1 and "does not exist" in res.stdout
+    assert res.returncode == 2 and "does not exist" in res.stderr and res.stdout == ""

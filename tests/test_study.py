@@ -185,6 +185,11 @@ def test_figure2_writes_pngs(tmp_path: Path) -> None:
     header, rows = read_csv(tmp_path / "figure2_series.csv")
     assert header[:5] == ["method", "step", "real_links", "central_links", "stressed_links"]
     assert len(rows) == 4 * 200
+    # a second run of two methods into the same folder leaves no panel of the first's C, D
+    run_study("figure2", sizes=[8], steps=40, methods=["A", "B"], workers=1, out=tmp_path,
+              progress=False)  # fmt: skip
+    left = sorted(p.name for p in tmp_path.glob("figure2*.png"))
+    assert left == ["figure2.png", "figure2_A.png", "figure2_B.png"]
 
 
 def test_figure2_needs_one_run_and_one_setting() -> None:

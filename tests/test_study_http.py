@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import http.server
+import itertools
 import re
 import threading
+import time
 from collections.abc import Iterator
 
 import pytest
@@ -15,12 +17,18 @@ from topoctl.study_http import ServiceError, http_decider, refusal_reason
 _PAGE = b"<html>\n<head><title>404 Not Found</title></head>\n<body>\n<h1>Not Found</h1>\n</html>"
 
 
-def _foreign_server(status: int, body: bytes, content_type: str) -> Iterator[str]:
+def _foreign_server(
+    status: int, body: bytes, content_type: str, seen: list[float] | None = None
+) -> Iterator[str]:
     class Handler(http.server.BaseHTTPRequestHandler):
         def do_POST(self) -> None:
             self.rfile.read(int(self.headers.get("content-length", 0)))
+            if seen is not None:
+                seen.append(time.monotonic())
             self.send_response(status)
             self.send_header("content-type", content_type)
+            if status == 503:
+                self.send_header("retry-after", "0")
             self.send_header("content-length", str(len(body)))
             self.end_headers()
             self.wfile.write(body)
@@ -101,3 +109,18 @@ def test_refusal_reason_counts_the_other_fields_and_shortens() -> None:
     long = refusal_reason(b"word " * 500, limit=50)
     assert long.startswith("word word") and "..." in long and "\n" not in long
     assert refusal_reason(b"").startswith("an empty answer")
+
+
+def test_a_busy_server_is_asked_again_a_bounded_number_of_times() -> None:
+    # a 503 (every slot busy, or the pool warming up after `topoctl serve` started) stopped
+    # the study at once; it is now sent again after each Retry-After, five times at most
+    seen: list[float] = []
+    server = _foreign_server(503, b"busy", "text/plain", seen)
+    url = next(server)
+    try:
+        message = _message(url)
+    finally:
+        next(server, None)
+    assert message.startswith(f"--via {url}: HTTP 503: busy"), message
+    assert len(seen) == 6
+    assert all(b - a >= 0.09 for a, b in itertools.pairwise(seen))  # it waited

@@ -168,14 +168,20 @@ def build_parser() -> argparse.ArgumentParser:
         p = sub.add_parser(name, help=helptext)
         if name == "decide":
             p.add_argument("file", help="problem JSON file ('-' for standard input)")
-        p.add_argument("--method", default="greedy", choices=sorted(METHODS))
+        p.add_argument(
+            "--method",
+            default="greedy",
+            choices=sorted(METHODS),
+            help="the method (default: greedy, the paper's Algorithm 1)",
+        )
         p.add_argument(
             "--option",
             action="append",
             type=name_value,
             metavar="NAME=VALUE",
-            help="a method option, e.g. candidate_order=paper or tree=true (repeatable);"
-            " VALUE is read as JSON (true, 2.5, null), else as text",
+            help="a method option, e.g. candidate_order=paper or tree=true (repeatable; a"
+            " repeated name takes its last value); VALUE is read as JSON (true, 2.5, null),"
+            " else as text; every method's options, defaults and ranges: docs/options.md",
         )
         p.add_argument("--json", action="store_true", help="print the decision as JSON")
     sub.add_parser("example", help="print the built-in example problem as JSON")

@@ -27,10 +27,18 @@ def add_parsers(sub: Any) -> None:
     serve.add_argument("--host", default=None, help="bind address (default: settings, 127.0.0.1)")
     serve.add_argument("--port", type=port, default=None, help="port (default: settings, 8000)")
     serve.add_argument(
-        "--workers", type=int_at_least(1), default=None, help="uvicorn worker processes"
+        "--workers",
+        type=int_at_least(1),
+        default=None,
+        help="uvicorn worker processes (default: settings, 1)",
     )
     doc = sub.add_parser("openapi", help="write (or --check) the OpenAPI document")
-    doc.add_argument("--out", type=Path, default=DEFAULT_DOCUMENT, help="document path")
+    doc.add_argument(
+        "--out",
+        type=Path,
+        default=DEFAULT_DOCUMENT,
+        help="document path (default: openapi/openapi.json under the current folder)",
+    )
     doc.add_argument(
         "--check", action="store_true", help="exit 1 if the file differs from the app's document"
     )
@@ -48,9 +56,13 @@ def run(args: argparse.Namespace) -> int:
     if args.command == "openapi":
         text = openapi_document()
         if args.check:
-            if not args.out.exists():
-                print(f"{args.out} does not exist; run topoctl openapi (from the project root)")
-                return 1
+            if not args.out.exists():  # nothing to compare with: bad input, not a difference
+                print(
+                    f"topoctl openapi: error: {args.out} does not exist (--out is relative to"
+                    " the current folder; run from the project root, or give the path)",
+                    file=sys.stderr,
+                )
+                return 2
             if args.out.read_text(encoding="utf-8") != text:
                 print(f"{args.out} differs from the app's document; run topoctl openapi")
                 return 1

@@ -21,7 +21,7 @@ import dataclasses
 import os
 import sys
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -247,6 +247,14 @@ def run_study(
     return StudyOutcome(records, summary, table, files, seconds)
 
 
+#: The largest team a study simulates (as ``compare --sizes``).
+MAX_TEAM = 2000
+
+
+def _shown(value: Any) -> str:
+    return ",".join(map(str, value)) if isinstance(value, tuple) else str(value)
+
+
 def _folder(text: str) -> Path:
     if not text.strip():  # Path("") is the current folder: say so rather than write there
         raise argparse.ArgumentTypeError("an empty folder name; give '.' for this folder")
@@ -261,26 +269,45 @@ def add_parser(sub: Any) -> None:
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
+
+    def each(field: Callable[[StudySpec], Any]) -> str:
+        """The experiments' defaults of one flag, for its help."""
+        return "; ".join(f"{name} {_shown(field(spec))}" for name, spec in STUDIES.items())
+
     p.add_argument("name", choices=sorted(STUDIES), help="which experiment")
-    p.add_argument("--runs", type=int_at_least(1), default=None, help="runs per (N, tau, method)")
-    # repeated list flags join (argparse would keep the last one only)
-    p.add_argument("--n", type=int_list(2), default=None, action=Accumulate,
-                   help="comma-separated team sizes N")  # fmt: skip
+    runs = each(lambda s: s.runs)
+    p.add_argument("--runs", type=int_at_least(1), default=None,
+                   help=f"runs per (N, tau, method) (default: {runs})")  # fmt: skip
+    # repeated list flags join (argparse would keep the last one only); the simulator's
+    # team of N robots grows as N^2 per step: capped as compare's --sizes
+    p.add_argument("--n", type=int_list(2, MAX_TEAM), default=None, action=Accumulate,
+                   help=f"comma-separated team sizes 2 <= N <= {MAX_TEAM} (default:"
+                   f" {each(lambda s: s.sizes)})")  # fmt: skip
+    taus = each(lambda s: s.taus)
     p.add_argument("--tau", type=int_list(1), default=None, action=Accumulate,
-                   help="comma-separated bounds tau_D")  # fmt: skip
+                   help=f"comma-separated bounds tau_D (default: {taus})")  # fmt: skip
     p.add_argument(
         "--methods",
         type=name_list(METHODS, "method"),
         action=Accumulate,
         default=None,
-        help=f"comma-separated, from {','.join(METHODS)}",
+        help=f"comma-separated, from {','.join(METHODS)} (default: {each(lambda s: s.methods)})",
     )
-    p.add_argument("--steps", type=int_at_least(1), default=None, help="steps per run")
+    p.add_argument(
+        "--steps",
+        type=int_at_least(1),
+        default=None,
+        help="steps per run (default: the configuration's 3000 steps, or 100 decision periods"
+        f" for {', '.join(n for n, s in STUDIES.items() if s.decisions)})",
+    )
     p.add_argument(
         "--seed", type=int_at_least(0), default=0, help="seed of the study (run r: (seed, r))"
     )
     p.add_argument(
-        "--workers", type=int_at_least(1), default=os.cpu_count() or 1, help="worker processes"
+        "--workers",
+        type=int_at_least(1),
+        default=os.cpu_count() or 1,
+        help="worker processes (default: the CPU count, %(default)s here)",
     )
     p.add_argument("--scheduler", default=None, help="Dask scheduler address, tcp://host:port")
     p.add_argument(

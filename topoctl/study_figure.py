@@ -138,7 +138,8 @@ def write_figures(
     results: Sequence[Mapping[str, Any]],
     configs: Mapping[Any, Mapping[str, Any]],
 ) -> list[Path]:
-    """Write ``figure2.png`` (every method), ``figure2_<method>.png`` and the series CSV.
+    """Write ``figure2.png`` (every method), ``figure2_<method>.png`` and the series CSV,
+    and remove the ``figure2_<method>.png`` of any other method (an earlier run's).
 
     ``results`` are :meth:`sim.result.RunResult.to_dict` outputs, one per method (in the
     order of ``methods``); the configuration drawn for the bound is each result's own.
@@ -164,4 +165,10 @@ def write_figures(
         plt.close(fig)
     files.append(out / "figure2_series.csv")
     _write_series(files[-1], methods, results)
+    # a method of an earlier run into the same folder but not of this one would otherwise
+    # leave its panel beside this run's, as if it belonged to it
+    from topoctl.study import METHODS
+
+    for method in set(METHODS) - set(methods):
+        (out / f"figure2_{method}.png").unlink(missing_ok=True)
     return files

@@ -18,6 +18,7 @@ import json
 import math
 import re
 import sys
+import time
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
@@ -153,10 +154,15 @@ def http_decider(url: str, timeout: float = 120.0) -> Decider:
         request = request_type.from_dict(_json_body(problem, method, options))
         # sync_detailed's steps, apart: it parses every documented status's body, so a
         # proxy's plain-text 500 failed as unreadable JSON and hid the status
-        try:
-            raw = client.get_httpx_client().request(**api._get_kwargs(body=request))
-        except httpx.HTTPError as exc:  # could not connect, timed out, ...
-            raise ServiceError(f"--via {base}: {type(exc).__name__}: {exc}") from exc
+        for attempt in range(_BUSY_RETRIES + 1):
+            try:
+                raw = client.get_httpx_client().request(**api._get_kwargs(body=request))
+            except httpx.HTTPError as exc:  # could not connect, timed out, ...
+                raise ServiceError(f"--via {base}: {type(exc).__name__}: {exc}") from exc
+            if raw.status_code != 503 or attempt == _BUSY_RETRIES:
+                break
+            # every slot busy, or the pool still warming up: wait as the server asks
+            time.sleep(_retry_after(raw.headers.get("Retry-After")))
         if raw.status_code != 200:
             reason = refusal_reason(raw.content)
             raise ServiceError(f"--via {base}: HTTP {raw.status_code}: {reason}")
@@ -167,6 +173,21 @@ def http_decider(url: str, timeout: float = 120.0) -> Decider:
             raise ServiceError(f"--via {base}: {_NOT_TOPOCTL} ({exc!r})") from exc
 
     return decider
+
+
+#: How often a decision refused with 503 is sent again (each after its Retry-After,
+#: at most _MAX_RETRY_WAIT seconds): a bounded wait, then the study stops with the 503.
+_BUSY_RETRIES = 5
+_MAX_RETRY_WAIT = 10.0
+
+
+def _retry_after(header: str | None) -> float:
+    """Seconds a 503's Retry-After asks for (1 when absent or unreadable), capped."""
+    try:
+        wait = float(header) if header is not None else 1.0
+    except ValueError:
+        wait = 1.0
+    return min(max(wait, 0.1), _MAX_RETRY_WAIT) if math.isfinite(wait) else 1.0
 
 
 _NOT_TOPOCTL = "the answer is not a topoctl decision; is `topoctl serve` listening there?"
