@@ -15,7 +15,8 @@
 
 Exit codes: 0 when the command ran (a decision's status, INFEASIBLE or NO_SOLUTION_FOUND
 included, is in its output: read it), 1 for `openapi --check` finding a difference,
-2 for bad arguments or input (one line on standard error naming the argument or field),
+2 for bad arguments or input (one line on standard error naming the argument or field;
+a flag argparse refuses also prints the command's usage first),
 3 when the server cannot start (e.g. the port is taken).
 """
 
