@@ -182,7 +182,7 @@ def pack_regions(regions: Sequence[Region]) -> PackedRegions:
     Raises
     ------
     InvalidProblemError
-        When ``regions`` is empty.
+        When ``regions`` is empty or mixes dimensions.
 
     Examples
     --------
@@ -196,6 +196,11 @@ def pack_regions(regions: Sequence[Region]) -> PackedRegions:
     if not regions:
         raise InvalidProblemError("regions", "at least one region is required")
     dim = regions[0].dim
+    other = next((i for i, r in enumerate(regions) if r.dim != dim), None)
+    if other is not None:
+        raise InvalidProblemError(
+            f"regions[{other}]", f"has dimension {regions[other].dim}, regions[0] {dim}"
+        )
     k_max = max(r.n_balls for r in regions)
     n = len(regions)
     centres = np.empty((n, k_max, dim))

@@ -20,7 +20,7 @@ import pytest
 from solvers.ballsets import shrink_regions
 from solvers.decide import decide
 from solvers.errors import InvalidProblemError
-from solvers.geometry import Region
+from solvers.geometry import Region, pack_regions
 from solvers.interchange import decision_to_dict, problem_from_dict
 from solvers.region_interchange import point_from_dict, region_from_dict, region_to_dict
 from solvers.regions import estimate_regions, multi_hop_regions, one_hop_region
@@ -338,3 +338,10 @@ def test_decision_dict_writes_nan_as_null() -> None:
     assert data["gap"] is None
     json.dumps(data, allow_nan=False)
     assert set(data) == {f.name for f in fields(odd)}
+
+
+def test_packing_regions_of_two_dimensions_names_the_odd_one() -> None:
+    # it was numpy's "could not broadcast input array from shape (1,3) into shape (1,2)"
+    with pytest.raises(InvalidProblemError) as info:
+        pack_regions([Region.ball([0.0, 0.0], 1.0), Region.ball([0.0, 0.0, 0.0], 1.0)])
+    assert info.value.field == "regions[1]" and "dimension 3" in str(info.value)
