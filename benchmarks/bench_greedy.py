@@ -30,7 +30,7 @@ from benchmarks.reference_greedy import montecarlo_scores, reference_greedy
 from solvers import Problem, decide
 from solvers.examples import estimator_problem, random_problem
 from solvers.scores import link_scores
-from topoctl.arguments import Accumulate, int_at_least, int_list
+from topoctl.arguments import Accumulate, int_at_least, int_list, results_file
 from topoctl.run_record import run_record, write_strict_json
 
 SIZES = (20, 30, 40, 50, 60, 100, 200, 500, 1000)
@@ -142,7 +142,7 @@ def main(argv: list[str] | None = None) -> int:
     add("--reference-samples", type=int_at_least(1), default=1000, help="MC samples, reference")
     add("--error-size", type=int_at_least(2), default=60, help="N of the score-error check")
     add("--error-samples", type=int_at_least(1), default=200_000, help="MC samples, error check")
-    add("--out", type=Path, default=None, help="write the rows as JSON here")
+    add("--out", type=results_file, default=None, help="write the rows as JSON here")
     args = ap.parse_args(argv)
     run = run_record("benchmarks/bench_greedy.py", vars(args))
 

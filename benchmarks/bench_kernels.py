@@ -48,7 +48,7 @@ from solvers.methods.mst import spanning_tree_mask
 from solvers.scores.bounds import distance_bounds
 from solvers.scores.intersections import smoothed_distance_cdf
 from solvers.scores.sampling import sample_regions
-from topoctl.arguments import Accumulate, int_at_least, int_list
+from topoctl.arguments import Accumulate, int_at_least, int_list, results_file
 from topoctl.run_record import run_record, write_strict_json
 
 __all__ = ["KERNELS", "time_pair"]
@@ -155,7 +155,7 @@ def main(argv: list[str] | None = None) -> int:
         help="team sizes N (default: per kernel)",
     )
     add("--repeats", type=int_at_least(1), default=5, help="timed runs per backend (median)")
-    add("--out", type=Path, default=None, help="write the rows as JSON here")
+    add("--out", type=results_file, default=None, help="write the rows as JSON here")
     args = ap.parse_args(argv)
     chosen = [k for k in args.kernels.split(",") if k]
     unknown = [k for k in chosen if k not in KERNELS]

@@ -41,7 +41,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from solvers import Parameters, Problem, decide
 from solvers.examples import random_problem
 from solvers.graph import diameter, hop_distances
-from topoctl.arguments import Accumulate, int_at_least, int_list, seconds
+from topoctl.arguments import Accumulate, int_at_least, int_list, results_file, seconds
 from topoctl.run_record import run_record, write_strict_json
 
 __all__ = ["CASES", "Outcome", "bench_instances", "greedy_gaps", "run_case", "write_rows"]
@@ -207,7 +207,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         default=sizes,
         help=f"run only the instance sets of these N, comma-separated (of {sizes})",
     )
-    ap.add_argument("--out", type=Path, default=None, help="write the rows as JSON here")
+    ap.add_argument("--out", type=results_file, default=None, help="write the rows as JSON here")
     args = ap.parse_args(argv)
     if unknown := sorted(set(args.sizes) - set(sizes)):
         ap.error(f"argument --sizes: no case has N = {unknown}; the cases have N in {sizes}")

@@ -41,7 +41,7 @@ from solvers import decide
 from solvers.decide import resolve_options, scored_context
 from solvers.methods.covering import _Search  # the study extends this very LP
 from solvers.methods.mip import fixed_links
-from topoctl.arguments import Accumulate, int_at_least, int_list
+from topoctl.arguments import Accumulate, int_at_least, int_list, results_file
 from topoctl.run_record import run_record
 
 Vec = NDArray[np.float64]
@@ -195,7 +195,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--rounds", type=int_at_least(0), default=25, help="separation rounds (default 25)"
     )
-    ap.add_argument("--out", type=Path, default=None, help="write the rows as JSON here")
+    ap.add_argument("--out", type=results_file, default=None, help="write the rows as JSON here")
     args = ap.parse_args(argv)
     run = run_record("benchmarks/bound_study.py", vars(args))
     wanted = sorted(set(args.seeds))

@@ -11,8 +11,12 @@ phases follow a short unmeasured warm-up:
   p50/p99/max latency, the achieved rate and the errors;
 * throughput - the clients send back to back (closed loop) and report requests/s, p50, p99.
 
-An error is a transport failure, a status code other than 200, a decision whose status is
-not OPTIMAL/FEASIBLE, or an answer that differs from the first answer to the same body.
+An error is a transport failure, a status code other than 200, a 200 that is no decision,
+a decision whose status is not OPTIMAL/FEASIBLE, or one that differs from the first good
+answer to the same body; each bad answer counts once. Latencies and rates are those of the
+good answers only (a server refusing every request with 503 serves nothing). A phase
+stops at ``--requests`` or ``--seconds``, whichever comes first (paced turns past
+``--seconds`` are not taken); a request in flight then may take its timeout (30 s) more.
 The server's memory (RSS and PSS of the uvicorn process and all its descendants, i.e. the
 solver workers) is sampled every 0.5 s; its start/peak/end and its growth and slope after
 the warm-up are reported, and "flat" is judged on RSS (see ``run_load``). The
@@ -37,13 +41,12 @@ import socket
 import sys
 from collections.abc import Iterator, Sequence
 from dataclasses import asdict
-from pathlib import Path
 from typing import Any
 from urllib.parse import urlsplit
 
 import httpx
 
-from topoctl.arguments import int_at_least
+from topoctl.arguments import int_at_least, results_file
 from topoctl.run_record import run_record, write_strict_json
 
 from .load_phases import LIMITS, PhaseResult, run_phase
@@ -72,14 +75,17 @@ def build_bodies(n: int, seeds: int, options: dict[str, Any]) -> list[bytes]:
 
 
 def check_loopback(url: str) -> str:
-    """``url`` without a trailing slash; SystemExit unless its host is loopback only.
+    """``url`` without a trailing slash; ValueError unless it is http(s) to loopback only.
 
     Examples
     --------
     >>> check_loopback("http://127.0.0.1:8000/")
     'http://127.0.0.1:8000'
     """
-    host = urlsplit(url).hostname or ""
+    parts = urlsplit(url)
+    if parts.scheme not in ("http", "https"):
+        raise ValueError(f"{url!r}: expected an http:// or https:// URL")
+    host = parts.hostname or ""
     try:
         addresses = {str(info[4][0]) for info in socket.getaddrinfo(host, None)}
         loopback = bool(addresses) and all(
@@ -88,7 +94,7 @@ def check_loopback(url: str) -> str:
     except (OSError, ValueError):
         loopback = False
     if not loopback:
-        raise SystemExit(f"refusing to load {url!r}: only loopback hosts are allowed")
+        raise ValueError(f"refusing to load {url!r}: only loopback hosts are allowed")
     return url.rstrip("/")
 
 
@@ -97,6 +103,7 @@ def check_loopback(url: str) -> str:
 
 def run_load(url: str, args: argparse.Namespace, pid: int | None) -> dict[str, Any]:
     """Warm up, then run the latency and the throughput phase; return the report."""
+    record = run_record("benchmarks.load", vars(args))  # its "started" is the start
     bodies = build_bodies(args.nodes, args.seeds, args.options)
     answers: dict[int, Any] = {}
     sampler = MemorySampler(pid, args.interval) if pid is not None else None
@@ -147,7 +154,7 @@ def run_load(url: str, args: argparse.Namespace, pid: int | None) -> dict[str, A
         rss = memory["rss"]
         checks["memory flat"] = rss["steady_growth_mib"] < max(4.0, 0.01 * rss["steady_start_mib"])
     return {
-        "run": run_record("benchmarks.load", vars(args)),
+        "run": record,
         "url": url,
         "mode": args.mode,
         "server_pid": pid,
@@ -164,7 +171,7 @@ def run_load(url: str, args: argparse.Namespace, pid: int | None) -> dict[str, A
 
 def print_report(report: dict[str, Any]) -> None:
     """The phases as a table, then memory and the targets."""
-    cols = ("phase", "requests", "wall s", "req/s", "p50 ms", "p99 ms", "max ms", "errors",
+    cols = ("phase", "requests", "good", "wall s", "good/s", "p50 ms", "p99 ms", "max ms", "errors",
             "client CPU %", "server CPU %", "machine CPU %", "other CPU %",
             "CPU ms/req client", "server main", "workers")  # fmt: skip
     print(" | ".join(cols))
@@ -173,7 +180,7 @@ def print_report(report: dict[str, Any]) -> None:
         return "-" if value is None else f"{value:.{digits}f}"
 
     for p in report["phases"]:
-        row = (p["name"], p["requests"], f"{p['wall_s']:.2f}", f"{p['rate_rps']:.0f}",
+        row = (p["name"], p["requests"], p["good"], f"{p['wall_s']:.2f}", f"{p['rate_rps']:.0f}",
                num(p["p50_ms"], 2), num(p["p99_ms"], 2), num(p["max_ms"], 2),
                sum(p["errors"].values()), num(p["client_cpu_pct"]), num(p["server_cpu_pct"]),
                num(p["machine_cpu_pct"]), num(p["other_cpu_pct"]),
@@ -260,8 +267,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     add("--seeds", type=int_at_least(1), default=4, help="distinct problems")
     add("--options", type=_json_object, default={}, help="JSON options of every request")
     add("--interval", type=_positive, default=0.5, help="memory sampling, s")
-    add("--out", type=Path, help="write the report as JSON here")
+    add("--out", type=results_file, help="write the report as JSON here")
     args = parser.parse_args(argv)
+    if args.url is not None:
+        try:
+            check_loopback(args.url)
+        except ValueError as exc:
+            parser.error(f"argument --url: {exc}")
     env = dict(item.split("=", 1) for item in args.env)
     with _server(args.url, env) as url:
         pid = server_pid(urlsplit(url).port or 80)

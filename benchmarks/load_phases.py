@@ -10,6 +10,8 @@ from __future__ import annotations
 import asyncio
 import itertools
 import json
+import math
+import statistics
 import threading
 import time
 from collections import Counter
@@ -33,7 +35,8 @@ class PhaseResult:
     """What one phase measured (latencies in milliseconds)."""
 
     name: str
-    requests: int = 0
+    requests: int = 0  # sent
+    good: int = 0  # good answers (see _Tally.record); the latencies and the rate are theirs
     wall_s: float = 0.0
     rate_rps: float = 0.0
     # None when nothing was measured (no answer; no request for the CPU statistics)
@@ -52,7 +55,12 @@ class PhaseResult:
 
 
 def _quantile(sorted_ms: Sequence[float], q: float) -> float:
-    return sorted_ms[min(len(sorted_ms) - 1, int(q * len(sorted_ms)))]
+    """The median for q = 0.5 (the mean of the two middle values for an even count), else
+    the nearest-rank quantile (the smallest value with at least q of the values at or
+    below it)."""
+    if q == 0.5:
+        return float(statistics.median(sorted_ms))
+    return sorted_ms[max(0, math.ceil(q * len(sorted_ms)) - 1)]
 
 
 class _Tally:
@@ -62,9 +70,10 @@ class _Tally:
         self, requests: int, seconds: float, rate: float | None, answers: dict[int, Any]
     ) -> None:
         self.requests, self.seconds, self.rate, self.answers = requests, seconds, rate, answers
-        self.latencies: list[float] = []
+        self.latencies: list[float] = []  # of the good answers only
         self.errors: Counter[str] = Counter()
         self.sent = 0
+        self.good = 0
         self.t0 = time.perf_counter()
         self._slots = itertools.count()
         self._lock = threading.Lock()
@@ -79,26 +88,43 @@ class _Tally:
             k = next(self._slots)
         if k >= self.requests or time.perf_counter() - self.t0 >= self.seconds:
             return None
+        if self.rate is not None and k / self.rate >= self.seconds:
+            return None  # its turn would come after the phase's end: a paced phase stops too
         wait = 0.0 if self.rate is None else self.t0 + k / self.rate - time.perf_counter()
         return k, max(wait, 0.0)
 
     def record(self, item: int, latency: float, response: httpx.Response | Exception) -> None:
-        """Count one answer (or transport error) to body ``item``."""
+        """Count one answer (or transport error) to body ``item``: a good answer (200, an
+        accepted status, the same decision as the first good answer to the body) adds its
+        latency; anything else is one error, under its first reason."""
+        why, decision = _read(response)
+        answer = None if decision is None else tuple(json.dumps(decision.get(k)) for k in _ANSWER)
         with self._lock:
             self.sent += 1
-            if isinstance(response, Exception):
-                self.errors[type(response).__name__] += 1
+            if answer is not None and self.answers.setdefault(item, answer) != answer:
+                why = "differs from the first answer"
+            if why is not None:
+                self.errors[why] += 1
                 return
+            self.good += 1
             self.latencies.append(latency)
-        if response.status_code != 200:
-            self.errors[f"http {response.status_code}"] += 1
-            return
+
+
+def _read(response: httpx.Response | Exception) -> tuple[str | None, dict[str, Any] | None]:
+    """(why the answer is no good answer, None) or (None, the decision it carries)."""
+    if isinstance(response, Exception):
+        return type(response).__name__, None
+    if response.status_code != 200:
+        return f"http {response.status_code}", None
+    try:
         decision = response.json()
-        if decision.get("status") not in _ACCEPTED:
-            self.errors[f"status {decision.get('status')}"] += 1
-        answer = tuple(json.dumps(decision.get(k)) for k in _ANSWER)
-        if self.answers.setdefault(item, answer) != answer:
-            self.errors["differs from the first answer"] += 1
+    except ValueError:
+        return "a 200 whose body is not JSON", None
+    if not isinstance(decision, dict):
+        return "a 200 whose body is no decision", None
+    if decision.get("status") not in _ACCEPTED:
+        return f"status {decision.get('status')}", None
+    return None, decision
 
 
 _ANSWER = ("deleted_links", "added_links", "central_node", "fallback_central_node")
@@ -186,8 +212,9 @@ def run_phase(
     result = PhaseResult(
         name=name,
         requests=tally.sent,
+        good=tally.good,
         wall_s=wall,
-        rate_rps=tally.sent / wall if wall > 0 else 0.0,
+        rate_rps=tally.good / wall if wall > 0 else 0.0,  # good answers: a 503 is no work
         errors=dict(tally.errors),
         client_cpu_pct=scaled(cpu, share),
         server_cpu_pct=scaled(server, share, served),

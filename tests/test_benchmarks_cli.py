@@ -47,6 +47,15 @@ def _strict_json(text: str) -> Any:
         (["-m", "benchmarks.load", "--requests", "0"], "--requests"),
         (["-m", "benchmarks.load", "--rate", "nan"], "--rate"),
         (["-m", "benchmarks.load", "--options", "[1]"], "--options"),
+        # found only after the run, with a traceback: minutes of measurements lost
+        (["benchmarks/bench_milp.py", "--out", "/dev/null/milp.json"], "--out"),
+        (["benchmarks/bench_greedy.py", "--out", "/"], "--out"),
+        (["benchmarks/bench_kernels.py", "--out", "/dev/null/k.json"], "--out"),
+        (["benchmarks/bound_study.py", "--out", "/"], "--out"),
+        (["-m", "benchmarks.load", "--out", "/"], "--out"),
+        # exit 1 (a failed target) before, and ftp:// was taken and its errors counted
+        (["-m", "benchmarks.load", "--url", "http://10.0.0.1:8000"], "--url"),
+        (["-m", "benchmarks.load", "--url", "ftp://127.0.0.1:21"], "--url"),
     ],
 )
 def test_bad_flag_is_one_line_error(command: list[str], flag: str) -> None:

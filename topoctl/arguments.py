@@ -24,6 +24,7 @@ __all__ = [
     "name_value",
     "output_stem",
     "port",
+    "results_file",
     "seconds",
 ]
 
@@ -176,6 +177,24 @@ def output_stem(text: str) -> Path:
         raise argparse.ArgumentTypeError(
             f"{text!r} names a folder; give the files' stem, e.g. {str(path / 'compare')!r}"
         )
+    return path
+
+
+def results_file(text: str) -> Path:
+    """A type for a results file to write at the end of a run, checked before the run.
+
+    A benchmark that found out only at its end that ``--out`` names a folder, or a path
+    under a file, lost its minutes of measurements with a traceback.
+
+    >>> results_file("benchmarks/results/milp.json").name
+    'milp.json'
+    """
+    from topoctl.output_files import unwritable_file
+
+    path = Path(text)
+    problem = unwritable_file(path) if text.strip() else "an empty file name"
+    if problem is not None:
+        raise argparse.ArgumentTypeError(problem)
     return path
 
 

@@ -24,7 +24,7 @@ from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["move_into_place", "staged", "temporary_twin", "unwritable_folder"]
+__all__ = ["move_into_place", "staged", "temporary_twin", "unwritable_file", "unwritable_folder"]
 
 
 def unwritable_folder(folder: Path) -> str | None:
@@ -55,6 +55,17 @@ def unwritable_folder(folder: Path) -> str | None:
     except OSError as exc:
         return f"cannot write into {folder}: {exc.strerror or exc}"
     return None
+
+
+def unwritable_file(path: Path) -> str | None:
+    """Why ``path`` could not be written as a file, or None when it can (nothing created).
+
+    >>> unwritable_file(Path("/")), unwritable_file(Path("/dev/null/out.json")) is not None
+    ('cannot write /: it is a folder', True)
+    """
+    if path.is_dir():
+        return f"cannot write {path}: it is a folder"
+    return unwritable_folder(path.parent)
 
 
 def temporary_twin(path: Path, tag: str = "tmp") -> Path:

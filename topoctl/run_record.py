@@ -16,6 +16,7 @@ import json
 import os
 import platform
 import subprocess
+from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -24,6 +25,17 @@ from service.provenance import VERSIONS
 __all__ = ["run_record", "write_strict_json"]
 
 _ROOT = Path(__file__).resolve().parents[1]
+
+#: What a benchmark or study depends on beyond a decision's libraries: the compiled
+#: kernels (numba, llvmlite) and the HTTP client and server of the load command.
+_RUN_PACKAGES = ("numba", "llvmlite", "httpx", "uvicorn")
+
+
+def _version(package: str) -> str:
+    try:
+        return metadata.version(package)
+    except metadata.PackageNotFoundError:
+        return "not installed"
 
 
 def _commit() -> str | None:
@@ -79,7 +91,7 @@ def run_record(command: str, arguments: dict[str, Any]) -> dict[str, Any]:
         "arguments": {k: str(v) if isinstance(v, Path) else v for k, v in arguments.items()},
         "started": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         "commit": _commit(),
-        "versions": dict(VERSIONS),
+        "versions": {**VERSIONS, **{name: _version(name) for name in _RUN_PACKAGES}},
         "machine": {
             "platform": platform.platform(),
             "processor": platform.machine(),
