@@ -148,8 +148,8 @@ def main(argv: list[str] | None = None) -> int:
 
     rows: list[dict[str, Any]] = []
     header = (
-        f"{'N':>5} {'links':>6} {'cands':>6} {'fast ms':>9} {'score ms':>9} "
-        f"{'ref ms':>10} {'ratio':>7} {'deleted':>8} {'RSS MB':>8}"
+        f"{'N':>5} {'links':>6} {'candidates':>10} {'decision ms':>11} {'scoring ms':>10} "
+        f"{'reference ms':>12} {'ratio':>7} {'deleted':>8} {'RSS MB':>8}"
     )
     print(f"greedy decision time, {args.regions} regions (medians)")
     print(header)
@@ -186,7 +186,7 @@ def main(argv: list[str] | None = None) -> int:
         ratio_txt = f"{row['ratio']:7.0f}" if ref else f"{'-':>7}"
         peak_txt = f"{row['peak_mb']:8.1f}" if row["peak_mb"] is not None else f"{'-':>8}"
         print(
-            f"{n:5d} {links:6d} {cands:6d} {row['fast_ms']:9.2f} {row['scoring_ms']:9.2f} "
+            f"{n:5d} {links:6d} {cands:10d} {row['fast_ms']:11.2f} {row['scoring_ms']:10.2f} "
             f"{ref_txt} {ratio_txt} {row['deleted_median']:8.0f} {peak_txt}",
             flush=True,
         )

@@ -192,6 +192,11 @@ def _pct(v: float | None) -> str:
     return "-" if v is None else f"{100 * v:.1f}%"
 
 
+def _statuses(counts: dict[str, int]) -> str:
+    """``{"FEASIBLE": 4, "OPTIMAL": 1}`` as the docs write it: ``FEASIBLE 4, OPTIMAL 1``."""
+    return ", ".join(f"{status} {count}" for status, count in sorted(counts.items()))
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Parse the flags, run the chosen instance sets, print the table, write ``--out``."""
     ap = argparse.ArgumentParser(description=" ".join(__doc__.split("\n\n")[0].split()))
@@ -229,7 +234,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 f"{wall:>8} {_pct(row['compile_share']):>8} {_pct(row['gap_to_bound']):>8} "
                 f"{_pct(row['greedy_gap_to_optimum']):>10} "
                 f"{_pct(row['greedy_gap_to_bound']):>9} "
-                f"{_pct(row['greedy_gap_to_optimal_tree']):>18}  {row['statuses']}",
+                f"{_pct(row['greedy_gap_to_optimal_tree']):>18}  {_statuses(row['statuses'])}",
                 flush=True,
             )
     if args.out:
