@@ -68,20 +68,27 @@ def get_settings() -> Settings:
     return Settings()
 
 
+#: Variables of the project's own tools that share the prefix (the fuzz test's knobs).
+_OTHERS = ("TOPOCTL_FUZZ_",)
+
+
 def unknown_variables(environ: Mapping[str, str] | None = None) -> list[str]:
     """A warning for every ``TOPOCTL_*`` variable that is no setting (a misspelt one is
     otherwise ignored without a word), with the setting it most resembles.
 
     Examples
     --------
-    >>> unknown_variables({"TOPOCTL_POOLSIZE": "5", "TOPOCTL_PORT": "8080", "HOME": "/"})
-    ['TOPOCTL_POOLSIZE is not a setting and is ignored (did you mean TOPOCTL_POOL_SIZE?)']
+    >>> unknown_variables({"TOPOCTL_POOLSIZE": "5", "TOPOCTL_PORT": "8080", "HOME": "/",
+    ...                    "TOPOCTL_FUZZ_SECONDS": "60", "TOPOCTL_COLOUR": "red"})
+    ['TOPOCTL_COLOUR is not a setting and is ignored', \
+'TOPOCTL_POOLSIZE is not a setting and is ignored (did you mean TOPOCTL_POOL_SIZE?)']
     """
     known = {f"TOPOCTL_{name.upper()}" for name in Settings.model_fields}
     out = []
     for name in sorted(environ if environ is not None else os.environ):
-        if name.upper().startswith("TOPOCTL_") and name.upper() not in known:
-            near = difflib.get_close_matches(name.upper(), sorted(known), n=1)
+        upper = name.upper()
+        if upper.startswith("TOPOCTL_") and upper not in known and not upper.startswith(_OTHERS):
+            near = difflib.get_close_matches(upper, sorted(known), n=1, cutoff=0.8)
             hint = f" (did you mean {near[0]}?)" if near else ""
             out.append(f"{name} is not a setting and is ignored{hint}")
     return out

@@ -165,14 +165,17 @@ def test_cli_decide_shows_what_a_reader_needs_to_see_why(tmp_path: Path) -> None
     assert "gap 0.00%)" in res.stdout
     greedy = run_cli("decide", str(path))
     assert "(no lower bound known)" in greedy.stdout  # the greedy proves no bound
-    data["parameters"].update(budget=optimum.cost_after_deletion, diameter_bound=10**30)
+    # a budget 1e-7 below the minimum spanning tree's cost: Method B's tree misses it by
+    # digits past the fourth, which the text now shows
+    tree = decide(example_problem(), "mst")
+    data["parameters"].update(budget=tree.cost_after_deletion - 1e-7, diameter_bound=10**30)
     path.write_text(json.dumps(data))
-    res = run_cli("decide", str(path), "--method", "relaxation")
+    res = run_cli("decide", str(path), "--method", "mst")
     assert res.returncode == 0, res.stderr
+    assert "not met" in res.stdout and "INFEASIBLE" in res.stdout, res.stdout
     after = res.stdout.split(" -> ", 1)[1].split(" after deletion")[0]
     budget = res.stdout.split("(budget ", 1)[1].split(":")[0]
-    if "not met" in res.stdout:  # the relaxation missed the budget by digits past the 4th
-        assert after != budget, res.stdout
+    assert after != budget and float(after) > float(budget), res.stdout
     assert "(bound 19, read from 1000000000000000000000000000000 as n - 1)" in res.stdout
 
 

@@ -263,3 +263,16 @@ def test_an_infeasible_base_graph_says_what_the_method_said_once() -> None:
     assert d.message.count("the method said") == 1, d.message
     assert "the diameter bound is not enforced" in d.message
     assert d.objective is None and d.gap is None
+
+
+def test_no_solution_has_no_objective_and_no_gap() -> None:
+    # a NO_SOLUTION_FOUND carried its returned graph's cost as objective and a gap of 0.00%
+    problem = example_problem()
+    tree = decide(problem, "mst").cost_after_deletion  # a minimum spanning tree's cost
+    # a bound of 5 costs 3.08 here (milp, 20 s); a budget just above the tree's cost is out
+    # of the greedy's reach, and it cannot prove that no graph fits
+    par = replace(problem.parameters, diameter_bound=5, budget=tree + 0.01)
+    d = decide(replace(problem, parameters=par), "greedy")
+    assert d.status.value == "NO_SOLUTION_FOUND", d.message
+    assert d.objective is None and d.gap is None
+    assert math.isfinite(d.cost_after_deletion) and not d.budget_met

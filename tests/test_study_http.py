@@ -52,7 +52,10 @@ def html_404() -> Iterator[str]:
 
 
 @pytest.fixture(params=[500, 503, 422])
-def plain_error(request: pytest.FixtureRequest) -> Iterator[str]:
+def plain_error(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> Iterator[str]:
+    import topoctl.study_http
+
+    monkeypatch.setattr(topoctl.study_http, "_MAX_BUSY_WAIT", 0.0)  # a 503 at once
     yield from _foreign_server(request.param, b"Internal Server Error", "text/plain")
 
 
@@ -111,9 +114,12 @@ def test_refusal_reason_counts_the_other_fields_and_shortens() -> None:
     assert refusal_reason(b"").startswith("an empty answer")
 
 
-def test_a_busy_server_is_asked_again_a_bounded_number_of_times() -> None:
+def test_a_busy_server_is_asked_again_for_a_bounded_time(monkeypatch: pytest.MonkeyPatch) -> None:
     # a 503 (every slot busy, or the pool warming up after `topoctl serve` started) stopped
-    # the study at once; it is now sent again after each Retry-After, five times at most
+    # the study at once; it is now sent again after each Retry-After, for 60 s at most
+    import topoctl.study_http
+
+    monkeypatch.setattr(topoctl.study_http, "_MAX_BUSY_WAIT", 0.55)
     seen: list[float] = []
     server = _foreign_server(503, b"busy", "text/plain", seen)
     url = next(server)
@@ -122,5 +128,7 @@ def test_a_busy_server_is_asked_again_a_bounded_number_of_times() -> None:
     finally:
         next(server, None)
     assert message.startswith(f"--via {url}: HTTP 503: busy"), message
-    assert len(seen) == 6
+    # Retry-After 0 reads as the shortest wait, 0.1 s: at most five of them fit in 0.55 s
+    assert 2 <= len(seen) <= 6
+    assert seen[-1] - seen[0] <= 0.55  # no request after the bound
     assert all(b - a >= 0.09 for a, b in itertools.pairwise(seen))  # it waited

@@ -199,3 +199,19 @@ def test_a_shortened_study_says_its_paper_values_are_for_full_runs() -> None:
     full = run_study("table3", runs=1, sizes=[6], taus=[5], workers=1, progress=False,
                      overrides={"decision_period": 1})  # fmt: skip
     assert "steps each" not in full.table
+
+
+def test_study_help_gives_the_defaults_and_a_team_past_2000_is_refused(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    # a reviewer's --n 3000 study ran on without a word; --help showed no default at all
+    with pytest.raises(SystemExit) as refused:
+        main(["study", "table1", "--n", "20,2001"])
+    assert refused.value.code == 2
+    assert "argument --n: must be <= 2000, got 2001" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["study", "--help"])
+    shown = " ".join(capsys.readouterr().out.split())
+    for default in ("table1 1000;", "table2 20,30,40,50,60;", "table3 5,10,15;",
+                    "table1 A,B,C,D;", "3000 steps", "the CPU count"):  # fmt: skip
+        assert default in shown, default

@@ -69,7 +69,9 @@ def _budget(decision: Decision, par: Parameters, places: int) -> str:
 def _bound_and_gap(decision: Decision) -> str | None:
     if decision.objective is None and decision.bound is None:
         return None
-    value = "none (no solution)" if decision.objective is None else f"{decision.objective:.6g}"
+    if decision.objective is None:  # no solution: only a bound can be known
+        return f"none, no solution (lower bound {decision.bound:.6g})"
+    value = f"{decision.objective:.6g}"
     if decision.bound is None:
         return f"{value} (no lower bound known)"
     gap = "" if decision.gap is None else f", gap {100 * decision.gap:.2f}%"

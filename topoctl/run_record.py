@@ -149,5 +149,7 @@ def _record_text(document: Any) -> str:
             text = "[\n" + items + "\n  ]"
         else:
             text = json.dumps(value, indent=2, allow_nan=False).replace("\n", "\n  ")
-        members.append(f"  {json.dumps(key)}: {text}")
+        # json's own reading of a key that is no string (1 -> "1", True -> "true")
+        name = key if isinstance(key, str) else json.dumps(key)
+        members.append(f"  {json.dumps(name)}: {text}")
     return "{\n" + ",\n".join(members) + "\n}" if members else "{}"

@@ -154,15 +154,17 @@ def http_decider(url: str, timeout: float = 120.0) -> Decider:
         request = request_type.from_dict(_json_body(problem, method, options))
         # sync_detailed's steps, apart: it parses every documented status's body, so a
         # proxy's plain-text 500 failed as unreadable JSON and hid the status
-        for attempt in range(_BUSY_RETRIES + 1):
+        give_up = time.monotonic() + _MAX_BUSY_WAIT
+        while True:
             try:
                 raw = client.get_httpx_client().request(**api._get_kwargs(body=request))
             except httpx.HTTPError as exc:  # could not connect, timed out, ...
                 raise ServiceError(f"--via {base}: {type(exc).__name__}: {exc}") from exc
-            if raw.status_code != 503 or attempt == _BUSY_RETRIES:
+            wait = _retry_after(raw.headers.get("Retry-After"))
+            if raw.status_code != 503 or time.monotonic() + wait > give_up:
                 break
             # every slot busy, or the pool still warming up: wait as the server asks
-            time.sleep(_retry_after(raw.headers.get("Retry-After")))
+            time.sleep(wait)
         if raw.status_code != 200:
             reason = refusal_reason(raw.content)
             raise ServiceError(f"--via {base}: HTTP {raw.status_code}: {reason}")
@@ -175,9 +177,10 @@ def http_decider(url: str, timeout: float = 120.0) -> Decider:
     return decider
 
 
-#: How often a decision refused with 503 is sent again (each after its Retry-After,
-#: at most _MAX_RETRY_WAIT seconds): a bounded wait, then the study stops with the 503.
-_BUSY_RETRIES = 5
+#: How long a decision refused with 503 is sent again (each time after its Retry-After,
+#: at most _MAX_RETRY_WAIT seconds), then the study stops with the 503: a pool warming up
+#: took 3-8 s on a loaded 2-core machine.
+_MAX_BUSY_WAIT = 60.0
 _MAX_RETRY_WAIT = 10.0
 
 
