@@ -189,11 +189,16 @@ def test_documented_examples_are_accepted(client: Client, name: str) -> None:
     assert answer.status_code == 200, answer.content
 
 
-def test_the_readme_client_example_runs_as_written(live_server: str) -> None:
-    # the README's example for another project: the client alone, plain dicts, no solvers
+def _readme_client_example() -> str:
+    """The README's Python example for another project (the block that imports httpx)."""
     readme = (ROOT / "README.md").read_text()
     start = readme.index("```python\nimport httpx")
-    code = readme[start + len("```python\n") : readme.index("```\n", start + 10)]
+    return readme[start + len("```python\n") : readme.index("```\n", start + 10)]
+
+
+def test_the_readme_client_example_runs_as_written(live_server: str) -> None:
+    # the README's example for another project: the client alone, plain dicts, no solvers
+    code = _readme_client_example()
     assert "solvers" not in code
     assert code.count("http://127.0.0.1:8000") == 1
     scope: dict[str, Any] = {}
@@ -210,9 +215,7 @@ def test_the_readme_client_example_runs_as_written(live_server: str) -> None:
 
 
 def test_the_readme_client_example_reports_a_refusal_with_its_field(live_server: str) -> None:
-    readme = (ROOT / "README.md").read_text()
-    start = readme.index("```python\nimport httpx")
-    code = readme[start + len("```python\n") : readme.index("```\n", start + 10)]
+    code = _readme_client_example()
     assert code.count('"diameter_bound": 2') == 1
     bad = code.replace("http://127.0.0.1:8000", live_server).replace(
         '"diameter_bound": 2', '"diameter_bound": -1'
@@ -224,9 +227,7 @@ def test_the_readme_client_example_reports_a_refusal_with_its_field(live_server:
 def test_the_readme_client_example_catches_a_misspelt_option(live_server: str) -> None:
     # from_dict drops unknown keys: the misspelt option reached the server as {} and milp
     # ran with its default 10 s limit (a reviewer); the README's check stops it first
-    readme = (ROOT / "README.md").read_text()
-    start = readme.index("```python\nimport httpx")
-    code = readme[start + len("```python\n") : readme.index("```\n", start + 10)]
+    code = _readme_client_example()
     assert code.count('{"time_limit": 2.0}') == 1
     bad = code.replace("http://127.0.0.1:8000", live_server).replace(
         '{"time_limit": 2.0}', '{"time_limt": 2.0}'

@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
-import http.server
+import itertools
 import json
-import threading
 from collections.abc import Iterator
 
 import httpx
 import pytest
 
 from benchmarks.load_phases import LIMITS, _quantile, run_phase
+from tests.stub_server import Answer, stub_server
 
 _DECISION = {
     "status": "FEASIBLE",
@@ -25,29 +25,14 @@ _DECISION = {
 def stub() -> Iterator[tuple[str, list[tuple[int, bytes]]]]:
     """A server answering each POST with the next (status, body) of its script, cyclically."""
     script: list[tuple[int, bytes]] = []
-    turn = iter(range(10**9))
+    turn = itertools.count()
 
-    class Handler(http.server.BaseHTTPRequestHandler):
-        def do_POST(self) -> None:
-            self.rfile.read(int(self.headers.get("content-length", 0)))
-            status, body = script[next(turn) % len(script)]
-            self.send_response(status)
-            self.send_header("content-type", "application/json")
-            self.send_header("content-length", str(len(body)))
-            self.end_headers()
-            self.wfile.write(body)
+    def answer() -> Answer:
+        status, body = script[next(turn) % len(script)]
+        return status, body, {}
 
-        def log_message(self, *args: object) -> None:
-            pass
-
-    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), Handler)
-    thread = threading.Thread(target=server.serve_forever, daemon=True)
-    thread.start()
-    try:
-        yield f"http://127.0.0.1:{server.server_address[1]}", script
-    finally:
-        server.shutdown()
-        server.server_close()
+    with stub_server(answer) as url:
+        yield url, script
 
 
 def _phase(url: str, requests: int, seconds: float, rate: float | None, clients: int = 2):

@@ -2,16 +2,15 @@
 
 from __future__ import annotations
 
-import http.server
 import itertools
 import re
-import threading
 import time
 from collections.abc import Iterator
 
 import pytest
 
 from solvers.examples import example_problem
+from tests.stub_server import Answer, stub_server
 from topoctl.study_http import ServiceError, http_decider, refusal_reason
 
 _PAGE = b"<html>\n<head><title>404 Not Found</title></head>\n<body>\n<h1>Not Found</h1>\n</html>"
@@ -20,30 +19,14 @@ _PAGE = b"<html>\n<head><title>404 Not Found</title></head>\n<body>\n<h1>Not Fou
 def _foreign_server(
     status: int, body: bytes, content_type: str, seen: list[float] | None = None
 ) -> Iterator[str]:
-    class Handler(http.server.BaseHTTPRequestHandler):
-        def do_POST(self) -> None:
-            self.rfile.read(int(self.headers.get("content-length", 0)))
-            if seen is not None:
-                seen.append(time.monotonic())
-            self.send_response(status)
-            self.send_header("content-type", content_type)
-            if status == 503:
-                self.send_header("retry-after", "0")
-            self.send_header("content-length", str(len(body)))
-            self.end_headers()
-            self.wfile.write(body)
+    def answer() -> Answer:
+        if seen is not None:
+            seen.append(time.monotonic())
+        extra = {"retry-after": "0"} if status == 503 else {}
+        return status, body, {"content-type": content_type, **extra}
 
-        def log_message(self, *args: object) -> None:
-            pass
-
-    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), Handler)
-    thread = threading.Thread(target=server.serve_forever, daemon=True)
-    thread.start()
-    try:
-        yield f"http://127.0.0.1:{server.server_address[1]}"
-    finally:
-        server.shutdown()
-        server.server_close()
+    with stub_server(answer) as url:
+        yield url
 
 
 @pytest.fixture
