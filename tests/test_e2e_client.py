@@ -214,26 +214,32 @@ def test_the_readme_client_example_runs_as_written(live_server: str) -> None:
     assert answer.central_node == reference.central_node
 
 
-def test_the_readme_client_example_reports_a_refusal_with_its_field(live_server: str) -> None:
+@pytest.mark.parametrize(
+    ("written", "edited", "said"),
+    [
+        # a refusal names its field
+        ('"diameter_bound": 2', '"diameter_bound": -1', r"refused: .*diameter_bound"),
+        # from_dict drops unknown keys: the misspelt option reached the server as {} and
+        # milp ran with its default 10 s limit (a reviewer); the example's check stops it
+        (
+            '{"time_limit": 2.0}',
+            '{"time_limt": 2.0}',
+            r"unknown fields in the request: .*time_limt",
+        ),
+    ],
+)
+def test_the_readme_client_example_stops_on_bad_input(
+    live_server: str, written: str, edited: str, said: str
+) -> None:
     code = _readme_client_example()
-    assert code.count('"diameter_bound": 2') == 1
-    bad = code.replace("http://127.0.0.1:8000", live_server).replace(
-        '"diameter_bound": 2', '"diameter_bound": -1'
-    )
-    with pytest.raises(SystemExit, match=r"refused: .*diameter_bound"):
+    assert code.count(written) == 1
+    bad = code.replace("http://127.0.0.1:8000", live_server).replace(written, edited)
+    with pytest.raises(SystemExit, match=said):
         exec(bad, {})
 
 
-def test_the_readme_client_example_catches_a_misspelt_option(live_server: str) -> None:
-    # from_dict drops unknown keys: the misspelt option reached the server as {} and milp
-    # ran with its default 10 s limit (a reviewer); the README's check stops it first
-    code = _readme_client_example()
-    assert code.count('{"time_limit": 2.0}') == 1
-    bad = code.replace("http://127.0.0.1:8000", live_server).replace(
-        '{"time_limit": 2.0}', '{"time_limt": 2.0}'
-    )
-    with pytest.raises(SystemExit, match=r"unknown fields in the request: .*time_limt"):
-        exec(bad, {})
+def test_from_dict_drops_a_field_the_schema_does_not_know() -> None:
+    # the generator's behaviour that the README example's check is for
     dropped = DecisionRequest.from_dict({"problem": problem_to_dict(example_problem()),
                                          "options": {"time_limt": 2.0}})  # fmt: skip
-    assert dropped.to_dict()["options"] == {}  # the generator's behaviour the check is for
+    assert dropped.to_dict()["options"] == {}
