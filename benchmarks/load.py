@@ -87,11 +87,14 @@ def check_loopback(url: str) -> str:
         raise ValueError(f"{url!r}: expected an http:// or https:// URL")
     host = parts.hostname or ""
     try:
+        parts.port  # noqa: B018 - raises ValueError for a port that is no port number
         addresses = {str(info[4][0]) for info in socket.getaddrinfo(host, None)}
         loopback = bool(addresses) and all(
             ipaddress.ip_address(a.split("%")[0]).is_loopback for a in addresses
         )
-    except (OSError, ValueError):
+    except ValueError as exc:  # a bad port or address
+        raise ValueError(f"{url!r}: {exc}") from None
+    except OSError:
         loopback = False
     if not loopback:
         raise ValueError(f"refusing to load {url!r}: only loopback hosts are allowed")
@@ -152,7 +155,11 @@ def run_load(url: str, args: argparse.Namespace, pid: int | None) -> dict[str, A
         # server (copy on write), which is bounded and no leak; RSS counts a page the same
         # whether shared or copied.
         rss = memory["rss"]
-        checks["memory flat"] = rss["steady_growth_mib"] < max(4.0, 0.01 * rss["steady_start_mib"])
+        # a server that died shows as a fall to 0, which is no leak but no flat memory either
+        alive = rss["end_mib"] > 0
+        checks["memory flat"] = alive and (
+            rss["steady_growth_mib"] < max(4.0, 0.01 * rss["steady_start_mib"])
+        )
     return {
         "run": record,
         "url": url,

@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -192,7 +193,12 @@ def results_file(text: str) -> Path:
     from topoctl.output_files import unwritable_file
 
     path = Path(text)
-    problem = unwritable_file(path) if text.strip() else "an empty file name"
+    if not text.strip():
+        problem: str | None = "an empty file name"
+    elif text.endswith(("/", os.sep)):  # Path() drops the slash: "results/" became a file
+        problem = f"{text} names a folder; give the file's name"
+    else:
+        problem = unwritable_file(path)
     if problem is not None:
         raise argparse.ArgumentTypeError(problem)
     return path

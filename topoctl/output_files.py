@@ -65,6 +65,15 @@ def unwritable_file(path: Path) -> str | None:
     """
     if path.is_dir():
         return f"cannot write {path}: it is a folder"
+    if path.is_symlink() and not path.resolve().parent.is_dir():
+        return f"cannot write {path}: it links to {path.resolve()}, in no folder"
+    if path.exists():  # written in place: the file itself must take writes
+        try:
+            with path.open("ab"):  # appends nothing: the file is left as it was
+                pass
+        except OSError as exc:
+            return f"cannot write {path}: {exc.strerror or exc}"
+        return None
     return unwritable_folder(path.parent)
 
 
