@@ -33,7 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InvalidProblemError
-from ..geometry import PackedRegions
+from ..geometry import TOUCH_TOL, PackedRegions
 from .balls import ball_distance_cdf, ball_distance_interval
 from .bounds import distance_bounds
 from .intersections import smoothed_distance_cdf
@@ -371,12 +371,18 @@ def _strict_for_points(
     that point): written either way, the same point scores the same.
     """
     point = regions.radii.max(axis=1) == 0.0
-    where = regions.centres[:, 0]
-    if (regions.n_balls >= 2).any():
-        plan = plan_regions(regions)
-        touching = plan.kind == KIND_POINT
-        point = point | touching
-        where = np.where(touching[:, None], plan.point, where)
+    where = regions.centres[:, 0].copy()
+    # Only balls that touch from outside make a point: plan just those regions (planning
+    # every region cost 1-7% of a scoring on the estimator's regions)
+    touching = np.flatnonzero(_two_balls_touch(regions) & ~point)
+    if len(touching):
+        sub = PackedRegions(
+            regions.centres[touching], regions.radii[touching], regions.n_balls[touching]
+        )
+        plan = plan_regions(sub)
+        is_point = plan.kind == KIND_POINT
+        point[touching[is_point]] = True
+        where[touching[is_point]] = plan.point[is_point]
     both = point[pairs[:, 0]] & point[pairs[:, 1]]
     if not both.any():
         return f_rho
@@ -384,6 +390,17 @@ def _strict_for_points(
     out = f_rho.copy()
     out[both] = (np.linalg.norm(gap, axis=1) < limit).astype(np.float64)
     return out
+
+
+def _two_balls_touch(regions: PackedRegions) -> NDArray[np.bool_]:
+    """Which regions have two balls that meet only at their surfaces (to ``TOUCH_TOL``)."""
+    c, r = regions.centres, regions.radii
+    k = np.arange(c.shape[1])
+    real = k[None, :] < regions.n_balls[:, None]
+    pair = real[:, :, None] & real[:, None, :] & (k[:, None] < k[None, :])
+    d = np.linalg.norm(c[:, :, None, :] - c[:, None, :, :], axis=-1)
+    sums = r[:, :, None] + r[:, None, :]
+    return np.any(pair & (sums - d <= TOUCH_TOL * (1.0 + sums)), axis=(1, 2))
 
 
 #: Largest distance from its frame's origin, in units of R, at which a region is scored:
